@@ -1,0 +1,34 @@
+"""VSDyn: variable-structure dynamics of machine units by the method of internal moments.
+
+The public surface is small::
+
+    scheme = vsdyn.load_scheme("case3")          # a path, a dict, JSON text or an example name
+    diagnostics = vsdyn.validate(scheme)         # list[Diagnostic], nothing raised
+    table = vsdyn.srm(scheme)                    # the structure-distribution matrix and a_ik
+    result = vsdyn.simulate(scheme, rtol=1e-8)   # Result: time, series, events, summary
+"""
+
+from vsdyn.result import Event, Result, StepInfo
+from vsdyn.scheme import Scheme, SchemeError, json_schema, load_scheme
+from vsdyn.simulate import SchemeInvalid, SimulationError, series_names, simulate
+from vsdyn.structure import SRM, srm
+from vsdyn.validate import Diagnostic, validate
+
+__all__ = [
+    "SRM",
+    "Diagnostic",
+    "Event",
+    "Result",
+    "Scheme",
+    "SchemeError",
+    "SchemeInvalid",
+    "SimulationError",
+    "StepInfo",
+    "json_schema",
+    "load_scheme",
+    "series_names",
+    "simulate",
+    "srm",
+    "validate",
+]
+__version__ = "0.1.0"
