@@ -1,0 +1,97 @@
+// A thin typed client of the VSDyn service. Paths and bodies are checked against the generated
+// OpenAPI types (schema.d.ts); the WebSocket protocol is not part of OpenAPI and is typed here.
+import type { paths } from "./schema";
+import type {
+  Diagnostic, ExampleInfo, GearsResponse, ResultEvent, RunInfo, RunRecord, Scheme, SchemeInfo,
+  SchemeRecord, SRMResponse, ValidateResponse,
+} from "./types";
+
+export class ApiError extends Error {
+  constructor(readonly status: number, message: string, readonly detail: unknown = null) {
+    super(message);
+  }
+}
+
+type Json = Record<string, unknown> | unknown[];
+
+function detailMessage(detail: unknown): string | null {
+  if (typeof detail === "string") return detail;
+  if (Array.isArray(detail))
+    return detail.map((d) => (d && typeof d === "object" && "msg" in d ? String((d as { msg: unknown }).msg) : JSON.stringify(d))).join("; ");
+  if (detail && typeof detail === "object" && "message" in detail) return String((detail as { message: unknown }).message);
+  return null;
+}
+
+async function request<T>(method: string, path: keyof paths | string, body?: Json): Promise<T> {
+  const init: RequestInit = { method, headers: { Accept: "application/json" } };
+  if (body !== undefined) {
+    init.body = JSON.stringify(body);
+    init.headers = { ...init.headers, "Content-Type": "application/json" };
+  }
+  const res = await fetch(path, init);
+  const text = await res.text();
+  let data: unknown = null;
+  try { data = text ? JSON.parse(text) : null; } catch { data = text; }
+  if (!res.ok) {
+    const detail = data && typeof data === "object" && "detail" in data ? (data as { detail: unknown }).detail : data;
+    throw new ApiError(res.status, detailMessage(detail) ?? `${method} ${path}: HTTP ${res.status}`, detail);
+  }
+  return data as T;
+}
+
+const enc = encodeURIComponent;
+
+export const api = {
+  examples: () => request<ExampleInfo[]>("GET", "/api/examples"),
+  example: (name: string) => request<Scheme>("GET", `/api/examples/${enc(name)}`),
+  validate: (scheme: Scheme) => request<ValidateResponse>("POST", "/api/validate", scheme),
+  srm: (scheme: Scheme) => request<SRMResponse>("POST", "/api/srm", scheme),
+  gears: (scheme: Scheme, input: string, output: string) => request<GearsResponse>("POST", "/api/gears", { scheme, input, output }),
+  listSchemes: () => request<SchemeInfo[]>("GET", "/api/schemes"),
+  getScheme: (id: string) => request<SchemeRecord>("GET", `/api/schemes/${enc(id)}`),
+  createScheme: (name: string, scheme: Scheme) => request<SchemeRecord>("POST", "/api/schemes", { name, scheme }),
+  updateScheme: (id: string, name: string, scheme: Scheme, version: number) =>
+    request<SchemeRecord>("PUT", `/api/schemes/${enc(id)}`, { name, scheme, version }),
+  deleteScheme: (id: string) => request<unknown>("DELETE", `/api/schemes/${enc(id)}`),
+  runs: (schemeId: string) => request<RunInfo[]>("GET", `/api/schemes/${enc(schemeId)}/runs`),
+  run: (runId: string) => request<RunRecord>("GET", `/api/runs/${enc(runId)}`),
+  runCsvUrl: (runId: string) => `/api/runs/${enc(runId)}.csv`,
+};
+
+// --- WebSocket /api/simulate/ws ---------------------------------------------------------------
+
+export type SimMessage =
+  | { type: "header"; series: string[]; t_end: number }
+  | { type: "rows"; time: number[]; rows: (number | null)[][] }
+  | ({ type: "event" } & ResultEvent)
+  | { type: "progress"; t: number; t_end: number }
+  | { type: "summary"; status: string; message?: string; summary?: Record<string, unknown>; events?: ResultEvent[]; run_id?: string | null }
+  | { type: "error"; message: string; diagnostics?: Diagnostic[] };
+
+export interface SimHandlers {
+  onMessage: (m: SimMessage) => void;
+  /** the socket closed; `clean` is false when it closed before a summary or error arrived */
+  onClose: (clean: boolean, reason: string) => void;
+}
+
+export function simulateUrl(loc: Pick<Location, "protocol" | "host"> = window.location): string {
+  return `${loc.protocol === "https:" ? "wss:" : "ws:"}//${loc.host}/api/simulate/ws`;
+}
+
+/** Start a streamed run. Returns a function that cancels it. */
+export function simulateStream(scheme: Scheme, schemeId: string | null, h: SimHandlers): () => void {
+  const ws = new WebSocket(simulateUrl());
+  let finished = false;
+  ws.onopen = () => ws.send(JSON.stringify(schemeId ? { scheme, scheme_id: schemeId } : { scheme }));
+  ws.onmessage = (ev) => {
+    let m: SimMessage;
+    try { m = JSON.parse(String(ev.data)) as SimMessage; } catch { return; }
+    if (m.type === "summary" || m.type === "error") finished = true;
+    h.onMessage(m);
+  };
+  ws.onclose = (ev) => h.onClose(finished, ev.reason || (finished ? "" : "connection closed"));
+  return () => {
+    if (ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify({ type: "cancel" }));
+    else if (ws.readyState === WebSocket.CONNECTING) ws.close();
+  };
+}

@@ -1,0 +1,83 @@
+import { describe, expect, it } from "vitest";
+import type { Scheme } from "../api/types";
+import { buildPanels, eventMarks, RunAccumulator, seriesOf, toCSV } from "./data";
+
+const scheme: Scheme = {
+  masses: [{ id: "J1", inertia: 1 }, { id: "J2", inertia: 1 }],
+  devices: [
+    { id: "F1", kind: "clutch", links: ["J1", "J2"], capacity: 10 },
+    { id: "E", kind: "spring_damper", links: ["J1", "J2"], stiffness: 10 },
+  ],
+  simulation: { t_end: 1 },
+};
+const names = ["omega.J1", "omega.J2", "torque.F1", "lambda.F1", "power.F1", "work.F1", "torque.E"];
+
+function stream(): RunAccumulator {
+  const acc = new RunAccumulator();
+  acc.header(names, 1);
+  acc.rows([0, 0.1], [[1, 0, 5, 1, 2, 0, 0], [2, 1, 5, 1, 2, 0.2, 1]]);
+  acc.event({ time: 0.15, device: "F1", event: "lock" });
+  acc.progress(0.15, 1);
+  acc.rows([0.2], [[2, 2, 3, 0, 0, 0.3, null]]);
+  return acc;
+}
+
+describe("RunAccumulator", () => {
+  it("assembles streamed chunks into columns", () => {
+    const acc = stream();
+    const run = acc.data();
+    expect(run.time).toEqual([0, 0.1, 0.2]);
+    expect(run.series["omega.J2"]).toEqual([0, 1, 2]);
+    expect(run.series["torque.E"]).toEqual([0, 1, null]);
+    expect(run.events).toHaveLength(1);
+    expect(acc.fraction).toBeCloseTo(0.2);
+  });
+
+  it("rejects rows that do not match the header", () => {
+    const acc = new RunAccumulator();
+    acc.header(["omega.J1"], 1);
+    expect(() => acc.rows([0], [[1, 2]])).toThrow(/header has 1/);
+    expect(() => acc.rows([0, 1], [[1]])).toThrow(/2 times but 1 rows/);
+  });
+});
+
+describe("buildPanels", () => {
+  it("groups series: speeds, moments, clutches with λ on y2, friction", () => {
+    const panels = buildPanels(stream().data(), scheme);
+    expect(panels.map((p) => [p.id, p.traces.map((t) => t.name)])).toEqual([
+      ["speeds", ["omega.J1", "omega.J2"]],
+      ["moments", ["torque.E"]],
+      ["clutches", ["torque.F1", "lambda.F1"]],
+      ["friction", ["power.F1", "work.F1"]],
+    ]);
+    const lam = panels[2]!.traces[1]!;
+    expect(lam).toMatchObject({ yaxis: "y2", line: { shape: "hv" } });
+  });
+
+  it("focus hides other items; overlay adds dashed traces", () => {
+    const run = stream().data();
+    const panels = buildPanels(run, scheme, { focus: new Set(["J2"]), overlay: run, overlayLabel: "run 1" });
+    const speeds = panels[0]!.traces;
+    expect(speeds.map((t) => [t.name, t.visible])).toEqual([
+      ["omega.J1", "legendonly"], ["omega.J2", undefined], ["omega.J1 (run 1)", "legendonly"], ["omega.J2 (run 1)", undefined],
+    ]);
+    expect(speeds[3]!.line!.dash).toBe("dash");
+  });
+
+  it("skips unknown quantities and empty panels", () => {
+    expect(buildPanels({ time: [0], series: { "foo.J1": [1] }, events: [] }, scheme)).toEqual([]);
+  });
+});
+
+describe("exports", () => {
+  it("event marks, CSV, series of an item", () => {
+    const run = stream().data();
+    const m = eventMarks(run.events);
+    expect(m.shapes[0]).toMatchObject({ x0: 0.15, x1: 0.15 });
+    expect(m.annotations[0]!.text).toBe("F1 lock");
+    const csv = toCSV(run).split("\n");
+    expect(csv[0]).toBe(["time", ...names].join(","));
+    expect(csv[3]).toBe("0.2,2,2,3,0,0,0.3,");
+    expect(seriesOf(run, "F1")).toEqual(["torque.F1", "lambda.F1", "power.F1", "work.F1"]);
+  });
+});

@@ -1,0 +1,183 @@
+// Chart data assembly: accumulate a streamed run, group series into panels, build Plotly traces.
+import type { ResultEvent, Scheme } from "../api/types";
+import { DEVICE_KINDS } from "../scheme/catalog";
+
+export interface RunData {
+  time: number[];
+  series: Record<string, (number | null)[]>;
+  events: ResultEvent[];
+}
+
+/** Collects the WebSocket messages of one run into columns. */
+export class RunAccumulator {
+  names: string[] = [];
+  tEnd = 0;
+  t = 0;
+  time: number[] = [];
+  columns: (number | null)[][] = [];
+  events: ResultEvent[] = [];
+  /** increases on every change, so that views can tell when to redraw */
+  revision = 0;
+
+  header(series: string[], tEnd: number): void {
+    this.names = [...series];
+    this.tEnd = tEnd;
+    this.time = [];
+    this.columns = series.map(() => []);
+    this.events = [];
+    this.t = 0;
+    this.revision++;
+  }
+
+  rows(time: number[], rows: (number | null)[][]): void {
+    if (time.length !== rows.length) throw new Error(`rows: ${time.length} times but ${rows.length} rows`);
+    for (let i = 0; i < time.length; i++) {
+      const row = rows[i]!;
+      if (row.length !== this.columns.length) throw new Error(`rows: row of ${row.length} values, header has ${this.columns.length}`);
+      this.time.push(time[i]!);
+      for (let k = 0; k < row.length; k++) this.columns[k]!.push(row[k] ?? null);
+    }
+    if (time.length) this.t = Math.max(this.t, time[time.length - 1]!);
+    this.revision++;
+  }
+
+  event(e: ResultEvent): void {
+    this.events.push(e);
+    this.revision++;
+  }
+
+  progress(t: number, tEnd: number): void {
+    this.t = Math.max(this.t, t);
+    this.tEnd = tEnd;
+    this.revision++;
+  }
+
+  get fraction(): number {
+    return this.tEnd > 0 ? Math.min(1, this.t / this.tEnd) : 0;
+  }
+
+  data(): RunData {
+    const series: Record<string, (number | null)[]> = {};
+    this.names.forEach((n, k) => (series[n] = this.columns[k]!));
+    return { time: this.time, series, events: this.events };
+  }
+}
+
+export const seriesOwner = (name: string): string => name.slice(name.indexOf(".") + 1);
+export const seriesQuantity = (name: string): string => name.slice(0, name.indexOf("."));
+
+export type PanelId = "speeds" | "moments" | "clutches" | "friction";
+
+export interface Trace {
+  name: string;
+  x: number[];
+  y: (number | null)[];
+  type: "scatter";
+  mode: "lines";
+  yaxis?: "y" | "y2";
+  line?: { shape?: "hv" | "linear"; dash?: "solid" | "dash" | "dot"; width?: number; color?: string };
+  fill?: "tozeroy";
+  opacity?: number;
+  visible?: boolean | "legendonly";
+  legendgroup?: string;
+  meta?: string;
+}
+
+export interface Panel {
+  id: PanelId;
+  title: string;
+  yTitle: string;
+  y2Title?: string;
+  traces: Trace[];
+}
+
+const PANEL_META: Record<PanelId, { title: string; yTitle: string; y2Title?: string }> = {
+  speeds: { title: "Speeds of the masses", yTitle: "ω, rad/s" },
+  moments: { title: "Elastic and internal moments", yTitle: "M, N·m" },
+  clutches: { title: "Friction elements: moment and state λ", yTitle: "M, N·m", y2Title: "λ (0 locked, 1 slipping)" },
+  friction: { title: "Friction power and work", yTitle: "power", y2Title: "work" },
+};
+
+function panelOf(name: string, frictionIds: Set<string>): { panel: PanelId; y2: boolean } | null {
+  const q = seriesQuantity(name), owner = seriesOwner(name);
+  switch (q) {
+    case "omega": return { panel: "speeds", y2: false };
+    case "torque": return frictionIds.has(owner) ? { panel: "clutches", y2: false } : { panel: "moments", y2: false };
+    case "lambda": return { panel: "clutches", y2: true };
+    case "power": return { panel: "friction", y2: false };
+    case "work": return { panel: "friction", y2: true };
+    default: return null;
+  }
+}
+
+export interface PanelOptions {
+  /** ids whose series to show; empty shows every series */
+  focus?: ReadonlySet<string>;
+  /** a previous run drawn dashed under the current one */
+  overlay?: RunData | null;
+  overlayLabel?: string;
+}
+
+/** Split a run into the chart panels; panels without series are left out. */
+export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {}): Panel[] {
+  const friction = new Set((scheme.devices ?? []).filter((d) => DEVICE_KINDS[d.kind].group === "friction").map((d) => d.id));
+  const focus = opts.focus && opts.focus.size ? opts.focus : null;
+  const panels = new Map<PanelId, Panel>();
+  const add = (source: RunData, name: string, overlay: boolean) => {
+    const where = panelOf(name, friction);
+    if (!where) return;
+    let p = panels.get(where.panel);
+    if (!p) { p = { id: where.panel, ...PANEL_META[where.panel], traces: [] }; panels.set(where.panel, p); }
+    const owner = seriesOwner(name);
+    const isLambda = seriesQuantity(name) === "lambda";
+    const t: Trace = {
+      name: overlay ? `${name} (${opts.overlayLabel ?? "previous"})` : name,
+      x: source.time,
+      y: source.series[name]!,
+      type: "scatter",
+      mode: "lines",
+      meta: owner,
+      legendgroup: owner,
+    };
+    if (where.y2) t.yaxis = "y2";
+    if (isLambda) { t.line = { shape: "hv", width: 1 }; t.fill = "tozeroy"; t.opacity = 0.35; }
+    if (overlay) { t.line = { ...(t.line ?? {}), dash: "dash", width: 1 }; t.opacity = 0.6; }
+    if (focus && !focus.has(owner)) t.visible = "legendonly";
+    p.traces.push(t);
+  };
+  for (const name of Object.keys(run.series)) add(run, name, false);
+  if (opts.overlay) for (const name of Object.keys(opts.overlay.series)) add(opts.overlay, name, true);
+  const order: PanelId[] = ["speeds", "moments", "clutches", "friction"];
+  return order.map((id) => panels.get(id)).filter((p): p is Panel => !!p && p.traces.length > 0);
+}
+
+export interface Shape { type: "line"; xref: "x"; yref: "paper"; x0: number; x1: number; y0: number; y1: number; line: { color: string; width: number; dash: "dot" } }
+export interface Annotation { x: number; y: number; xref: "x"; yref: "paper"; text: string; showarrow: false; textangle: "-90"; xanchor: "right"; yanchor: "top"; font: { size: number; color: string } }
+
+/** Lock/unlock events as vertical lines with a label, for every panel. */
+export function eventMarks(events: ResultEvent[]): { shapes: Shape[]; annotations: Annotation[] } {
+  const shapes: Shape[] = [], annotations: Annotation[] = [];
+  for (const e of events) {
+    const color = e.event === "lock" ? "#1a7f37" : "#c2410c";
+    shapes.push({ type: "line", xref: "x", yref: "paper", x0: e.time, x1: e.time, y0: 0, y1: 1, line: { color, width: 1, dash: "dot" } });
+    annotations.push({ x: e.time, y: 1, xref: "x", yref: "paper", text: `${e.device} ${e.event}`, showarrow: false, textangle: "-90", xanchor: "right", yanchor: "top", font: { size: 10, color } });
+  }
+  return { shapes, annotations };
+}
+
+/** CSV of a run (header `time,<series…>`), as the server writes it. */
+export function toCSV(run: RunData): string {
+  const names = Object.keys(run.series);
+  const lines = [["time", ...names].join(",")];
+  for (let i = 0; i < run.time.length; i++) {
+    const row = [String(run.time[i])];
+    for (const n of names) { const v = run.series[n]![i]; row.push(v === null || v === undefined ? "" : String(v)); }
+    lines.push(row.join(","));
+  }
+  return lines.join("\n") + "\n";
+}
+
+/** Series names that belong to one item (to toggle by clicking it on the canvas). */
+export function seriesOf(run: RunData, id: string): string[] {
+  return Object.keys(run.series).filter((n) => seriesOwner(n) === id);
+}
