@@ -69,7 +69,11 @@ Id = Annotated[str, Field(pattern=ID_PATTERN, description="Unique id")]
 class Mass(_Model):
     id: Id
     inertia: float = _f("Moment of inertia J (> 0)", "kg·m²")
-    omega0: float = _f("Initial angular speed", "rad/s", default=0.0)
+    omega0: float | None = _f(
+        "Initial angular speed; leave it out to let the mass follow its rigid neighbours",
+        "rad/s",
+        default=None,
+    )
     label: str | None = None
     x: float | None = None
     y: float | None = None

@@ -1,0 +1,308 @@
+"""Equations of one structural state: moments M_(j), internal moments (17), motion (19).
+
+A :class:`Model` is the scheme compiled to arrays. A :class:`Structure` is one vector
+of clutch states λ (0 locked, 1 slipping) with slip directions; its factorisation of
+the matrix a (16) is computed once and reused until λ changes (the paper's "SIMQB").
+
+State vector y = [ω (masses) | M_Y (elastic devices) | W_F (friction work per friction
+device) | W_ext, W_diss, W_conv (work of external moments, damping losses, converter loss)].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from vsdyn import signals
+from vsdyn.scheme import Scheme, SpeedCurveLoad, TorqueConverter, TorqueLoad
+from vsdyn.structure import SRM, build_srm, dependent_columns
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+INF = float("inf")
+
+
+class SimulationError(RuntimeError):
+    """A run cannot go on; the message names the devices and the time."""
+
+
+@dataclass
+class Structure:
+    """One structural state: λ per friction device and the slip direction s (±1)."""
+
+    lam: tuple[int, ...]
+    s: tuple[int, ...]
+    active: IntArray  # SRM columns that act as rigid constraints now
+    P: FloatArray  # omega_dot = P @ F     (n x n)
+    Q: FloatArray  # M_active  = Q @ F     (k x n)
+
+
+@dataclass
+class Model:
+    scheme: Scheme
+    srm: SRM
+    J: FloatArray
+    A: FloatArray
+    fric: list[int]  # SRM columns of friction devices (they come first)
+    fric_kind: list[str]
+    cap: FloatArray
+    static_factor: FloatArray
+    area: FloatArray  # friction area, nan where not given
+    eng: list[FloatArray]  # packed engagement signals
+    rigid: IntArray
+    elastic: IntArray
+    stiffness: FloatArray
+    damping: FloatArray
+    torque0: FloatArray
+    damper_mass: IntArray
+    damper_d: FloatArray
+    torque_mass: IntArray
+    torque_sig: list[FloatArray]
+    curve_mass: IntArray
+    curve_speed: list[FloatArray]
+    curve_torque: list[FloatArray]
+    curve_scale: list[FloatArray]
+    tc_ids: list[str]
+    tc_pump: IntArray
+    tc_turbine: IntArray
+    tc_i: list[FloatArray]
+    tc_lam: list[FloatArray]
+    tc_K: list[FloatArray]
+    breakpoints: list[float]
+    _cache: dict[tuple[int, ...], tuple[IntArray, FloatArray, FloatArray]] = field(
+        default_factory=dict
+    )
+
+    @property
+    def n(self) -> int:
+        return len(self.J)
+
+    @property
+    def n_elastic(self) -> int:
+        return len(self.elastic)
+
+    @property
+    def n_fric(self) -> int:
+        return len(self.fric)
+
+    @property
+    def size(self) -> int:
+        return self.n + self.n_elastic + self.n_fric + 3
+
+    def ids(self, cols: IntArray | list[int]) -> list[str]:
+        return [self.srm.devices[int(c)] for c in cols]
+
+    # --- structure ----------------------------------------------------------------
+
+    def structure(self, lam: tuple[int, ...], s: tuple[int, ...]) -> Structure:
+        """The factorised equations (17) for clutch states lam; cached per lam."""
+        if lam not in self._cache:
+            locked = [c for c, l_ in zip(self.fric, lam, strict=True) if l_ == 0]
+            active = np.array(locked + list(self.rigid), dtype=np.int64)
+            n = self.n
+            Jinv = 1.0 / self.J
+            if active.size == 0:
+                P = np.diag(Jinv)
+                Q = np.zeros((0, n))
+            else:
+                G = self.A[:, active]
+                JiG = G * Jinv[:, None]
+                a = G.T @ JiG  # a_ik (16) of the locked devices
+                try:
+                    cho = scipy.linalg.cho_factor(a)
+                    ok = np.all(np.isfinite(cho[0])) and _well_conditioned(cho[0])
+                except np.linalg.LinAlgError:
+                    ok = False
+                if not ok:
+                    groups = dependent_columns(G)
+                    names = sorted({self.srm.devices[int(active[c])] for g in groups for c in g})
+                    raise SimulationError(
+                        "locked devices "
+                        + ", ".join(names or self.ids(locked))
+                        + " over-constrain the scheme (their constraints are linearly dependent,"
+                        " a tie-up): the internal moments (17) are not determined"
+                    )
+                Q = scipy.linalg.cho_solve(cho, JiG.T)  # a^-1 G^T J^-1
+                P = np.diag(Jinv) - JiG @ Q
+            self._cache[lam] = (active, P, Q)
+        active, P, Q = self._cache[lam]
+        return Structure(lam=lam, s=s, active=active, P=P, Q=Q)
+
+    # --- moments ------------------------------------------------------------------
+
+    def static_capacity(self, t: float) -> FloatArray:
+        """Static friction capacity of each friction device now (inf for one-way clutches)."""
+        out = np.empty(self.n_fric)
+        for i, kind in enumerate(self.fric_kind):
+            if kind == "one_way_clutch":
+                out[i] = INF
+            else:
+                out[i] = self.cap[i] * max(signals.value(self.eng[i], t), 0.0)
+        return out * self.static_factor
+
+    def kinetic_capacity(self, t: float) -> FloatArray:
+        out = np.zeros(self.n_fric)
+        for i, kind in enumerate(self.fric_kind):
+            if kind != "one_way_clutch":
+                out[i] = self.cap[i] * max(signals.value(self.eng[i], t), 0.0)
+        return out
+
+    def moments(
+        self, t: float, y: FloatArray, st: Structure
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(F, M_active, M_friction, rel_elastic, powers) at (t, y).
+
+        F is M_(j) of (19) including slipping friction; powers = [P_ext, P_diss, P_conv].
+        """
+        n, e = self.n, self.n_elastic
+        omega = y[:n]
+        MY = y[n : n + e]
+        F = np.zeros(n)
+        p_ext = 0.0
+        for j, sig in zip(self.torque_mass, self.torque_sig, strict=True):
+            m = signals.value(sig, t)
+            F[j] += m
+            p_ext += m * omega[j]
+        for j, sp, tq, sc in zip(
+            self.curve_mass, self.curve_speed, self.curve_torque, self.curve_scale, strict=True
+        ):
+            m = signals.value(sc, t) * float(np.interp(omega[j], sp, tq))
+            F[j] += m
+            p_ext += m * omega[j]
+        # elastic moments (18): M = M_Y + d * relative speed, on the first link
+        rel = self.A[:, self.elastic].T @ omega
+        Mel = MY + self.damping * rel
+        F -= self.A[:, self.elastic] @ Mel
+        p_diss = float(np.sum(self.damping * rel * rel))
+        if self.damper_mass.size:
+            md = self.damper_d * omega[self.damper_mass]
+            np.subtract.at(F, self.damper_mass, md)
+            p_diss += float(np.sum(md * omega[self.damper_mass]))
+        p_conv = 0.0
+        for k in range(len(self.tc_ids)):
+            mp, mt = converter_moments(
+                omega[self.tc_pump[k]], omega[self.tc_turbine[k]],
+                self.tc_i[k], self.tc_lam[k], self.tc_K[k],
+            )
+            F[self.tc_pump[k]] -= mp
+            F[self.tc_turbine[k]] += mt
+            p_conv += mp * omega[self.tc_pump[k]] - mt * omega[self.tc_turbine[k]]
+        # slipping friction (20): M_F = capacity * engagement * s on the first link
+        Mf = np.zeros(self.n_fric)
+        if self.n_fric:
+            kin = self.kinetic_capacity(t)
+            for i, c in enumerate(self.fric):
+                if st.lam[i] == 1:
+                    Mf[i] = kin[i] * st.s[i]
+                    if Mf[i] != 0.0:
+                        F -= self.A[:, c] * Mf[i]
+        M = st.Q @ F  # internal moments (17)
+        return F, M, Mf, rel, np.array([p_ext, p_diss, p_conv])
+
+    def rhs(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
+        """dy/dt: (19), (18), friction work, energy accumulators."""
+        n, e = self.n, self.n_elastic
+        F, _, Mf, rel, powers = self.moments(t, y, st)
+        dy = np.empty(self.size)
+        dy[:n] = st.P @ F  # (19) with the internal moments eliminated
+        dy[n : n + e] = self.stiffness * rel
+        if self.n_fric:
+            slip = self.A[:, self.fric].T @ y[:n]
+            dy[n + e : n + e + self.n_fric] = Mf * slip
+        dy[-3:] = powers
+        return dy
+
+    def slip(self, y: FloatArray) -> FloatArray:
+        """Slip speed Δω = Σ A_jk ω_j of each friction device."""
+        out: FloatArray = self.A[:, self.fric].T @ y[: self.n]
+        return out
+
+    def device_moments(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
+        """Moment on the first link of every SRM column: internal (17), friction (20), M_Y."""
+        _, M, Mf, _, _ = self.moments(t, y, st)
+        out = np.zeros(len(self.srm.devices))
+        out[: self.n_fric] = Mf
+        out[st.active] = M
+        n = self.n
+        out[self.elastic] = y[n : n + self.n_elastic]
+        return out
+
+
+def _well_conditioned(chol: FloatArray) -> bool:
+    d = np.abs(np.diag(chol))
+    return bool(d.size == 0 or d.min() > 1e-7 * d.max())
+
+
+def converter_moments(
+    wp: float, wt: float, i_tab: FloatArray, lam_tab: FloatArray, K_tab: FloatArray
+) -> tuple[float, float]:
+    """Pump load and turbine moment of a torque converter (METHOD §7).
+
+    M_P = λ(i) ω_p |ω_p|, M_T = K(i) M_P, i = ω_t / ω_p (held at the table ends).
+    """
+    if wp == 0.0:
+        return 0.0, 0.0
+    i = wt / wp
+    mp = float(np.interp(i, i_tab, lam_tab)) * wp * abs(wp)
+    return mp, float(np.interp(i, i_tab, K_tab)) * mp
+
+
+def compile_model(scheme: Scheme) -> Model:
+    """Arrays of a valid scheme (call :func:`vsdyn.validate.require_valid` first)."""
+    srm = build_srm(scheme)
+    index = {m: j for j, m in enumerate(srm.masses)}
+    dev = {d.id: d for d in scheme.devices}
+    cols = list(range(len(srm.devices)))
+    fric = [c for c in cols if srm.groups[c] == "friction"]
+    rigid = [c for c in cols if srm.groups[c] == "rigid"]
+    elastic = [c for c in cols if srm.groups[c] == "elastic"]
+    fd = [dev[srm.devices[c]] for c in fric]
+    ed = [dev[srm.devices[c]] for c in elastic]
+    dampers = [d for d in scheme.devices if d.kind == "damper"]
+    tcs = [d for d in scheme.devices if isinstance(d, TorqueConverter)]
+    tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
+    cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
+
+    def arr(xs: list[float]) -> FloatArray:
+        return np.array(xs, dtype=float)
+
+    eng = [signals.pack(getattr(d, "engagement", 1.0)) for d in fd]
+    bps: set[float] = set()
+    for p in eng + [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]:
+        bps.update(signals.breakpoints(p))
+    return Model(
+        scheme=scheme,
+        srm=srm,
+        J=srm.inertia.copy(),
+        A=srm.A,
+        fric=fric,
+        fric_kind=[d.kind for d in fd],
+        cap=arr([getattr(d, "capacity", 0.0) for d in fd]),
+        static_factor=arr([getattr(d, "static_factor", 1.0) for d in fd]),
+        area=arr([getattr(d, "friction_area", None) or np.nan for d in fd]),
+        eng=eng,
+        rigid=np.array(rigid, dtype=np.int64),
+        elastic=np.array(elastic, dtype=np.int64),
+        stiffness=arr([d.stiffness for d in ed]),  # type: ignore[union-attr]
+        damping=arr([d.damping for d in ed]),  # type: ignore[union-attr]
+        torque0=arr([d.torque0 for d in ed]),  # type: ignore[union-attr]
+        damper_mass=np.array([index[d.links[0]] for d in dampers], dtype=np.int64),
+        damper_d=arr([d.damping for d in dampers]),  # type: ignore[union-attr]
+        torque_mass=np.array([index[ld.mass] for ld in tl], dtype=np.int64),
+        torque_sig=[signals.pack(ld.torque) for ld in tl],
+        curve_mass=np.array([index[ld.mass] for ld in cl], dtype=np.int64),
+        curve_speed=[arr(ld.speed) for ld in cl],
+        curve_torque=[arr(ld.torque) for ld in cl],
+        curve_scale=[signals.pack(ld.scale) for ld in cl],
+        tc_ids=[d.id for d in tcs],
+        tc_pump=np.array([index[d.links[0]] for d in tcs], dtype=np.int64),
+        tc_turbine=np.array([index[d.links[1]] for d in tcs], dtype=np.int64),
+        tc_i=[arr(d.speed_ratio) for d in tcs],
+        tc_lam=[arr(d.pump_coefficient) for d in tcs],
+        tc_K=[arr(d.torque_ratio) for d in tcs],
+        breakpoints=sorted(bps),
+    )

@@ -1,0 +1,265 @@
+"""Structure of a scheme: the structure-distribution matrix (SRM), the constants a_ik,
+and the linear algebra of rigid constraints (rank, redundancy, projections).
+
+Columns are in the paper's order (METHOD §2): friction devices (clutches, brakes,
+one-way clutches), then constant-structure rigid devices, then elastic devices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vsdyn.scheme import (
+    ELASTIC_KINDS,
+    FRICTION_KINDS,
+    RIGID_KINDS,
+    Differential,
+    Gear,
+    Scheme,
+    SpringDamper,
+)
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+# relative tolerance of rank decisions on (scaled) constraint matrices
+RANK_TOL = 1e-9
+
+GROUP_OF = {k: "friction" for k in FRICTION_KINDS} | {k: "rigid" for k in RIGID_KINDS}
+GROUP_OF |= {k: "elastic" for k in ELASTIC_KINDS}
+
+
+def coefficients(device: Any) -> list[float]:
+    """SRM coefficients of a device's links (METHOD §2 table)."""
+    if isinstance(device, Gear):
+        return [1.0, -device.ratio]
+    if isinstance(device, Differential):
+        return [1.0, -device.ratio, -(1.0 - device.ratio)]
+    if isinstance(device, SpringDamper):
+        return [1.0, -device.ratio]
+    if device.kind == "brake":
+        return [1.0]
+    return [1.0, -1.0]
+
+
+@dataclass
+class SRM:
+    """The structure-distribution matrix A (rows masses, columns devices) and a_ik (16)."""
+
+    masses: list[str]
+    devices: list[str]
+    kinds: list[str]
+    groups: list[str]
+    A: FloatArray
+    inertia: FloatArray
+
+    @property
+    def a_devices(self) -> list[str]:
+        return [d for d, g in zip(self.devices, self.groups, strict=True) if g != "elastic"]
+
+    @property
+    def a(self) -> FloatArray:
+        """a_ik = sum_j A_ji A_jk / J_j over friction and rigid columns (16)."""
+        cols = [i for i, g in enumerate(self.groups) if g != "elastic"]
+        G = self.A[:, cols]
+        result: FloatArray = G.T @ (G / self.inertia[:, None])
+        return result
+
+    def column(self, device: str) -> FloatArray:
+        col: FloatArray = self.A[:, self.devices.index(device)]
+        return col
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "masses": self.masses,
+            "devices": self.devices,
+            "kinds": self.kinds,
+            "groups": self.groups,
+            "A": self.A.tolist(),
+            "a_devices": self.a_devices,
+            "a": self.a.tolist(),
+        }
+
+    def table(self, digits: int = 4) -> str:
+        """The SRM and a_ik as aligned text tables, as in the paper."""
+        return _table(self.masses, self.devices, self.A, digits, "mass") + "\n\n" + _table(
+            self.a_devices, self.a_devices, self.a, digits, "a_ik"
+        )
+
+
+def _fmt(x: float, digits: int) -> str:
+    if x == 0.0:
+        return ""
+    return f"{x:.{digits}g}"
+
+
+def _table(rows: list[str], cols: list[str], M: FloatArray, digits: int, corner: str) -> str:
+    cells = [[corner, *cols]] + [
+        [r, *(_fmt(float(M[i, k]), digits) for k in range(len(cols)))] for i, r in enumerate(rows)
+    ]
+    widths = [max(len(row[c]) for row in cells) for c in range(len(cells[0]))]
+    lines = [" | ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)) for row in cells]
+    lines.insert(1, "-+-".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def build_srm(scheme: Scheme) -> SRM:
+    """SRM of a scheme whose links are known to be valid (see :func:`vsdyn.validate`)."""
+    masses = [m.id for m in scheme.masses]
+    index = {m: j for j, m in enumerate(masses)}
+    order = {"friction": 0, "rigid": 1, "elastic": 2}
+    cols = sorted(
+        (d for d in scheme.devices if d.kind in GROUP_OF), key=lambda d: order[GROUP_OF[d.kind]]
+    )
+    A = np.zeros((len(masses), len(cols)))
+    for k, d in enumerate(cols):
+        for link, coef in zip(d.links, coefficients(d), strict=True):
+            A[index[link], k] += coef
+    inertia = np.array([m.inertia for m in scheme.masses], dtype=float)
+    return SRM(
+        masses=masses,
+        devices=[d.id for d in cols],
+        kinds=[d.kind for d in cols],
+        groups=[GROUP_OF[d.kind] for d in cols],
+        A=A,
+        inertia=inertia,
+    )
+
+
+def srm(scheme: Any) -> SRM:
+    """The SRM of a scheme (path, dict, model or example name); raises if the scheme is invalid."""
+    from vsdyn.scheme import load_scheme
+    from vsdyn.validate import require_valid
+
+    s = load_scheme(scheme)
+    require_valid(s)
+    return build_srm(s)
+
+
+# --- rigid constraints ---------------------------------------------------------------
+
+
+def _null_space(M: FloatArray) -> FloatArray:
+    """Orthonormal basis of the null space of M (columns)."""
+    if M.shape[1] == 0:
+        return np.zeros((0, 0))
+    if M.shape[0] == 0:
+        return np.eye(M.shape[1])
+    _, s, vt = np.linalg.svd(M)
+    tol = RANK_TOL * max(M.shape) * (s[0] if s.size else 0.0)
+    rank = int(np.sum(s > tol))
+    basis: FloatArray = vt[rank:].T
+    return basis
+
+
+def dependent_columns(G: FloatArray) -> list[list[int]]:
+    """Groups of columns of G that are linearly dependent (redundant constraints).
+
+    Each group is the support of one null-space vector of G (after a reduction that
+    makes the supports small), so the groups name the devices that over-constrain.
+    """
+    scale = np.linalg.norm(G, axis=0)
+    scale[scale == 0] = 1.0
+    N = _null_space(G / scale)
+    if N.size == 0:
+        return []
+    # reduced row echelon form of N^T: sparse null vectors
+    R = N.T.copy()
+    r = 0
+    for c in range(R.shape[1]):
+        if r >= R.shape[0]:
+            break
+        p = r + int(np.argmax(np.abs(R[r:, c])))
+        if abs(R[p, c]) < 1e-9:
+            continue
+        R[[r, p]] = R[[p, r]]
+        R[r] /= R[r, c]
+        for i in range(R.shape[0]):
+            if i != r:
+                R[i] -= R[i, c] * R[r]
+        r += 1
+    groups = [sorted(int(i) for i in np.flatnonzero(np.abs(row) > 1e-8)) for row in R[:r]]
+    return [g for g in groups if g]
+
+
+def immobilised_masses(G: FloatArray) -> list[int]:
+    """Masses whose speed the constraints G^T omega = 0 force to zero."""
+    n = G.shape[0]
+    if G.shape[1] == 0:
+        return []
+    N = _null_space(G.T)  # allowed speeds
+    if N.size == 0:
+        return list(range(n))
+    return [j for j in range(n) if np.linalg.norm(N[j]) < 1e-8]
+
+
+def project_speeds(omega: FloatArray, J: FloatArray, G: FloatArray) -> FloatArray:
+    """Momentum-preserving projection onto G^T omega = 0 (METHOD §4):
+    omega+ = omega - J^-1 G (G^T J^-1 G)^+ G^T omega."""
+    if G.shape[1] == 0:
+        return omega.copy()
+    JiG = G / J[:, None]
+    a = G.T @ JiG
+    lam = np.linalg.lstsq(a, G.T @ omega, rcond=None)[0]
+    out: FloatArray = omega - JiG @ lam
+    return out
+
+
+def kinetic_energy(omega: FloatArray, J: FloatArray) -> float:
+    return float(0.5 * np.sum(J * omega * omega))
+
+
+# weight of a mass whose initial speed is not given: it follows its rigid neighbours
+FOLLOW_WEIGHT = 1e-10
+
+
+def initially_locked(scheme: Scheme, srm_: SRM) -> list[int]:
+    """SRM columns of friction devices that start locked: engaged at t = 0 and with no slip
+    between the given speeds (a mass without omega0 takes its speed from the clutch)."""
+    from vsdyn.signals import pack, value
+
+    dev = {d.id: d for d in scheme.devices}
+    given = {m.id: m.omega0 for m in scheme.masses}
+    out = []
+    for k, (d_id, g) in enumerate(zip(srm_.devices, srm_.groups, strict=True)):
+        if g != "friction":
+            continue
+        d: Any = dev[d_id]
+        if d.kind != "one_way_clutch" and d.capacity * value(pack(d.engagement), 0.0) <= 0:
+            continue
+        speeds = [given[m] for m in d.links]
+        if any(w is None for w in speeds):
+            out.append(k)
+            continue
+        slip = sum(c * float(w) for c, w in zip(coefficients(d), speeds, strict=True))  # type: ignore[arg-type]
+        if abs(slip) <= 1e-12 * (1.0 + sum(abs(float(w)) for w in speeds)):  # type: ignore[arg-type]
+            out.append(k)
+    return out
+
+
+def initial_speeds(scheme: Scheme, srm_: SRM, cols: list[int]) -> tuple[FloatArray, list[str]]:
+    """Initial speeds projected onto the constraints of SRM columns ``cols``.
+
+    Given speeds keep the momentum of each rigid fragment; masses without ``omega0``
+    follow. Returns the speeds and the devices whose constraints the given speeds broke.
+    """
+    J = srm_.inertia
+    given = np.array([m.omega0 is not None for m in scheme.masses])
+    omega = np.array([m.omega0 or 0.0 for m in scheme.masses], dtype=float)
+    if not cols:
+        return omega, []
+    G = srm_.A[:, cols]
+    weight = np.where(given, J, J * FOLLOW_WEIGHT)
+    new = project_speeds(omega, weight, G)
+    scale = 1.0 + float(np.max(np.abs(omega)))
+    # constraints broken by the given speeds alone: those whose masses all have speeds
+    broken = []
+    for c, k in enumerate(cols):
+        on = np.flatnonzero(G[:, c])
+        if given[on].all() and abs(float(G[:, c] @ omega)) > 1e-12 * scale:
+            broken.append(srm_.devices[k])
+    return new, broken

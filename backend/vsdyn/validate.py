@@ -1,0 +1,300 @@
+"""Regularity and structure checks, run before any solving (METHOD §1, §3).
+
+Each rule yields a :class:`Diagnostic` that names the path, the device and the rule.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from vsdyn.scheme import LINK_COUNT, Scheme, SchemeError
+from vsdyn.signals import signal_values
+from vsdyn.structure import (
+    build_srm,
+    dependent_columns,
+    immobilised_masses,
+    initial_speeds,
+    initially_locked,
+)
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    path: str
+    device: str | None
+    message: str
+    severity: Literal["error", "warning"] = "error"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "path": self.path,
+            "device": self.device,
+            "message": self.message,
+            "severity": self.severity,
+        }
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.message}"
+
+
+class SchemeInvalid(SchemeError):
+    """The scheme breaks a rule; ``diagnostics`` lists every error."""
+
+    def __init__(self, diagnostics: list[Diagnostic]):
+        self.diagnostics = diagnostics
+        first = diagnostics[0]
+        more = f" (and {len(diagnostics) - 1} more)" if len(diagnostics) > 1 else ""
+        super().__init__(f"{first}{more}")
+
+
+def _finite(x: float) -> bool:
+    return math.isfinite(x)
+
+
+def _num(path: str, dev: str | None, name: str, x: float | None, rule: str) -> Iterator[Diagnostic]:
+    """Range rules: 'finite', '>0', '>=0', '>=1', '!=0'."""
+    if x is None:
+        return
+    ok = _finite(x) and {
+        "finite": True,
+        ">0": x > 0,
+        ">=0": x >= 0,
+        ">=1": x >= 1,
+        "!=0": x != 0,
+    }[rule]
+    if not ok:
+        what = {"finite": "a finite number", ">0": "> 0", ">=0": ">= 0", ">=1": ">= 1"}.get(
+            rule, "finite and non-zero"
+        )
+        yield Diagnostic(f"{path}.{name}", dev, f"{name} must be {what} (got {x})")
+
+
+def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
+    if not all(_finite(v) for v in signal_values(sig)):
+        yield Diagnostic(path, dev, "signal values must be finite numbers")
+        return
+    table = getattr(sig, "table", None)
+    if table is not None and any(b[0] < a[0] for a, b in zip(table, table[1:], strict=False)):
+        yield Diagnostic(path, dev, "table times must not decrease")
+    sine = getattr(sig, "sine", None)
+    if sine is not None and sine.frequency < 0:
+        yield Diagnostic(f"{path}.sine.frequency", dev, "frequency must be >= 0")
+
+
+def _increasing(values: list[float]) -> bool:
+    return all(b > a for a, b in zip(values, values[1:], strict=False))
+
+
+def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
+    for i, m in enumerate(scheme.masses):
+        yield from _num(f"masses[{i}]", m.id, "omega0", m.omega0, "finite")
+    for i, d in enumerate(scheme.devices):
+        p = f"devices[{i}]"
+        k = d.kind
+        if k in ("gear",):
+            yield from _num(p, d.id, "ratio", d.ratio, "!=0")  # type: ignore[union-attr]
+        if k == "differential":
+            u = d.ratio  # type: ignore[union-attr]
+            yield from _num(p, d.id, "ratio", u, "!=0")
+            if u == 1.0:
+                yield Diagnostic(
+                    f"{p}.ratio", d.id, "ratio 1 leaves the carrier (link 3) out of the constraint"
+                )
+        if k in ("clutch", "brake"):
+            yield from _num(p, d.id, "capacity", d.capacity, ">=0")  # type: ignore[union-attr]
+            yield from _num(p, d.id, "static_factor", d.static_factor, ">=1")  # type: ignore[union-attr]
+            yield from _num(p, d.id, "friction_area", d.friction_area, ">0")  # type: ignore[union-attr]
+            yield from _signal(f"{p}.engagement", d.id, d.engagement)  # type: ignore[union-attr]
+        if k == "spring_damper":
+            yield from _num(p, d.id, "stiffness", d.stiffness, ">0")  # type: ignore[union-attr]
+            yield from _num(p, d.id, "damping", d.damping, ">=0")  # type: ignore[union-attr]
+            yield from _num(p, d.id, "ratio", d.ratio, "!=0")  # type: ignore[union-attr]
+            yield from _num(p, d.id, "torque0", d.torque0, "finite")  # type: ignore[union-attr]
+        if k == "damper":
+            yield from _num(p, d.id, "damping", d.damping, ">=0")  # type: ignore[union-attr]
+        if k == "torque_converter":
+            tc: Any = d
+            n = len(tc.speed_ratio)
+            if n < 2 or len(tc.pump_coefficient) != n or len(tc.torque_ratio) != n:
+                yield Diagnostic(
+                    f"{p}.speed_ratio",
+                    d.id,
+                    "speed_ratio, pump_coefficient and torque_ratio need equal lengths >= 2",
+                )
+            elif not all(map(_finite, tc.speed_ratio + tc.pump_coefficient + tc.torque_ratio)):
+                yield Diagnostic(f"{p}.speed_ratio", d.id, "table values must be finite")
+            elif not _increasing(tc.speed_ratio):
+                yield Diagnostic(f"{p}.speed_ratio", d.id, "speed_ratio must increase")
+            elif min(tc.pump_coefficient) < 0:
+                yield Diagnostic(f"{p}.pump_coefficient", d.id, "pump_coefficient must be >= 0")
+    for i, ld in enumerate(scheme.loads):
+        p = f"loads[{i}]"
+        if ld.kind == "torque":
+            yield from _signal(f"{p}.torque", ld.id, ld.torque)
+        else:
+            n = len(ld.speed)
+            if n < 1 or len(ld.torque) != n:
+                yield Diagnostic(
+                    f"{p}.speed", ld.id, "speed and torque need equal lengths >= 1"
+                )
+            elif not all(map(_finite, ld.speed + ld.torque)):
+                yield Diagnostic(f"{p}.speed", ld.id, "curve values must be finite")
+            elif not _increasing(ld.speed):
+                yield Diagnostic(f"{p}.speed", ld.id, "speed must increase")
+            yield from _signal(f"{p}.scale", ld.id, ld.scale)
+    s = scheme.simulation
+    yield from _num("simulation", None, "t_end", s.t_end, ">0")
+    yield from _num("simulation", None, "output_interval", s.output_interval, ">0")
+    yield from _num("simulation", None, "atol", s.atol, ">0")
+    yield from _num("simulation", None, "max_step", s.max_step, ">0")
+    if s.rtol is not None and not (_finite(s.rtol) and 0 < s.rtol < 1):
+        yield Diagnostic("simulation.rtol", None, f"rtol must be in (0, 1) (got {s.rtol})")
+    if (
+        s.output_interval is not None
+        and _finite(s.t_end)
+        and _finite(s.output_interval)
+        and s.output_interval > s.t_end > 0
+    ):
+        yield Diagnostic(
+            "simulation.output_interval", None, "output_interval must not exceed t_end"
+        )
+
+
+def _links(scheme: Scheme) -> Iterator[Diagnostic]:
+    """Ids, link counts, link targets, regularity (every end on a mass with J > 0)."""
+    seen: dict[str, str] = {}
+    items = (
+        [(f"masses[{i}]", m.id) for i, m in enumerate(scheme.masses)]
+        + [(f"devices[{i}]", d.id) for i, d in enumerate(scheme.devices)]
+        + [(f"loads[{i}]", ld.id) for i, ld in enumerate(scheme.loads)]
+    )
+    for path, ident in items:
+        if ident in seen:
+            yield Diagnostic(
+                f"{path}.id", ident, f"duplicate id '{ident}' (already used by {seen[ident]})"
+            )
+        else:
+            seen[ident] = path
+    masses = {m.id: m for m in scheme.masses}
+    attached: dict[str, list[str]] = {m: [] for m in masses}
+    for i, d in enumerate(scheme.devices):
+        want = LINK_COUNT[d.kind]
+        if len(d.links) != want:
+            yield Diagnostic(
+                f"devices[{i}].links",
+                d.id,
+                f"{d.kind} {d.id} needs {want} link{'s' if want > 1 else ''}, got {len(d.links)}",
+            )
+        for li, link in enumerate(d.links):
+            if link not in masses:
+                other = " (it is a device or load, not a mass)" if link in seen else ""
+                yield Diagnostic(
+                    f"devices[{i}].links[{li}]",
+                    d.id,
+                    f"{d.kind} {d.id} links to unknown mass '{link}'{other}",
+                )
+            else:
+                attached[link].append(d.id)
+        dup = {x for x in d.links if d.links.count(x) > 1}
+        if dup:
+            yield Diagnostic(
+                f"devices[{i}].links",
+                d.id,
+                f"{d.kind} {d.id} links mass {', '.join(sorted(dup))} twice; "
+                "each link must be a different mass",
+            )
+    for i, ld in enumerate(scheme.loads):
+        if ld.mass not in masses:
+            yield Diagnostic(f"loads[{i}].mass", ld.id, f"load {ld.id} acts on unknown mass '{ld.mass}'")
+    for i, m in enumerate(scheme.masses):
+        if not (_finite(m.inertia) and m.inertia > 0):
+            devs = attached[m.id]
+            on = f"; it carries {', '.join(devs)}" if devs else ""
+            yield Diagnostic(
+                f"masses[{i}].inertia",
+                m.id,
+                f"mass {m.id} has inertia {m.inertia}: every device end must sit on a mass with "
+                f"J > 0 (a regular scheme, paper Fig. 1) — a clutch or rigid device must join "
+                f"masses, not a massless end{on}",
+            )
+
+
+def _rigid_structure(scheme: Scheme) -> Iterator[Diagnostic]:
+    """Redundant or contradictory constant-structure rigid devices (shaft, gear, differential)."""
+    srm_ = build_srm(scheme)
+    rigid = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
+    if not rigid:
+        return
+    G = srm_.A[:, rigid]
+    path_of = {d.id: f"devices[{i}]" for i, d in enumerate(scheme.devices)}
+    for group in dependent_columns(G):
+        names = [srm_.devices[rigid[c]] for c in group]
+        yield Diagnostic(
+            path_of[names[0]],
+            names[0],
+            f"rigid devices {', '.join(names)} are redundant: their constraints are linearly "
+            "dependent (e.g. two shafts between the same masses, or a loop of gears) — remove one",
+        )
+    stuck = immobilised_masses(G)
+    if stuck:
+        cols = {
+            srm_.devices[rigid[c]] for c in range(len(rigid)) for j in stuck if G[j, c] != 0
+        }
+        names = sorted(cols)
+        yield Diagnostic(
+            path_of[names[0]],
+            names[0],
+            f"rigid devices {', '.join(names)} are contradictory: they allow masses "
+            f"{', '.join(srm_.masses[j] for j in stuck)} only to stand still "
+            "(e.g. a gear loop with inconsistent ratios)",
+        )
+
+
+def _initial_speeds(scheme: Scheme) -> Iterator[Diagnostic]:
+    """Warn when given initial speeds violate a rigid or initially locked device."""
+    srm_ = build_srm(scheme)
+    cols = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
+    cols += initially_locked(scheme, srm_)
+    new, broken = initial_speeds(scheme, srm_, cols)
+    if broken:
+        given = [m.omega0 or 0.0 for m in scheme.masses]
+        changed = [
+            f"{srm_.masses[j]}={new[j]:.6g}"
+            for j in range(len(new))
+            if abs(new[j] - given[j]) > 1e-9 * (1.0 + abs(given[j]))
+        ]
+        yield Diagnostic(
+            "masses",
+            broken[0],
+            f"initial speeds violate {', '.join(broken)}; projected momentum-preservingly onto "
+            f"the constraints: {', '.join(changed)} rad/s",
+            "warning",
+        )
+
+
+def validate(scheme: Any) -> list[Diagnostic]:
+    """Every diagnostic of a scheme: errors first, then warnings. Raises only for a wrong shape."""
+    from vsdyn.scheme import load_scheme
+
+    s = load_scheme(scheme)
+    diags = list(_links(s)) + list(_parameters(s))
+    if not any(d.severity == "error" for d in diags):
+        diags += list(_rigid_structure(s))
+    if not any(d.severity == "error" for d in diags):
+        diags += list(_initial_speeds(s))
+    diags.sort(key=lambda d: d.severity != "error")
+    return diags
+
+
+def require_valid(scheme: Scheme) -> list[Diagnostic]:
+    """Raise :class:`SchemeInvalid` if the scheme has errors; return its warnings."""
+    diags = validate(scheme)
+    errors = [d for d in diags if d.severity == "error"]
+    if errors:
+        raise SchemeInvalid(errors)
+    return diags
