@@ -1,0 +1,121 @@
+"""Request and response models of the HTTP API (they make the OpenAPI document)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from vsdyn.scheme import Scheme
+
+
+class Health(BaseModel):
+    status: Literal["ok"] = "ok"
+    version: str
+
+
+class ExampleInfo(BaseModel):
+    name: str = Field(description="Name to pass to GET /api/examples/{name}")
+    title: str = Field(description="The scheme's own name")
+    description: str
+
+
+class DiagnosticModel(BaseModel):
+    path: str = Field(description="Field path, e.g. devices[3].links")
+    device: str | None = Field(description="Device (or mass, load) id concerned, if any")
+    message: str
+    severity: Literal["error", "warning"]
+
+
+class ValidationReport(BaseModel):
+    valid: bool = Field(description="True when no diagnostic has severity 'error'")
+    diagnostics: list[DiagnosticModel]
+
+
+class ErrorBody(BaseModel):
+    """Every 4xx answer. ``detail`` is a text, or FastAPI's list of field errors for a
+    request of the wrong shape (each with ``loc``, ``msg``, ``type`` and our ``path``)."""
+
+    detail: str | list[dict[str, Any]]
+    message: str | None = Field(None, description="One-line summary naming the field or limit")
+    diagnostics: list[DiagnosticModel] = Field(
+        default_factory=list, description="Scheme diagnostics, when the scheme was at fault"
+    )
+
+
+class SRMModel(BaseModel):
+    masses: list[str] = Field(description="Row labels of A (mass ids), in the solver's order")
+    devices: list[str] = Field(description="Column labels of A (device ids)")
+    kinds: list[str] = Field(default_factory=list, description="Device kind of each column")
+    groups: list[str] = Field(description="Group of each column: friction, rigid or elastic")
+    A: list[list[float]] = Field(description="Structure-distribution matrix, masses x devices")
+    a_devices: list[str] = Field(description="Row and column labels of a_ik")
+    a: list[list[float]] = Field(description="Matrix a_ik of the internal-moment equations")
+
+
+class GearsRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    scheme: Scheme
+    input: str = Field(description="Input mass id")
+    output: str = Field(description="Output mass id")
+
+
+class EventModel(BaseModel):
+    time: float
+    device: str
+    event: Literal["lock", "unlock"]
+
+
+class SimulationResult(BaseModel):
+    time: list[float] = Field(description="Output times (s)")
+    series: dict[str, list[float | None]] = Field(
+        description="Series by name (omega.<mass>, torque.<device>, ...); null = not finite"
+    )
+    events: list[EventModel]
+    summary: dict[str, Any]
+    status: Literal["finished", "stopped"]
+    message: str
+    run_id: int | None = Field(None, description="Id of the stored run (when scheme_id given)")
+
+
+class StoredRunResult(SimulationResult):
+    scheme_id: int
+    created: datetime
+
+
+class SchemeCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1, max_length=200)
+    scheme: Scheme
+
+
+class SchemeUpdate(SchemeCreate):
+    version: int = Field(description="The version the client last read; stale -> 409")
+
+
+class SchemeRecord(BaseModel):
+    id: int
+    name: str
+    scheme: dict[str, Any] = Field(description="The scheme JSON (vsdyn.scheme/1)")
+    version: int
+    created: datetime
+    updated: datetime
+
+
+class SchemeListItem(BaseModel):
+    id: int
+    name: str
+    version: int
+    created: datetime
+    updated: datetime
+
+
+class RunInfo(BaseModel):
+    id: int
+    scheme_id: int
+    scheme_version: int = Field(description="Version of the stored scheme when the run was saved")
+    created: datetime
+    status: Literal["finished", "stopped"]
+    message: str
+    summary: dict[str, Any]

@@ -1,0 +1,81 @@
+"""POST /api/validate, /api/srm, /api/gears: checks and structure, no time integration."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, Depends, HTTPException
+
+import vsdyn
+from vsdyn.api.deps import example_scheme, get_settings, scheme_examples
+from vsdyn.api.errors import SCHEME_ERRORS
+from vsdyn.api.models import (
+    DiagnosticModel,
+    ErrorBody,
+    GearsRequest,
+    SRMModel,
+    ValidationReport,
+)
+from vsdyn.api.runner import check_limits
+from vsdyn.api.settings import Settings
+from vsdyn.scheme import Scheme
+
+router = APIRouter(tags=["analysis"])
+
+SchemeBody = Annotated[Scheme, Body(openapi_examples=scheme_examples())]
+ERRORS: dict[int | str, dict[str, Any]] = {
+    k: {**v, "model": ErrorBody} for k, v in SCHEME_ERRORS.items()
+}
+
+
+@router.post(
+    "/api/validate",
+    response_model=ValidationReport,
+    summary="Check a scheme; an invalid scheme is a valid request (200 with diagnostics)",
+    responses=ERRORS,
+)
+def validate(scheme: SchemeBody, settings: Annotated[Settings, Depends(get_settings)]) -> Any:
+    check_limits(scheme, settings)
+    diags = vsdyn.validate(scheme)
+    return ValidationReport(
+        valid=not any(d.severity == "error" for d in diags),
+        diagnostics=[DiagnosticModel(**d.to_dict()) for d in diags],
+    )
+
+
+@router.post(
+    "/api/srm",
+    response_model=SRMModel,
+    summary="The structure-distribution matrix A and a_ik, labelled, in the solver's order",
+    responses=ERRORS,
+)
+def srm(scheme: SchemeBody, settings: Annotated[Settings, Depends(get_settings)]) -> Any:
+    check_limits(scheme, settings)
+    # raises SchemeInvalid (-> 422 with the diagnostics) for an invalid scheme
+    return vsdyn.srm(scheme).to_dict()
+
+
+_gear_name, _gear_scheme = example_scheme()
+_masses = [m["id"] for m in _gear_scheme.get("masses", [])]
+GEARS_EXAMPLE: dict[str, Any] = {
+    "scheme": _gear_scheme,
+    "input": _masses[0] if _masses else "J1",
+    "output": _masses[-1] if _masses else "J2",
+}
+
+
+@router.post(
+    "/api/gears",
+    response_model=dict[str, Any],
+    summary="The gear table between an input and an output mass",
+    responses={**ERRORS, 501: {"model": ErrorBody, "description": "Not available yet"}},
+)
+def gears(
+    body: Annotated[GearsRequest, Body(openapi_examples={_gear_name: {"value": GEARS_EXAMPLE}})],
+    settings: Annotated[Settings, Depends(get_settings)],
+) -> Any:
+    check_limits(body.scheme, settings)
+    gear_table = getattr(vsdyn, "gear_table", None)
+    if gear_table is None:
+        raise HTTPException(501, "the gear table is not available in this version of vsdyn")
+    return gear_table(body.scheme, body.input, body.output).to_dict()

@@ -1,0 +1,258 @@
+"""WebSocket /api/simulate/ws: the result in chunks while the solver runs.
+
+Protocol (JSON text messages):
+
+client -> server, first: ``{"scheme": {...}, "scheme_id": optional int}``; any time later:
+``{"type": "cancel"}``.
+
+server -> client, in order: ``header`` (series names, t_end), then ``rows``, ``event`` and
+``progress`` messages, and last ``summary`` (status, message, summary, events, run_id); or
+``error`` (message, diagnostics) and the socket is closed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+from typing import Any
+
+import anyio
+import anyio.from_thread
+import anyio.to_thread
+import numpy as np
+from anyio.streams.memory import MemoryObjectReceiveStream, MemoryObjectSendStream
+from fastapi import APIRouter, WebSocket
+from pydantic import ValidationError
+from starlette.websockets import WebSocketState
+
+import vsdyn
+from vsdyn.api.deps import runner_of, settings_of, storage_of
+from vsdyn.api.routes.simulate import result_data
+from vsdyn.api.runner import LimitExceeded, check_limits
+from vsdyn.result import StepInfo
+from vsdyn.scheme import Scheme, validation_messages
+
+router = APIRouter()
+
+Message = dict[str, Any]
+
+
+class _BadRequest(Exception):
+    def __init__(self, message: str, diagnostics: list[dict[str, Any]] | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.diagnostics = diagnostics or []
+
+
+def _rows_json(rows: np.ndarray[Any, Any]) -> list[list[float | None]]:
+    if np.isfinite(rows).all():
+        out: list[list[float | None]] = rows.tolist()
+        return out
+    return [[v if math.isfinite(v) else None for v in row] for row in rows.tolist()]
+
+
+class _Batcher:
+    """Runs in the solver's thread: collects rows and sends a message at most every
+    ``interval`` seconds (the first at once), with events and progress in between."""
+
+    def __init__(self, out: MemoryObjectSendStream[Message], interval: float) -> None:
+        self.out = out
+        self.interval = interval
+        self.times: list[np.ndarray[Any, Any]] = []
+        self.rows: list[np.ndarray[Any, Any]] = []
+        self.last_send: float | None = None
+        self.t = 0.0
+        self.t_end = 0.0
+        self.broken = False
+
+    def _push(self, msg: Message) -> None:
+        try:
+            anyio.from_thread.run_sync(self.out.send_nowait, msg)
+        except (anyio.BrokenResourceError, anyio.ClosedResourceError):
+            self.broken = True
+
+    def pending_messages(self) -> list[Message]:
+        msgs: list[Message] = []
+        if self.times:
+            t = np.concatenate(self.times)
+            r = np.vstack(self.rows) if len(self.rows) > 1 else self.rows[0]
+            self.times, self.rows = [], []
+            msgs.append({"type": "rows", "time": _rows_json(t[None, :])[0], "rows": _rows_json(r)})
+        msgs.append({"type": "progress", "t": self.t, "t_end": self.t_end})
+        return msgs
+
+    def on_step(self, info: StepInfo) -> bool | None:
+        if self.broken:
+            return False
+        self.t, self.t_end = float(info.t), float(info.t_end)
+        if len(info.time):
+            self.times.append(np.asarray(info.time, dtype=float))
+            self.rows.append(np.asarray(info.rows, dtype=float).reshape(len(info.time), -1))
+        now = time.monotonic()
+        due = self.last_send is None or now - self.last_send >= self.interval
+        if info.events or (due and (self.times or self.last_send is not None)):
+            for msg in self.pending_messages():
+                self._push(msg)
+            for ev in info.events:
+                self._push({"type": "event", **ev.to_dict()})
+            self.last_send = now
+        return False if self.broken else None
+
+
+def _parse_first(text: str, max_bytes: int) -> tuple[Scheme, int | None]:
+    size = len(text.encode("utf-8"))
+    if size > max_bytes:
+        raise _BadRequest(
+            f"message of {size} bytes exceeds the limit of {max_bytes} bytes "
+            "(VSDYN_MAX_REQUEST_BYTES)"
+        )
+    try:
+        msg = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _BadRequest(
+            f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from exc
+    if not isinstance(msg, dict) or "scheme" not in msg:
+        raise _BadRequest('the first message must be {"scheme": {...}, "scheme_id": optional}')
+    sid = msg.get("scheme_id")
+    if sid is not None and (isinstance(sid, bool) or not isinstance(sid, int)):
+        raise _BadRequest("scheme_id: must be an integer or null")
+    try:
+        scheme = Scheme.model_validate(msg["scheme"])
+    except ValidationError as exc:
+        diags = [
+            {"path": p, "device": None, "message": m, "severity": "error"}
+            for p, m in validation_messages(exc)
+        ]
+        raise _BadRequest(f"{diags[0]['path']}: {diags[0]['message']}", diags) from exc
+    return scheme, sid
+
+
+@router.websocket("/api/simulate/ws")
+async def simulate_ws(ws: WebSocket) -> None:
+    settings, storage, runner = settings_of(ws), storage_of(ws), runner_of(ws)
+    await ws.accept()
+
+    async def send(msg: Message) -> bool:
+        try:
+            await ws.send_text(json.dumps(msg, allow_nan=False))
+            return True
+        except Exception:  # the client went away
+            return False
+
+    async def fail(message: str, diagnostics: list[dict[str, Any]] | None = None) -> None:
+        await send({"type": "error", "message": message, "diagnostics": diagnostics or []})
+        await _close(ws, 1008)
+
+    first = await ws.receive()
+    if first["type"] == "websocket.disconnect":
+        return
+    text = first.get("text")
+    if text is None:
+        raw = first.get("bytes") or b""
+        text = raw.decode("utf-8", "replace")
+    try:
+        scheme, scheme_id = _parse_first(text, settings.max_request_bytes)
+        check_limits(scheme, settings)
+        diags = await anyio.to_thread.run_sync(vsdyn.validate, scheme)
+        if any(d.severity == "error" for d in diags):
+            errors = [d for d in diags if d.severity == "error"]
+            raise _BadRequest(str(vsdyn.SchemeInvalid(errors)), [d.to_dict() for d in diags])
+        if scheme_id is not None and not await anyio.to_thread.run_sync(
+            storage.scheme_exists, scheme_id
+        ):
+            raise _BadRequest(f"scheme_id: no scheme with id {scheme_id}")
+        names = vsdyn.series_names(scheme)
+    except _BadRequest as exc:
+        await fail(exc.message, exc.diagnostics)
+        return
+    except (LimitExceeded, vsdyn.SchemeError) as exc:
+        await fail(str(exc))
+        return
+
+    if not await send({"type": "header", "series": names, "t_end": scheme.simulation.t_end}):
+        return
+
+    out: MemoryObjectSendStream[Message]
+    inbox: MemoryObjectReceiveStream[Message]
+    out, inbox = anyio.create_memory_object_stream[Message](math.inf)
+    stop = threading.Event()
+    batcher = _Batcher(out, settings.stream_interval)
+    recv_scope = anyio.CancelScope()
+
+    async def receiver() -> None:
+        with recv_scope:
+            while True:
+                msg = await ws.receive()
+                if msg["type"] == "websocket.disconnect":
+                    stop.set()
+                    return
+                try:
+                    data = json.loads(msg.get("text") or "null")
+                except json.JSONDecodeError:
+                    continue
+                if isinstance(data, dict) and data.get("type") == "cancel":
+                    stop.set()
+
+    async def producer() -> None:
+        final: Message
+        try:
+            result = await runner.run(scheme, on_step=batcher.on_step, stop=stop)
+            data = result_data(result)
+            final = {
+                "type": "summary",
+                "status": data["status"],
+                "message": data["message"],
+                "summary": data["summary"],
+                "events": data["events"],
+            }
+            if scheme_id is not None:
+                try:
+                    run = await anyio.to_thread.run_sync(storage.add_run, scheme_id, data)
+                    final["run_id"] = run.id
+                except LookupError:
+                    final["message"] = (final["message"] + "; " if final["message"] else "") + (
+                        f"not stored: scheme {scheme_id} was deleted"
+                    )
+            msgs = batcher.pending_messages() + [final]
+        except vsdyn.SchemeInvalid as exc:
+            msgs = [{"type": "error", "message": str(exc), "diagnostics": _diags(exc)}]
+        except (vsdyn.SimulationError, vsdyn.SchemeError) as exc:
+            msgs = [
+                {"type": "error", "message": f"the simulation failed: {exc}", "diagnostics": []}
+            ]
+        try:
+            for m in msgs:
+                out.send_nowait(m)
+        except (anyio.BrokenResourceError, anyio.ClosedResourceError):
+            pass
+        finally:
+            out.close()
+
+    ok = True
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(receiver)
+        tg.start_soon(producer)
+        async with inbox:
+            async for msg in inbox:
+                if not await send(msg):
+                    ok = False
+                    stop.set()
+                    break
+        recv_scope.cancel()
+    if ok:
+        await _close(ws, 1000)
+
+
+def _diags(exc: Exception) -> list[dict[str, Any]]:
+    return [d.to_dict() for d in getattr(exc, "diagnostics", [])]
+
+
+async def _close(ws: WebSocket, code: int) -> None:
+    if ws.application_state != WebSocketState.DISCONNECTED:
+        try:
+            await ws.close(code)
+        except Exception:
+            pass
