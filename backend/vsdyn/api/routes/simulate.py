@@ -70,12 +70,19 @@ async def simulate(
             with anyio.move_on_after(0.25):
                 await done.wait()
 
+    result: Result | None = None
+    failure: Exception | None = None
     async with anyio.create_task_group() as tg:
         tg.start_soon(watch_disconnect)
         try:
             result = await runner.run(scheme, stop=stop)
+        except Exception as exc:  # re-raised below, outside the task group's ExceptionGroup
+            failure = exc
         finally:
             done.set()
+    if failure is not None:
+        raise failure
+    assert result is not None
 
     data = result_data(result)
     if scheme_id is not None:

@@ -1,0 +1,173 @@
+"""WebSocket /api/simulate/ws: order, completeness, cancel, disconnect, concurrency."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import pytest
+from conftest import CLUTCH, clutch, long_run
+from fastapi.testclient import TestClient
+from starlette.testclient import WebSocketTestSession
+from starlette.websockets import WebSocketDisconnect
+
+
+def collect(ws: WebSocketTestSession) -> list[dict[str, Any]]:
+    msgs = []
+    while True:
+        m = ws.receive_json()
+        msgs.append(m)
+        if m["type"] in ("summary", "error"):
+            return msgs
+
+
+def check_order(msgs: list[dict[str, Any]]) -> None:
+    assert msgs[0]["type"] == "header"
+    assert msgs[-1]["type"] == "summary"
+    assert {m["type"] for m in msgs[1:-1]} <= {"rows", "event", "progress"}
+    last = -1.0
+    for m in msgs:
+        if m["type"] == "rows":
+            assert m["time"][0] > last and m["time"] == sorted(m["time"])
+            last = m["time"][-1]
+            assert len(m["rows"]) == len(m["time"])
+            assert all(len(r) == len(msgs[0]["series"]) for r in m["rows"])
+
+
+def concatenate(msgs: list[dict[str, Any]]) -> tuple[list[float], dict[str, list[Any]]]:
+    names = msgs[0]["series"]
+    time_: list[float] = []
+    series: dict[str, list[Any]] = {n: [] for n in names}
+    for m in msgs:
+        if m["type"] == "rows":
+            time_ += m["time"]
+            for row in m["rows"]:
+                for n, v in zip(names, row, strict=True):
+                    series[n].append(v)
+    return time_, series
+
+
+@pytest.mark.parametrize("scheme", [CLUTCH, "case3"])
+def test_stream_equals_post_result(client: TestClient, scheme: Any) -> None:
+    if isinstance(scheme, str):
+        scheme = client.get(f"/api/examples/{scheme}").json()
+    post = client.post("/api/simulate", json=scheme).json()
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": scheme})
+        msgs = collect(ws)
+    check_order(msgs)
+    header, summary = msgs[0], msgs[-1]
+    assert header["series"] == list(post["series"])
+    assert header["t_end"] == scheme["simulation"]["t_end"]
+    time_, series = concatenate(msgs)
+    assert time_ == post["time"]
+    assert series == post["series"]
+    events = [{k: m[k] for k in ("time", "device", "event")} for m in msgs if m["type"] == "event"]
+    assert events == post["events"] == summary["events"]
+    assert summary["status"] == "finished" and summary["status"] == post["status"]
+    assert set(summary["summary"]) == set(post["summary"])
+    assert any(m["type"] == "progress" for m in msgs)
+
+
+def test_stream_stores_run_with_scheme_id(client: TestClient) -> None:
+    sid = client.post("/api/schemes", json={"name": "c", "scheme": CLUTCH}).json()["id"]
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": CLUTCH, "scheme_id": sid})
+        msgs = collect(ws)
+    run_id = msgs[-1]["run_id"]
+    stored = client.get(f"/api/runs/{run_id}").json()
+    time_, series = concatenate(msgs)
+    assert stored["time"] == time_ and stored["series"] == series
+    assert [r["id"] for r in client.get(f"/api/schemes/{sid}/runs").json()] == [run_id]
+
+
+def test_stream_cancel(client: TestClient) -> None:
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": long_run()})
+        assert ws.receive_json()["type"] == "header"
+        first = ws.receive_json()
+        assert first["type"] in ("rows", "progress")
+        t0 = time.monotonic()
+        ws.send_json({"type": "cancel"})
+        msgs = collect(ws)
+        assert time.monotonic() - t0 < 3
+    summary = msgs[-1]
+    assert summary["type"] == "summary"
+    assert summary["status"] == "stopped"
+    assert "cancel" in summary["message"]
+
+
+def test_stream_disconnect_stops_the_solver(client: TestClient) -> None:
+    runner = client.app.state.runner  # type: ignore[attr-defined]
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": long_run()})
+        assert ws.receive_json()["type"] == "header"
+        ws.receive_json()
+        assert runner.active == 1
+    deadline = time.monotonic() + 5
+    while runner.active and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert runner.active == 0
+
+
+def test_stream_errors(client: TestClient) -> None:
+    bad = clutch()
+    bad["devices"][0]["links"] = ["J1", "J9"]
+    cases: list[Any] = [
+        ("not json", None),
+        ({"nothing": 1}, None),
+        ({"scheme": {"masses": "no"}}, "masses"),
+        ({"scheme": bad}, "devices[0]"),
+        ({"scheme": CLUTCH, "scheme_id": 12345}, None),
+        ({"scheme": clutch(t_end=1e9)}, None),
+    ]
+    for first, path in cases:
+        with client.websocket_connect("/api/simulate/ws") as ws:
+            if isinstance(first, str):
+                ws.send_text(first)
+            else:
+                ws.send_json(first)
+            m = ws.receive_json()
+            assert m["type"] == "error", first
+            assert m["message"]
+            if path:
+                assert m["diagnostics"] and m["diagnostics"][0]["path"].startswith(path)
+            with pytest.raises(WebSocketDisconnect):
+                ws.receive_json()
+
+
+def test_stream_first_chunk_is_fast(client: TestClient) -> None:
+    scheme = client.get("/api/examples/case3").json()
+    client.post("/api/simulate", json=scheme)  # compile / load the kernels first
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        t0 = time.monotonic()
+        ws.send_json({"scheme": scheme})
+        assert ws.receive_json()["type"] == "header"
+        while (m := ws.receive_json())["type"] != "rows":
+            pass
+        latency = time.monotonic() - t0
+        collect(ws)
+    assert m["time"][0] == 0.0
+    assert latency < 0.5  # ~ a few ms here; generous for a loaded CI machine
+
+
+def test_concurrent_streams_get_their_own_results(make_client) -> None:  # type: ignore[no-untyped-def]
+    c = make_client(max_concurrent_runs=2)
+    schemes = [clutch(t_end=t) for t in (0.5, 0.8, 1.0, 1.2)]
+    for s, cap in zip(schemes, (150.0, 100.0, 200.0, 120.0), strict=True):
+        s["devices"][0]["capacity"] = cap
+    expected = [c.post("/api/simulate", json=s).json() for s in schemes]
+    sockets = [c.websocket_connect("/api/simulate/ws") for _ in schemes]
+    sessions = [ws.__enter__() for ws in sockets]
+    try:
+        for ws, s in zip(sessions, schemes, strict=True):
+            ws.send_json({"scheme": s})
+        results = [collect(ws) for ws in sessions]
+    finally:
+        for ws in sockets:
+            ws.__exit__(None, None, None)
+    for msgs, exp in zip(results, expected, strict=True):
+        check_order(msgs)
+        time_, series = concatenate(msgs)
+        assert time_ == exp["time"]
+        assert series == exp["series"]
