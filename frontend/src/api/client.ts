@@ -2,13 +2,17 @@
 // OpenAPI types (schema.d.ts); the WebSocket protocol is not part of OpenAPI and is typed here.
 import type { paths } from "./schema";
 import type {
-  Diagnostic, ExampleInfo, GearsResponse, ResultEvent, RunInfo, RunRecord, Scheme, SchemeInfo,
+  Diagnostic, ErrorBody, ExampleInfo, GearsResponse, ResultEvent, RunInfo, RunRecord, Scheme, SchemeInfo,
   SchemeRecord, SRMResponse, ValidateResponse,
 } from "./types";
 
 export class ApiError extends Error {
-  constructor(readonly status: number, message: string, readonly detail: unknown = null) {
+  constructor(readonly status: number, message: string, readonly body: Partial<ErrorBody> | null = null) {
     super(message);
+  }
+  /** scheme diagnostics the server sent with the error (an invalid scheme), if any */
+  get diagnostics(): Diagnostic[] {
+    return this.body?.diagnostics ?? [];
   }
 }
 
@@ -33,8 +37,9 @@ async function request<T>(method: string, path: keyof paths | string, body?: Jso
   let data: unknown = null;
   try { data = text ? JSON.parse(text) : null; } catch { data = text; }
   if (!res.ok) {
-    const detail = data && typeof data === "object" && "detail" in data ? (data as { detail: unknown }).detail : data;
-    throw new ApiError(res.status, detailMessage(detail) ?? `${method} ${path}: HTTP ${res.status}`, detail);
+    const body = data && typeof data === "object" && !Array.isArray(data) ? (data as Partial<ErrorBody>) : null;
+    const msg = body?.message || detailMessage(body?.detail ?? data) || `${method} ${path}: HTTP ${res.status}`;
+    throw new ApiError(res.status, msg, body);
   }
   return data as T;
 }
@@ -48,14 +53,14 @@ export const api = {
   srm: (scheme: Scheme) => request<SRMResponse>("POST", "/api/srm", scheme),
   gears: (scheme: Scheme, input: string, output: string) => request<GearsResponse>("POST", "/api/gears", { scheme, input, output }),
   listSchemes: () => request<SchemeInfo[]>("GET", "/api/schemes"),
-  getScheme: (id: string) => request<SchemeRecord>("GET", `/api/schemes/${enc(id)}`),
+  getScheme: (id: number) => request<SchemeRecord>("GET", `/api/schemes/${enc(id)}`),
   createScheme: (name: string, scheme: Scheme) => request<SchemeRecord>("POST", "/api/schemes", { name, scheme }),
-  updateScheme: (id: string, name: string, scheme: Scheme, version: number) =>
+  updateScheme: (id: number, name: string, scheme: Scheme, version: number) =>
     request<SchemeRecord>("PUT", `/api/schemes/${enc(id)}`, { name, scheme, version }),
-  deleteScheme: (id: string) => request<unknown>("DELETE", `/api/schemes/${enc(id)}`),
-  runs: (schemeId: string) => request<RunInfo[]>("GET", `/api/schemes/${enc(schemeId)}/runs`),
-  run: (runId: string) => request<RunRecord>("GET", `/api/runs/${enc(runId)}`),
-  runCsvUrl: (runId: string) => `/api/runs/${enc(runId)}.csv`,
+  deleteScheme: (id: number) => request<unknown>("DELETE", `/api/schemes/${enc(id)}`),
+  runs: (schemeId: number) => request<RunInfo[]>("GET", `/api/schemes/${enc(schemeId)}/runs`),
+  run: (runId: number) => request<RunRecord>("GET", `/api/runs/${enc(runId)}`),
+  runCsvUrl: (runId: number) => `/api/runs/${enc(runId)}.csv`,
 };
 
 // --- WebSocket /api/simulate/ws ---------------------------------------------------------------
@@ -65,7 +70,7 @@ export type SimMessage =
   | { type: "rows"; time: number[]; rows: (number | null)[][] }
   | ({ type: "event" } & ResultEvent)
   | { type: "progress"; t: number; t_end: number }
-  | { type: "summary"; status: string; message?: string; summary?: Record<string, unknown>; events?: ResultEvent[]; run_id?: string | null }
+  | { type: "summary"; status: string; message?: string; summary?: Record<string, unknown>; events?: ResultEvent[]; run_id?: number | null }
   | { type: "error"; message: string; diagnostics?: Diagnostic[] };
 
 export interface SimHandlers {
@@ -79,7 +84,7 @@ export function simulateUrl(loc: Pick<Location, "protocol" | "host"> = window.lo
 }
 
 /** Start a streamed run. Returns a function that cancels it. */
-export function simulateStream(scheme: Scheme, schemeId: string | null, h: SimHandlers): () => void {
+export function simulateStream(scheme: Scheme, schemeId: number | null, h: SimHandlers): () => void {
   const ws = new WebSocket(simulateUrl());
   let finished = false;
   ws.onopen = () => ws.send(JSON.stringify(schemeId ? { scheme, scheme_id: schemeId } : { scheme }));

@@ -8,26 +8,8 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["ExampleInfo"][];
-                    };
-                };
-            };
-        };
+        /** The shipped example schemes */
+        get: operations["list_examples_api_examples_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -43,28 +25,8 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path: {
-                    name: string;
-                };
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["Scheme"];
-                    };
-                };
-            };
-        };
+        /** One shipped scheme (vsdyn.scheme/1 JSON) */
+        get: operations["get_example_api_examples__name__get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -82,30 +44,25 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        post: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody: {
-                content: {
-                    "application/json": components["schemas"]["GearsRequest"];
-                };
-            };
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["GearsResponse"];
-                    };
-                };
-            };
+        /** The gear table between an input and an output mass */
+        post: operations["gears_api_gears_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/health": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
         };
+        /** Liveness and version */
+        get: operations["health_api_health_get"];
+        put?: never;
+        post?: never;
         delete?: never;
         options?: never;
         head?: never;
@@ -119,28 +76,25 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path: {
-                    run_id: string;
-                };
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["RunRecord"];
-                    };
-                };
-            };
+        /** A stored run: the result as POST /api/simulate gave it */
+        get: operations["get_run_api_runs__run_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/runs/{run_id}.csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
         };
+        /** A stored run as CSV (time and every series) */
+        get: operations["get_run_csv_api_runs__run_id__csv_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -156,51 +110,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["SchemeInfo"][];
-                    };
-                };
-            };
-        };
+        /** The saved schemes, without their scheme JSON (fetch one by id for that) */
+        get: operations["list_schemes_api_schemes_get"];
         put?: never;
-        post: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody: {
-                content: {
-                    "application/json": components["schemas"]["SchemeCreate"];
-                };
-            };
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["SchemeRecord"];
-                    };
-                };
-            };
-        };
+        /** Save a scheme (version 1) */
+        post: operations["create_scheme_api_schemes_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -214,77 +128,13 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path: {
-                    scheme_id: string;
-                };
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["SchemeRecord"];
-                    };
-                };
-            };
-        };
-        put: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path: {
-                    scheme_id: string;
-                };
-                cookie?: never;
-            };
-            requestBody: {
-                content: {
-                    "application/json": components["schemas"]["SchemeUpdate"];
-                };
-            };
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["SchemeRecord"];
-                    };
-                };
-            };
-        };
+        /** One saved scheme */
+        get: operations["get_scheme_api_schemes__scheme_id__get"];
+        /** Replace a saved scheme; `version` must be the stored one (else 409) */
+        put: operations["update_scheme_api_schemes__scheme_id__put"];
         post?: never;
-        delete: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path: {
-                    scheme_id: string;
-                };
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": unknown;
-                    };
-                };
-            };
-        };
+        /** Delete a saved scheme and its runs */
+        delete: operations["delete_scheme_api_schemes__scheme_id__delete"];
         options?: never;
         head?: never;
         patch?: never;
@@ -297,28 +147,8 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path: {
-                    scheme_id: string;
-                };
-                cookie?: never;
-            };
-            requestBody?: never;
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["RunInfo"][];
-                    };
-                };
-            };
-        };
+        /** The stored runs of a saved scheme, oldest first */
+        get: operations["list_runs_api_schemes__scheme_id__runs_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -336,30 +166,11 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        post: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody: {
-                content: {
-                    "application/json": components["schemas"]["Scheme"];
-                };
-            };
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["SimulateResponse"];
-                    };
-                };
-            };
-        };
+        /**
+         * Run a simulation and answer with the whole result
+         * @description Runs in a worker thread, at most VSDYN_MAX_CONCURRENT_RUNS at once. A run past VSDYN_MAX_WALL_TIME is stopped and answered with status 'stopped' and a message. With `scheme_id` the run is stored under that saved scheme and `run_id` is set.
+         */
+        post: operations["simulate_api_simulate_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -375,30 +186,8 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        post: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody: {
-                content: {
-                    "application/json": components["schemas"]["Scheme"];
-                };
-            };
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["SRMResponse"];
-                    };
-                };
-            };
-        };
+        /** The structure-distribution matrix A and a_ik, labelled, in the solver's order */
+        post: operations["srm_api_srm_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -414,30 +203,8 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        post: {
-            parameters: {
-                query?: never;
-                header?: never;
-                path?: never;
-                cookie?: never;
-            };
-            requestBody: {
-                content: {
-                    "application/json": components["schemas"]["Scheme"];
-                };
-            };
-            responses: {
-                /** @description OK */
-                200: {
-                    headers: {
-                        [name: string]: unknown;
-                    };
-                    content: {
-                        "application/json": components["schemas"]["ValidateResponse"];
-                    };
-                };
-            };
-        };
+        /** Check a scheme; an invalid scheme is a valid request (200 with diagnostics) */
+        post: operations["validate_api_validate_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -464,7 +231,6 @@ export interface components {
             /**
              * Friction Area
              * @description Friction area; enables specific friction power and work
-             * @default null
              */
             friction_area?: number | null;
             /**
@@ -477,10 +243,7 @@ export interface components {
              * @enum {string}
              */
             kind: "brake";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
@@ -493,15 +256,9 @@ export interface components {
              * @default 1
              */
             static_factor?: number;
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
         /** Clutch */
@@ -520,7 +277,6 @@ export interface components {
             /**
              * Friction Area
              * @description Friction area; enables specific friction power and work
-             * @default null
              */
             friction_area?: number | null;
             /**
@@ -533,10 +289,7 @@ export interface components {
              * @enum {string}
              */
             kind: "clutch";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
@@ -549,15 +302,9 @@ export interface components {
              * @default 1
              */
             static_factor?: number;
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
         /** Damper */
@@ -577,32 +324,36 @@ export interface components {
              * @enum {string}
              */
             kind: "damper";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
              * @description Mass ids in the order that fixes the signs (METHOD §2)
              */
             links: string[];
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
-        Diagnostic: {
+        /** DiagnosticModel */
+        DiagnosticModel: {
+            /**
+             * Device
+             * @description Device (or mass, load) id concerned, if any
+             */
             device: string | null;
+            /** Message */
             message: string;
+            /**
+             * Path
+             * @description Field path, e.g. devices[3].links
+             */
             path: string;
-            /** @enum {string} */
+            /**
+             * Severity
+             * @enum {string}
+             */
             severity: "error" | "warning";
         };
         /** Differential */
@@ -617,10 +368,7 @@ export interface components {
              * @enum {string}
              */
             kind: "differential";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
@@ -632,26 +380,57 @@ export interface components {
              * @description Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)
              */
             ratio: number;
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
-        Event: {
+        /**
+         * ErrorBody
+         * @description Every 4xx answer. ``detail`` is a text, or FastAPI's list of field errors for a
+         *     request of the wrong shape (each with ``loc``, ``msg``, ``type`` and our ``path``).
+         */
+        ErrorBody: {
+            /** Detail */
+            detail: string | {
+                [key: string]: unknown;
+            }[];
+            /**
+             * Diagnostics
+             * @description Scheme diagnostics, when the scheme was at fault
+             */
+            diagnostics?: components["schemas"]["DiagnosticModel"][];
+            /**
+             * Message
+             * @description One-line summary naming the field or limit
+             */
+            message?: string | null;
+        };
+        /** EventModel */
+        EventModel: {
+            /** Device */
             device: string;
-            /** @enum {string} */
+            /**
+             * Event
+             * @enum {string}
+             */
             event: "lock" | "unlock";
+            /** Time */
             time: number;
         };
+        /** ExampleInfo */
         ExampleInfo: {
+            /** Description */
             description: string;
+            /**
+             * Name
+             * @description Name to pass to GET /api/examples/{name}
+             */
             name: string;
+            /**
+             * Title
+             * @description The scheme's own name
+             */
             title: string;
         };
         /** Gear */
@@ -666,10 +445,7 @@ export interface components {
              * @enum {string}
              */
             kind: "gear";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
@@ -681,31 +457,40 @@ export interface components {
              * @description Ratio u: omega_a = u omega_b
              */
             ratio: number;
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
-        GearRow: {
-            locked: string[];
-            note?: string;
-            ratio: number | null;
-        };
+        /** GearsRequest */
         GearsRequest: {
+            /**
+             * Input
+             * @description Input mass id
+             */
             input: string;
+            /**
+             * Output
+             * @description Output mass id
+             */
             output: string;
             scheme: components["schemas"]["Scheme"];
         };
-        GearsResponse: {
-            input: string;
-            output: string;
-            rows: components["schemas"]["GearRow"][];
+        /** Health */
+        Health: {
+            /**
+             * Status
+             * @default ok
+             * @constant
+             */
+            status?: "ok";
+            /** Version */
+            version: string;
+        };
+        /** HTTPValidationError */
+        HTTPValidationError: {
+            /** Detail */
+            detail?: components["schemas"]["ValidationError"][];
         };
         /** Mass */
         Mass: {
@@ -719,26 +504,16 @@ export interface components {
              * @description Moment of inertia J (> 0)
              */
             inertia: number;
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Omega0
-             * @description Initial angular speed
-             * @default 0
+             * @description Initial angular speed; leave it out to let the mass follow its rigid neighbours
              */
-            omega0?: number;
-            /**
-             * X
-             * @default null
-             */
+            omega0?: number | null;
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
         /** OneWayClutch */
@@ -753,47 +528,49 @@ export interface components {
              * @enum {string}
              */
             kind: "one_way_clutch";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
              * @description Mass ids in the order that fixes the signs (METHOD §2)
              */
             links: string[];
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
+        /** RunInfo */
         RunInfo: {
-            created?: string;
-            id: string;
-            scheme_id?: string | null;
-            status: string;
-            summary?: Record<string, never>;
-        };
-        RunRecord: {
-            created?: string;
-            id: string;
-            result: components["schemas"]["SimulateResponse"];
-            scheme_id?: string | null;
-            status: string;
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /** Id */
+            id: number;
+            /** Message */
+            message: string;
+            /** Scheme Id */
+            scheme_id: number;
+            /**
+             * Scheme Version
+             * @description Version of the stored scheme when the run was saved
+             */
+            scheme_version: number;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "finished" | "stopped";
+            /** Summary */
+            summary: {
+                [key: string]: unknown;
+            };
         };
         /** Scheme */
         Scheme: {
-            /**
-             * Description
-             * @default null
-             */
+            /** Description */
             description?: string | null;
             /** Devices */
             devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["SpringDamper"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
@@ -814,27 +591,66 @@ export interface components {
             name?: string;
             simulation: components["schemas"]["Simulation"];
         };
+        /** SchemeCreate */
         SchemeCreate: {
+            /** Name */
             name: string;
             scheme: components["schemas"]["Scheme"];
         };
-        SchemeInfo: {
-            id: string;
+        /** SchemeListItem */
+        SchemeListItem: {
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /** Id */
+            id: number;
+            /** Name */
             name: string;
-            updated?: string;
+            /**
+             * Updated
+             * Format: date-time
+             */
+            updated: string;
+            /** Version */
             version: number;
         };
+        /** SchemeRecord */
         SchemeRecord: {
-            created?: string;
-            id: string;
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /** Id */
+            id: number;
+            /** Name */
             name: string;
-            scheme: components["schemas"]["Scheme"];
-            updated?: string;
+            /**
+             * Scheme
+             * @description The scheme JSON (vsdyn.scheme/1)
+             */
+            scheme: {
+                [key: string]: unknown;
+            };
+            /**
+             * Updated
+             * Format: date-time
+             */
+            updated: string;
+            /** Version */
             version: number;
         };
+        /** SchemeUpdate */
         SchemeUpdate: {
-            name?: string;
+            /** Name */
+            name: string;
             scheme: components["schemas"]["Scheme"];
+            /**
+             * Version
+             * @description The version the client last read; stale -> 409
+             */
             version: number;
         };
         /** Shaft */
@@ -849,61 +665,38 @@ export interface components {
              * @enum {string}
              */
             kind: "shaft";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
              * @description Mass ids in the order that fixes the signs (METHOD §2)
              */
             links: string[];
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
-        };
-        SimulateResponse: {
-            events: components["schemas"]["Event"][];
-            message?: string;
-            series: {
-                [key: string]: (number | null)[];
-            };
-            status: string;
-            summary: Record<string, never>;
-            time: number[];
         };
         /** Simulation */
         Simulation: {
             /**
              * Atol
              * @description Absolute tolerance (default 1e-6)
-             * @default null
              */
             atol?: number | null;
             /**
              * Max Step
              * @description Largest step
-             * @default null
              */
             max_step?: number | null;
             /**
              * Output Interval
              * @description Output grid step (default t_end/1000)
-             * @default null
              */
             output_interval?: number | null;
             /**
              * Rtol
              * @description Relative tolerance (default 1e-6)
-             * @default null
              */
             rtol?: number | null;
             /**
@@ -911,6 +704,39 @@ export interface components {
              * @description End time (> 0)
              */
             t_end: number;
+        };
+        /** SimulationResult */
+        SimulationResult: {
+            /** Events */
+            events: components["schemas"]["EventModel"][];
+            /** Message */
+            message: string;
+            /**
+             * Run Id
+             * @description Id of the stored run (when scheme_id given)
+             */
+            run_id?: number | null;
+            /**
+             * Series
+             * @description Series by name (omega.<mass>, torque.<device>, ...); null = not finite
+             */
+            series: {
+                [key: string]: (number | null)[];
+            };
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "finished" | "stopped";
+            /** Summary */
+            summary: {
+                [key: string]: unknown;
+            };
+            /**
+             * Time
+             * @description Output times (s)
+             */
+            time: number[];
         };
         /** SineSignal */
         SineSignal: {
@@ -955,10 +781,7 @@ export interface components {
              * @enum {string}
              */
             kind: "speed_curve";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Mass
@@ -981,15 +804,9 @@ export interface components {
              * @description Moments at those speeds (piecewise linear, held at the ends)
              */
             torque: number[];
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
         /** SpringDamper */
@@ -1010,10 +827,7 @@ export interface components {
              * @enum {string}
              */
             kind: "spring_damper";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
@@ -1037,23 +851,47 @@ export interface components {
              * @default 0
              */
             torque0?: number;
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
-        SRMResponse: {
+        /** SRMModel */
+        SRMModel: {
+            /**
+             * A
+             * @description Matrix a_ik of the internal-moment equations
+             */
             a: number[][];
+            /**
+             * A
+             * @description Structure-distribution matrix, masses x devices
+             */
             A: number[][];
+            /**
+             * A Devices
+             * @description Row and column labels of a_ik
+             */
             a_devices: string[];
+            /**
+             * Devices
+             * @description Column labels of A (device ids)
+             */
             devices: string[];
-            groups: ("friction" | "rigid" | "elastic")[];
+            /**
+             * Groups
+             * @description Group of each column: friction, rigid or elastic
+             */
+            groups: string[];
+            /**
+             * Kinds
+             * @description Device kind of each column
+             */
+            kinds?: string[];
+            /**
+             * Masses
+             * @description Row labels of A (mass ids), in the solver's order
+             */
             masses: string[];
         };
         /** StepSignal */
@@ -1080,6 +918,46 @@ export interface components {
              */
             time: number;
         };
+        /** StoredRunResult */
+        StoredRunResult: {
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /** Events */
+            events: components["schemas"]["EventModel"][];
+            /** Message */
+            message: string;
+            /**
+             * Run Id
+             * @description Id of the stored run (when scheme_id given)
+             */
+            run_id?: number | null;
+            /** Scheme Id */
+            scheme_id: number;
+            /**
+             * Series
+             * @description Series by name (omega.<mass>, torque.<device>, ...); null = not finite
+             */
+            series: {
+                [key: string]: (number | null)[];
+            };
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "finished" | "stopped";
+            /** Summary */
+            summary: {
+                [key: string]: unknown;
+            };
+            /**
+             * Time
+             * @description Output times (s)
+             */
+            time: number[];
+        };
         /** TableSignal */
         TableSignal: {
             /**
@@ -1103,10 +981,7 @@ export interface components {
              * @enum {string}
              */
             kind: "torque_converter";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Links
@@ -1128,15 +1003,9 @@ export interface components {
              * @description Torque ratio K(i): turbine moment / pump moment
              */
             torque_ratio: number[];
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
         /** TorqueLoad */
@@ -1151,10 +1020,7 @@ export interface components {
              * @enum {string}
              */
             kind: "torque";
-            /**
-             * Label
-             * @default null
-             */
+            /** Label */
             label?: string | null;
             /**
              * Mass
@@ -1166,19 +1032,32 @@ export interface components {
              * @description External moment M_B over time
              */
             torque: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
-            /**
-             * X
-             * @default null
-             */
+            /** X */
             x?: number | null;
-            /**
-             * Y
-             * @default null
-             */
+            /** Y */
             y?: number | null;
         };
-        ValidateResponse: {
-            diagnostics: components["schemas"]["Diagnostic"][];
+        /** ValidationError */
+        ValidationError: {
+            /** Context */
+            ctx?: Record<string, never>;
+            /** Input */
+            input?: unknown;
+            /** Location */
+            loc: (string | number)[];
+            /** Message */
+            msg: string;
+            /** Error Type */
+            type: string;
+        };
+        /** ValidationReport */
+        ValidationReport: {
+            /** Diagnostics */
+            diagnostics: components["schemas"]["DiagnosticModel"][];
+            /**
+             * Valid
+             * @description True when no diagnostic has severity 'error'
+             */
             valid: boolean;
         };
     };
@@ -1189,4 +1068,743 @@ export interface components {
     pathItems: never;
 }
 export type $defs = Record<string, never>;
-export type operations = Record<string, never>;
+export interface operations {
+    list_examples_api_examples_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ExampleInfo"][];
+                };
+            };
+        };
+    };
+    get_example_api_examples__name__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    /**
+                     * @example {
+                     *       "format": "vsdyn.scheme/1",
+                     *       "name": "Case 3: two-speed planetary shift with clutch and brake (paper Fig. 9)",
+                     *       "description": "The paper's Fig. 9-10: clutch F1 (J1-J2), brake F2 (J2 to the ground), differential D (J1 sun, J2 ring, J3 carrier, u = -2) and an elastic shaft E with damper K (J3-J4) to the load mass J4. First gear: F2 holds the ring, so omega_1 = 3 omega_3. At t = 1 s the brake F2 is released (engagement 1 -> 0 over 0.1 s) while the clutch F1 engages (0 -> 1 over 0.15 s): F2 unlocks, F1 slips and then locks when J1 and J2 reach the same speed, giving direct drive omega_1 = omega_3. Watch lambda.F1 and lambda.F2 switch, the friction power of F1 during the slip and the oscillation of the elastic moment torque.E after each event.",
+                     *       "masses": [
+                     *         {
+                     *           "id": "J1",
+                     *           "inertia": 0.4,
+                     *           "label": "engine + sun",
+                     *           "x": 0,
+                     *           "y": 0
+                     *         },
+                     *         {
+                     *           "id": "J2",
+                     *           "inertia": 0.08,
+                     *           "label": "ring",
+                     *           "x": 250,
+                     *           "y": -150
+                     *         },
+                     *         {
+                     *           "id": "J3",
+                     *           "inertia": 0.3,
+                     *           "label": "carrier",
+                     *           "x": 250,
+                     *           "y": 150
+                     *         },
+                     *         {
+                     *           "id": "J4",
+                     *           "inertia": 6,
+                     *           "omega0": 0,
+                     *           "label": "load",
+                     *           "x": 550,
+                     *           "y": 150
+                     *         }
+                     *       ],
+                     *       "devices": [
+                     *         {
+                     *           "id": "F1",
+                     *           "links": [
+                     *             "J1",
+                     *             "J2"
+                     *           ],
+                     *           "x": 125,
+                     *           "y": -150,
+                     *           "capacity": 250,
+                     *           "engagement": {
+                     *             "table": [
+                     *               [
+                     *                 0,
+                     *                 0
+                     *               ],
+                     *               [
+                     *                 1,
+                     *                 0
+                     *               ],
+                     *               [
+                     *                 1.15,
+                     *                 1
+                     *               ]
+                     *             ]
+                     *           },
+                     *           "static_factor": 1.1,
+                     *           "friction_area": 0.02,
+                     *           "kind": "clutch"
+                     *         },
+                     *         {
+                     *           "id": "F2",
+                     *           "links": [
+                     *             "J2"
+                     *           ],
+                     *           "x": 380,
+                     *           "y": -150,
+                     *           "capacity": 400,
+                     *           "engagement": {
+                     *             "table": [
+                     *               [
+                     *                 0,
+                     *                 1
+                     *               ],
+                     *               [
+                     *                 1,
+                     *                 1
+                     *               ],
+                     *               [
+                     *                 1.1,
+                     *                 0
+                     *               ]
+                     *             ]
+                     *           },
+                     *           "static_factor": 1.1,
+                     *           "friction_area": 0.03,
+                     *           "kind": "brake"
+                     *         },
+                     *         {
+                     *           "id": "D",
+                     *           "links": [
+                     *             "J1",
+                     *             "J2",
+                     *             "J3"
+                     *           ],
+                     *           "x": 125,
+                     *           "y": 50,
+                     *           "kind": "differential",
+                     *           "ratio": -2
+                     *         },
+                     *         {
+                     *           "id": "E",
+                     *           "links": [
+                     *             "J3",
+                     *             "J4"
+                     *           ],
+                     *           "x": 400,
+                     *           "y": 150,
+                     *           "kind": "spring_damper",
+                     *           "stiffness": 3000,
+                     *           "damping": 4,
+                     *           "ratio": 1,
+                     *           "torque0": 0
+                     *         }
+                     *       ],
+                     *       "loads": [
+                     *         {
+                     *           "id": "MB1",
+                     *           "kind": "torque",
+                     *           "mass": "J1",
+                     *           "torque": 60,
+                     *           "x": 0,
+                     *           "y": 150
+                     *         },
+                     *         {
+                     *           "id": "MB4",
+                     *           "kind": "torque",
+                     *           "mass": "J4",
+                     *           "torque": -120,
+                     *           "x": 700,
+                     *           "y": 150
+                     *         }
+                     *       ],
+                     *       "simulation": {
+                     *         "t_end": 2,
+                     *         "output_interval": 0.002
+                     *       }
+                     *     }
+                     */
+                    "application/json": components["schemas"]["Scheme"];
+                };
+            };
+            /** @description No example of that name */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    gears_api_gears_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["GearsRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: unknown;
+                    };
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not available yet */
+            501: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    health_api_health_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Health"];
+                };
+            };
+        };
+    };
+    get_run_api_runs__run_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StoredRunResult"];
+                };
+            };
+            /** @description No stored run with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_run_csv_api_runs__run_id__csv_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                run_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description CSV */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/csv": string;
+                };
+            };
+            /** @description No stored run with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_schemes_api_schemes_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SchemeListItem"][];
+                };
+            };
+        };
+    };
+    create_scheme_api_schemes_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SchemeCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SchemeRecord"];
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    get_scheme_api_schemes__scheme_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scheme_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SchemeRecord"];
+                };
+            };
+            /** @description No saved scheme with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    update_scheme_api_schemes__scheme_id__put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scheme_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SchemeUpdate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SchemeRecord"];
+                };
+            };
+            /** @description No saved scheme with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Stale version: someone saved meanwhile */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    delete_scheme_api_schemes__scheme_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scheme_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description No saved scheme with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_runs_api_schemes__scheme_id__runs_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scheme_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RunInfo"][];
+                };
+            };
+            /** @description No saved scheme with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    simulate_api_simulate_post: {
+        parameters: {
+            query?: {
+                /** @description Store the run under this saved scheme */
+                scheme_id?: number | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["Scheme"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SimulationResult"];
+                };
+            };
+            /** @description scheme_id names no saved scheme */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    srm_api_srm_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["Scheme"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SRMModel"];
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    validate_api_validate_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["Scheme"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ValidationReport"];
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+}

@@ -1,30 +1,29 @@
-// Friendly names for the generated API types (schema.d.ts is generated: `npm run gen:api`).
-import type { components } from "./schema";
+// Friendly names for the generated API types. schema.d.ts is GENERATED (`npm run gen:api`);
+// every type here is read off an operation of it, so a renamed model on the server cannot drift.
+import type { components, paths } from "./schema";
 
-type S = components["schemas"];
-// FastAPI may split a model into "-Input"/"-Output" schemas; the editor works with the input form.
-type Pick2<A extends string, B extends string> = A extends keyof S ? S[A] : B extends keyof S ? S[B] : never;
+type Json<C> = C extends { content: { "application/json": infer R } } ? R : never;
+type Ok<Op> = Op extends { responses: { 200: infer R } } ? Json<R> : Op extends { responses: { 201: infer R } } ? Json<R> : never;
+type Body<Op> = Op extends { requestBody?: infer B } ? Json<NonNullable<B>> : never;
 
-export type Scheme = Pick2<"Scheme-Input", "Scheme">;
-export type Mass = S["Mass"];
+export type Scheme = Body<paths["/api/validate"]["post"]>;
+export type Mass = NonNullable<Scheme["masses"]>[number];
 export type Device = NonNullable<Scheme["devices"]>[number];
 export type Load = NonNullable<Scheme["loads"]>[number];
-export type Simulation = S["Simulation"];
-export type Signal = NonNullable<S["Clutch"]["engagement"]>;
-export type TableSignal = S["TableSignal"];
-export type StepSignal = S["StepSignal"];
-export type SineSignal = S["SineSignal"];
+export type Simulation = Scheme["simulation"];
+export type Signal = NonNullable<Extract<Device, { kind: "clutch" }>["engagement"]>;
 export type DeviceKind = Device["kind"];
 export type LoadKind = Load["kind"];
 
-export type ExampleInfo = S["ExampleInfo"];
-export type Diagnostic = S["Diagnostic"];
-export type ValidateResponse = S["ValidateResponse"];
-export type SRMResponse = S["SRMResponse"];
-export type GearsResponse = S["GearsResponse"];
-export type SimulateResponse = S["SimulateResponse"];
-export type SchemeRecord = S["SchemeRecord"];
-export type SchemeInfo = S["SchemeInfo"];
-export type RunInfo = S["RunInfo"];
-export type RunRecord = S["RunRecord"];
-export type ResultEvent = S["Event"];
+export type ExampleInfo = Ok<paths["/api/examples"]["get"]>[number];
+export type ValidateResponse = Ok<paths["/api/validate"]["post"]>;
+export type Diagnostic = ValidateResponse["diagnostics"][number];
+export type SRMResponse = Ok<paths["/api/srm"]["post"]>;
+export type GearsResponse = Ok<paths["/api/gears"]["post"]>;
+export type SimulateResponse = Ok<paths["/api/simulate"]["post"]>;
+export type SchemeRecord = Ok<paths["/api/schemes/{scheme_id}"]["get"]>;
+export type SchemeInfo = Ok<paths["/api/schemes"]["get"]>[number];
+export type RunInfo = Ok<paths["/api/schemes/{scheme_id}/runs"]["get"]>[number];
+export type RunRecord = Ok<paths["/api/runs/{run_id}"]["get"]>;
+export type ResultEvent = SimulateResponse["events"][number];
+export type ErrorBody = components["schemas"]["ErrorBody"];

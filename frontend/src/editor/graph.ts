@@ -6,9 +6,9 @@ import { DEVICE_KINDS, allIds } from "../scheme/catalog";
 
 export type ItemKind = "mass" | "device" | "load";
 
-export interface MassData { [k: string]: unknown; kind: "mass"; item: Mass }
-export interface DeviceData { [k: string]: unknown; kind: "device"; item: Device }
-export interface LoadData { [k: string]: unknown; kind: "load"; item: Load }
+export interface MassData { [k: string]: unknown; errors?: string[]; kind: "mass"; item: Mass }
+export interface DeviceData { [k: string]: unknown; errors?: string[]; kind: "device"; item: Device }
+export interface LoadData { [k: string]: unknown; errors?: string[]; kind: "load"; item: Load }
 export type NodeData = MassData | DeviceData | LoadData;
 
 export interface GraphNode {

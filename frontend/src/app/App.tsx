@@ -1,0 +1,350 @@
+// The application: toolbar, palette, canvas, properties, and the tabs below (results, SRM, gears).
+import { ReactFlowProvider } from "@xyflow/react";
+import { useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
+import { api, ApiError, simulateStream, type SimMessage } from "../api/client";
+import type { Diagnostic, ExampleInfo, RunInfo, Scheme, SchemeInfo } from "../api/types";
+import { Charts } from "../charts/Charts";
+import { buildPanels, RunAccumulator, toCSV, type RunData } from "../charts/data";
+import { addItem, Canvas } from "../editor/Canvas";
+import { duplicate, extract, fixPositions, itemOfPath } from "../editor/graph";
+import { Palette, type PaletteItem } from "../editor/Palette";
+import { Properties } from "../editor/Properties";
+import { emptyScheme } from "../scheme/catalog";
+import { historyReducer, initHistory, loadAutosave, writeAutosave } from "./history";
+import { GearView, SrmView } from "./SrmView";
+
+type Tab = "results" | "srm" | "gears" | "problems";
+type RunStatus = "idle" | "running" | "finished" | "stopped" | "error";
+interface RunView { status: RunStatus; message: string; fraction: number; t: number; revision: number; runId: number | null }
+interface PastRun { label: string; data: RunData }
+
+const saved = loadAutosave();
+
+function download(name: string, text: string, type: string): void {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = document.createElement("a");
+  a.href = url; a.download = name; a.click();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+const fileName = (s: Scheme) => (s.name || "scheme").replace(/[^\w.-]+/g, "_");
+
+/** Check an imported file: a `vsdyn.scheme/1` object with a simulation. */
+export function parseSchemeFile(text: string): Scheme {
+  let data: unknown;
+  try { data = JSON.parse(text); } catch (e) { throw new Error(`not JSON: ${(e as Error).message}`); }
+  if (!data || typeof data !== "object" || Array.isArray(data)) throw new Error("a scheme is a JSON object");
+  const o = data as Record<string, unknown>;
+  if (o.format !== undefined && o.format !== "vsdyn.scheme/1") throw new Error(`format: expected vsdyn.scheme/1, got ${JSON.stringify(o.format)}`);
+  if (!o.simulation || typeof o.simulation !== "object") throw new Error("simulation: required (with t_end)");
+  return { format: "vsdyn.scheme/1", ...(o as Scheme) };
+}
+
+export function App(): ReactElement {
+  const [hist, dispatch] = useReducer(historyReducer, saved?.scheme ?? emptyScheme(), (s) => initHistory(s));
+  const scheme = hist.scheme;
+  const [serverId, setServerId] = useState<number | null>(saved?.serverId ?? null);
+  const [serverVersion, setServerVersion] = useState<number | null>(saved?.serverVersion ?? null);
+  const [selected, setSelected] = useState<Set<string>>(new Set());
+  const [diagnostics, setDiagnostics] = useState<Diagnostic[]>([]);
+  const [valid, setValid] = useState<boolean | null>(null);
+  const [tab, setTab] = useState<Tab>("results");
+  const [dialog, setDialog] = useState<"examples" | "open" | null>(saved ? null : "examples");
+  const [notice, setNotice] = useState<string | null>(null);
+  const [run, setRun] = useState<RunView>({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null });
+  const [pastRuns, setPastRuns] = useState<PastRun[]>([]);
+  const [overlayKey, setOverlayKey] = useState("");
+  const [overlay, setOverlay] = useState<PastRun | null>(null);
+  const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
+  const [onlySelected, setOnlySelected] = useState(true);
+  const acc = useRef<RunAccumulator | null>(null);
+  const runScheme = useRef<Scheme>(scheme);
+  const cancel = useRef<(() => void) | null>(null);
+  const clip = useRef<Scheme | null>(null);
+  const redraw = useRef<number | null>(null);
+
+  const edit = useCallback((s: Scheme, coalesce?: string) => dispatch(coalesce ? { type: "edit", scheme: s, coalesce } : { type: "edit", scheme: s }), []);
+  const seal = useCallback(() => dispatch({ type: "seal" }), []);
+  const select = useCallback((ids: string[]) => setSelected((old) => (old.size === ids.length && ids.every((i) => old.has(i)) ? old : new Set(ids))), []);
+  const openScheme = useCallback((s: Scheme, id: number | null, version: number | null) => {
+    dispatch({ type: "reset", scheme: fixPositions(s) });
+    setServerId(id); setServerVersion(version); setSelected(new Set()); setPastRuns([]); setOverlay(null); setOverlayKey("");
+    acc.current = null;
+    setRun({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null });
+  }, []);
+
+  // autosave: a reload loses nothing
+  useEffect(() => {
+    const t = setTimeout(() => writeAutosave({ scheme, serverId, serverVersion }), 250);
+    return () => clearTimeout(t);
+  }, [scheme, serverId, serverVersion]);
+
+  // diagnostics from the server as the user edits
+  useEffect(() => {
+    let live = true;
+    const t = setTimeout(() => {
+      api.validate(scheme).then(
+        (r) => { if (live) { setDiagnostics(r.diagnostics); setValid(r.valid); } },
+        (e: unknown) => {
+          if (!live) return;
+          if (e instanceof ApiError && e.status === 422) {
+            const ds = e.diagnostics.length ? e.diagnostics : [{ path: "(scheme)", device: null, message: e.message, severity: "error" as const }];
+            setDiagnostics(ds); setValid(false);
+          } else { setDiagnostics([]); setValid(null); }
+        });
+    }, 200);
+    return () => { live = false; clearTimeout(t); };
+  }, [scheme]);
+
+  const errorsByItem = useMemo(() => {
+    const m = new Map<string, string[]>();
+    for (const d of diagnostics) {
+      const id = d.device ?? itemOfPath(scheme, d.path);
+      if (id) m.set(id, [...(m.get(id) ?? []), d.message]);
+    }
+    return m;
+  }, [diagnostics, scheme]);
+  const errorCount = diagnostics.filter((d) => d.severity === "error").length;
+  const firstError = diagnostics.find((d) => d.severity === "error");
+  const canRun = valid !== false && run.status !== "running" && (scheme.masses?.length ?? 0) > 0;
+  const whyNot = valid === false ? `Cannot run: ${errorCount} error${errorCount === 1 ? "" : "s"}${firstError ? ` — ${firstError.device ? `${firstError.device}: ` : ""}${firstError.message}` : ""}` : (scheme.masses?.length ?? 0) === 0 ? "Cannot run: the scheme has no masses" : "";
+
+  // --- running -----------------------------------------------------------------------------
+  const scheduleRedraw = useCallback(() => {
+    if (redraw.current !== null) return;
+    redraw.current = window.setTimeout(() => {
+      redraw.current = null;
+      const a = acc.current;
+      if (a) setRun((r) => ({ ...r, fraction: a.fraction, t: a.t, revision: a.revision }));
+    }, 120);
+  }, []);
+
+  const start = useCallback(() => {
+    if (!canRun) return;
+    const a = new RunAccumulator();
+    const previous = acc.current;
+    if (previous && previous.time.length) setPastRuns((p) => [...p, { label: `run ${p.length + 1}`, data: previous.data() }]);
+    acc.current = a;
+    runScheme.current = scheme;
+    setTab("results");
+    setRun({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null });
+    cancel.current = simulateStream(scheme, serverId, {
+      onMessage: (m: SimMessage) => {
+        switch (m.type) {
+          case "header": a.header(m.series, m.t_end); setRun((r) => ({ ...r, message: "Running" })); break;
+          case "rows": a.rows(m.time, m.rows); break;
+          case "event": a.event({ time: m.time, device: m.device, event: m.event }); break;
+          case "progress": a.progress(m.t, m.t_end); break;
+          case "summary":
+            setRun((r) => ({ ...r, status: m.status === "finished" ? "finished" : "stopped", message: m.message || m.status, runId: m.run_id ?? null, fraction: m.status === "finished" ? 1 : a.fraction, t: a.t, revision: a.revision + 1 }));
+            break;
+          case "error":
+            setRun((r) => ({ ...r, status: "error", message: m.message }));
+            if (m.diagnostics?.length) { setDiagnostics(m.diagnostics); setValid(false); }
+            break;
+        }
+        scheduleRedraw();
+      },
+      onClose: (clean, reason) => {
+        cancel.current = null;
+        if (!clean) setRun((r) => (r.status === "running" ? { ...r, status: "error", message: `The connection closed: ${reason}` } : r));
+      },
+    });
+  }, [canRun, scheme, serverId, scheduleRedraw]);
+
+  const stop = useCallback(() => { cancel.current?.(); setRun((r) => ({ ...r, message: "Stopping…" })); }, []);
+
+  useEffect(() => {
+    if (serverId === null) { setServerRuns([]); return; }
+    api.runs(serverId).then(setServerRuns, () => setServerRuns([]));
+  }, [serverId, run.runId]);
+
+  const chooseOverlay = useCallback((key: string) => {
+    setOverlayKey(key);
+    if (!key) { setOverlay(null); return; }
+    if (key.startsWith("s:")) { const p = pastRuns[Number(key.slice(2))]; setOverlay(p ?? null); return; }
+    const id = Number(key.slice(2));
+    api.run(id).then((r) => setOverlay({ label: `saved run ${id}`, data: { time: r.time, series: r.series, events: r.events } }), (e: unknown) => setNotice(String(e)));
+  }, [pastRuns]);
+
+  const runData = useMemo(() => acc.current?.data() ?? null, [run.revision]); // eslint-disable-line react-hooks/exhaustive-deps
+  const focus = useMemo(() => (onlySelected ? selected : new Set<string>()), [onlySelected, selected]);
+  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "" }) : []), [runData, focus, overlay]);
+
+  // --- saving, files -----------------------------------------------------------------------
+  const save = useCallback(async () => {
+    try {
+      const name = scheme.name || "Untitled";
+      const rec = serverId !== null && serverVersion !== null ? await api.updateScheme(serverId, name, scheme, serverVersion) : await api.createScheme(name, scheme);
+      setServerId(rec.id); setServerVersion(rec.version);
+      setNotice(`Saved on the server as #${rec.id} "${rec.name}", version ${rec.version}`);
+    } catch (e) {
+      if (e instanceof ApiError && e.status === 409) setNotice("Not saved: the scheme was changed on the server since you opened it. Open it again, or use Save as new.");
+      else if (e instanceof ApiError && e.status === 404) { setServerId(null); setServerVersion(null); setNotice("Not saved: the scheme is gone from the server; Save again to store it as new."); }
+      else setNotice(`Not saved: ${e instanceof Error ? e.message : String(e)}`);
+    }
+  }, [scheme, serverId, serverVersion]);
+  const saveAsNew = useCallback(() => { setServerId(null); setServerVersion(null); void api.createScheme(scheme.name || "Untitled", scheme).then((r) => { setServerId(r.id); setServerVersion(r.version); setNotice(`Saved as #${r.id}`); }, (e: unknown) => setNotice(String(e))); }, [scheme]);
+
+  const fileInput = useRef<HTMLInputElement>(null);
+  const importFile = useCallback(async (f: File) => {
+    try { openScheme(parseSchemeFile(await f.text()), null, null); setNotice(`Imported ${f.name}`); }
+    catch (e) { setNotice(`Cannot import ${f.name}: ${(e as Error).message}`); }
+  }, [openScheme]);
+
+  // --- keyboard ----------------------------------------------------------------------------
+  useEffect(() => {
+    const onKey = (e: KeyboardEvent) => {
+      const t = e.target as HTMLElement | null;
+      if (t && (t.tagName === "INPUT" || t.tagName === "TEXTAREA" || t.tagName === "SELECT" || t.isContentEditable)) return;
+      const mod = e.ctrlKey || e.metaKey;
+      if (!mod) return;
+      const k = e.key.toLowerCase();
+      if (k === "z" && !e.shiftKey) { dispatch({ type: "undo" }); e.preventDefault(); }
+      else if ((k === "z" && e.shiftKey) || k === "y") { dispatch({ type: "redo" }); e.preventDefault(); }
+      else if (k === "c" && selected.size) { clip.current = extract(fixPositions(scheme), selected); e.preventDefault(); }
+      else if (k === "v" && clip.current) { const r = duplicate(scheme, clip.current); edit(r.scheme); setSelected(new Set(r.ids)); e.preventDefault(); }
+      else if (k === "a") { setSelected(new Set([...(scheme.masses ?? []), ...(scheme.devices ?? []), ...(scheme.loads ?? [])].map((x) => x.id))); e.preventDefault(); }
+    };
+    window.addEventListener("keydown", onKey);
+    return () => window.removeEventListener("keydown", onKey);
+  }, [scheme, selected, edit]);
+
+  const addFromPalette = useCallback((p: PaletteItem) => {
+    const n = (scheme.masses?.length ?? 0) + (scheme.devices?.length ?? 0) + (scheme.loads?.length ?? 0);
+    const r = addItem(scheme, p, 40 + (n % 6) * 60, 40 + Math.floor(n / 6) * 60);
+    edit(r.scheme); setSelected(new Set([r.id]));
+  }, [scheme, edit]);
+
+  const general = diagnostics.filter((d) => !(d.device ?? itemOfPath(scheme, d.path)));
+
+  return (
+    <div className="app">
+      <header className="toolbar">
+        <span className="brand">VSDyn</span>
+        <input className="scheme-name" aria-label="Scheme name" value={scheme.name ?? ""} onChange={(e) => edit({ ...scheme, name: e.target.value }, "scheme.name")} />
+        <button onClick={() => openScheme(emptyScheme(), null, null)} title="A new, empty scheme">New</button>
+        <button onClick={() => setDialog("examples")} data-testid="btn-examples">Examples</button>
+        <button onClick={() => setDialog("open")} data-testid="btn-open">Open…</button>
+        <button onClick={() => void save()} data-testid="btn-save" title={serverId !== null ? `Save #${serverId} (version ${serverVersion})` : "Save on the server"}>Save</button>
+        {serverId !== null && <button onClick={saveAsNew}>Save as new</button>}
+        <button onClick={() => fileInput.current?.click()}>Import</button>
+        <input ref={fileInput} type="file" accept=".json,application/json" hidden data-testid="file-import" onChange={(e) => { const f = e.target.files?.[0]; if (f) void importFile(f); e.target.value = ""; }} />
+        <button onClick={() => download(`${fileName(scheme)}.vsdyn.json`, JSON.stringify(scheme, null, 2) + "\n", "application/json")}>Export</button>
+        <span className="sep" />
+        <button onClick={() => dispatch({ type: "undo" })} disabled={!hist.past.length} title="Undo (Ctrl+Z)">↶</button>
+        <button onClick={() => dispatch({ type: "redo" })} disabled={!hist.future.length} title="Redo (Ctrl+Shift+Z)">↷</button>
+        <span className="sep" />
+        {run.status === "running"
+          ? <button className="stop" onClick={stop} data-testid="btn-stop">■ Stop</button>
+          : <button className="run" onClick={start} disabled={!canRun} title={whyNot || "Run the simulation"} data-testid="btn-run">▶ Run</button>}
+        <div className="progress" data-testid="progress" title={`t = ${run.t.toPrecision(4)} s`}><div style={{ width: `${(run.fraction * 100).toFixed(1)}%` }} /></div>
+        <span className={`run-status st-${run.status}`} data-testid="run-status">{run.status === "idle" ? "" : run.status === "running" ? `${run.message} t = ${run.t.toFixed(3)} s` : `${run.status}${run.message && run.message !== run.status ? `: ${run.message}` : ""}`}</span>
+        {whyNot && <span className="why-not" data-testid="why-not">{whyNot}</span>}
+      </header>
+      {notice && <div className="notice" role="status" onClick={() => setNotice(null)}>{notice} <span className="muted">(click to close)</span></div>}
+      <div className="main">
+        <Palette onAdd={addFromPalette} />
+        <ReactFlowProvider>
+          <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} />
+        </ReactFlowProvider>
+        <aside className="properties">
+          <Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} />
+        </aside>
+      </div>
+      <section className="bottom">
+        <nav className="tabs" role="tablist">
+          {([["results", "Results"], ["srm", "SRM"], ["gears", "Gear table"], ["problems", `Problems (${diagnostics.length})`]] as [Tab, string][]).map(([k, l]) => (
+            <button key={k} role="tab" aria-selected={tab === k} className={tab === k ? "on" : ""} onClick={() => setTab(k)} data-testid={`tab-${k}`}>{l}</button>
+          ))}
+        </nav>
+        <div className="tab-body">
+          {tab === "results" && (
+            runData ? (
+              <div className="results">
+                <div className="row">
+                  <button onClick={() => download(`${fileName(runScheme.current)}.csv`, toCSV(runData), "text/csv")} data-testid="dl-csv">Download CSV</button>
+                  <button onClick={() => download(`${fileName(runScheme.current)}.result.json`, JSON.stringify({ ...runData, status: run.status }) + "\n", "application/json")} data-testid="dl-json">Download JSON</button>
+                  {run.runId !== null && <a href={api.runCsvUrl(run.runId)} download>CSV of stored run #{run.runId}</a>}
+                  <label>Compare with <select value={overlayKey} onChange={(e) => chooseOverlay(e.target.value)} data-testid="overlay">
+                    <option value="">—</option>
+                    {pastRuns.map((p, i) => <option key={`s${i}`} value={`s:${i}`}>{p.label} (this session)</option>)}
+                    {serverRuns.filter((r) => r.id !== run.runId).map((r) => <option key={`r${r.id}`} value={`r:${r.id}`}>saved run #{r.id} ({new Date(r.created).toLocaleString()})</option>)}
+                  </select></label>
+                  <label title="Click masses or devices on the canvas to show their series"><input type="checkbox" checked={onlySelected} onChange={(e) => setOnlySelected(e.target.checked)} /> only the selected items' series</label>
+                </div>
+                <div className="events" data-testid="events">
+                  {runData.events.map((e, i) => <span key={i} className={`event ev-${e.event}`} data-testid="event-item">{e.device} {e.event} @ {e.time.toFixed(4)} s</span>)}
+                  {runData.events.length === 0 && <span className="muted">no lock/unlock events</span>}
+                </div>
+                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} />
+              </div>
+            ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
+          )}
+          {tab === "srm" && <SrmView scheme={scheme} valid={valid !== false} />}
+          {tab === "gears" && <GearView scheme={scheme} valid={valid !== false} />}
+          {tab === "problems" && (
+            <ul className="problems" data-testid="problems">
+              {diagnostics.map((d, i) => (
+                <li key={i} className={`sev-${d.severity}`} onClick={() => { const id = d.device ?? itemOfPath(scheme, d.path); if (id) setSelected(new Set([id])); }}>
+                  <b>{d.severity}</b> <code>{d.path}</code> {d.device && <span>[{d.device}]</span>} {d.message}
+                </li>
+              ))}
+              {diagnostics.length === 0 && <li className="muted">No problems.</li>}
+            </ul>
+          )}
+        </div>
+        {general.length > 0 && tab !== "problems" && <div className="general-diag" role="alert">{general.map((d) => `${d.path}: ${d.message}`).join(" · ")}</div>}
+      </section>
+      {dialog === "examples" && <ExamplesDialog onClose={() => setDialog(null)} onOpen={(s) => { openScheme(s, null, null); setDialog(null); }} />}
+      {dialog === "open" && <OpenDialog onClose={() => setDialog(null)} onOpen={(s, id, v) => { openScheme(s, id, v); setDialog(null); }} />}
+    </div>
+  );
+}
+
+function ExamplesDialog({ onClose, onOpen }: { onClose: () => void; onOpen: (s: Scheme) => void }): ReactElement {
+  const [list, setList] = useState<ExampleInfo[] | null>(null);
+  const [err, setErr] = useState<string | null>(null);
+  useEffect(() => { api.examples().then(setList, (e: unknown) => setErr(String(e))); }, []);
+  return (
+    <div className="dialog-back" onClick={onClose}>
+      <div className="dialog" role="dialog" aria-label="Examples" onClick={(e) => e.stopPropagation()} data-testid="examples-dialog">
+        <h3>Examples <button className="close" onClick={onClose} aria-label="Close">×</button></h3>
+        {err && <p className="error">{err}</p>}
+        {!list && !err && <p className="muted">Loading…</p>}
+        <div className="gallery">
+          {list?.map((x) => (
+            <button key={x.name} className="example" data-testid={`example-${x.name}`} onClick={() => api.example(x.name).then(onOpen, (e: unknown) => setErr(String(e)))}>
+              <b>{x.title}</b><span className="muted small">{x.name}</span><span className="small">{x.description}</span>
+            </button>
+          ))}
+        </div>
+        <p className="muted small">Or close this and build a scheme from the palette on the left.</p>
+      </div>
+    </div>
+  );
+}
+
+function OpenDialog({ onClose, onOpen }: { onClose: () => void; onOpen: (s: Scheme, id: number, version: number) => void }): ReactElement {
+  const [list, setList] = useState<SchemeInfo[] | null>(null);
+  const [err, setErr] = useState<string | null>(null);
+  const refresh = useCallback(() => api.listSchemes().then(setList, (e: unknown) => setErr(String(e))), []);
+  useEffect(() => { void refresh(); }, [refresh]);
+  return (
+    <div className="dialog-back" onClick={onClose}>
+      <div className="dialog" role="dialog" aria-label="Open a saved scheme" onClick={(e) => e.stopPropagation()}>
+        <h3>Saved schemes <button className="close" onClick={onClose} aria-label="Close">×</button></h3>
+        {err && <p className="error">{err}</p>}
+        {list?.length === 0 && <p className="muted">Nothing saved yet.</p>}
+        <ul className="saved">
+          {list?.map((s) => (
+            <li key={s.id}>
+              <button onClick={() => api.getScheme(s.id).then((r) => onOpen(r.scheme as unknown as Scheme, r.id, r.version), (e: unknown) => setErr(String(e)))}>#{s.id} {s.name}</button>
+              <span className="muted small">v{s.version} · {new Date(s.updated).toLocaleString()}</span>
+              <button className="danger" onClick={() => { if (confirm(`Delete "${s.name}" from the server?`)) void api.deleteScheme(s.id).then(refresh); }}>Delete</button>
+            </li>
+          ))}
+        </ul>
+      </div>
+    </div>
+  );
+}

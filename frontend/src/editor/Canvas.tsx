@@ -1,0 +1,102 @@
+// The canvas: nodes and edges derived from the scheme; gestures turned into scheme edits.
+import {
+  Background, ConnectionMode, Controls, MiniMap, ReactFlow, useReactFlow,
+  type Edge, type EdgeChange, type Node, type NodeChange, type OnConnect,
+} from "@xyflow/react";
+import { useCallback, useMemo, type DragEvent, type ReactElement } from "react";
+import type { Scheme } from "../api/types";
+import { newDevice, newLoad, newMass } from "../scheme/catalog";
+import { connect, disconnect, moveItems, removeItems, schemeToGraph, type NodeData } from "./graph";
+import { nodeTypes } from "./nodes";
+import { decodeItem, DND_TYPE, type PaletteItem } from "./Palette";
+
+interface Props {
+  scheme: Scheme;
+  selected: ReadonlySet<string>;
+  errors: ReadonlyMap<string, string[]>;
+  onEdit: (s: Scheme, coalesce?: string) => void;
+  onSeal: () => void;
+  onSelect: (ids: string[]) => void;
+}
+
+/** Add a palette item at a flow position; returns the new scheme and the new item's id. */
+export function addItem(scheme: Scheme, p: PaletteItem, x: number, y: number): { scheme: Scheme; id: string } {
+  if (p.kind === "mass") { const m = newMass(scheme, x, y); return { scheme: { ...scheme, masses: [...(scheme.masses ?? []), m] }, id: m.id }; }
+  if (p.kind === "device") { const d = newDevice(scheme, p.device, x, y); return { scheme: { ...scheme, devices: [...(scheme.devices ?? []), d] }, id: d.id }; }
+  const l = newLoad(scheme, p.load, x, y);
+  return { scheme: { ...scheme, loads: [...(scheme.loads ?? []), l] }, id: l.id };
+}
+
+export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect }: Props): ReactElement {
+  const flow = useReactFlow();
+  const graph = useMemo(() => schemeToGraph(scheme), [scheme]);
+  const nodes: Node<NodeData>[] = useMemo(() => graph.nodes.map((n) => {
+    const errs = errors.get(n.id);
+    return { ...n, selected: selected.has(n.id), data: errs ? { ...n.data, errors: errs } : n.data };
+  }), [graph, selected, errors]);
+  const edges: Edge[] = useMemo(() => graph.edges.map((e) => ({
+    ...e, type: "straight", selected: selected.has(e.id), className: errors.has(e.source) ? "edge-error" : "",
+  })), [graph, selected, errors]);
+
+  const onNodesChange = useCallback((changes: NodeChange<Node<NodeData>>[]) => {
+    const moves = new Map<string, { x: number; y: number }>();
+    let dragging = false, dropped = false;
+    const sel = new Set(selected);
+    let selChanged = false;
+    for (const c of changes) {
+      if (c.type === "position" && c.position) { moves.set(c.id, c.position); if (c.dragging) dragging = true; else dropped = true; }
+      if (c.type === "position" && c.dragging === false) dropped = true;
+      if (c.type === "select") { selChanged = true; if (c.selected) sel.add(c.id); else sel.delete(c.id); }
+    }
+    if (moves.size) onEdit(moveItems(scheme, moves), "drag");
+    if (dropped && !dragging) onSeal();
+    if (selChanged) onSelect([...sel]);
+  }, [scheme, selected, onEdit, onSeal, onSelect]);
+
+  const onEdgesChange = useCallback((changes: EdgeChange[]) => {
+    const sel = new Set(selected);
+    let selChanged = false;
+    for (const c of changes) if (c.type === "select") { selChanged = true; if (c.selected) sel.add(c.id); else sel.delete(c.id); }
+    if (selChanged) onSelect([...sel]);
+  }, [selected, onSelect]);
+
+  const onConnect: OnConnect = useCallback((c) => {
+    const next = connect(scheme, c);
+    if (next) onEdit(next);
+  }, [scheme, onEdit]);
+
+  const onDelete = useCallback(({ nodes: ns, edges: es }: { nodes: Node[]; edges: Edge[] }) => {
+    let next = removeItems(scheme, ns.map((n) => n.id));
+    for (const e of es) if (!ns.some((n) => n.id === e.source)) next = disconnect(next, e.id);
+    onEdit(next);
+    onSelect([]);
+  }, [scheme, onEdit, onSelect]);
+
+  const onDrop = useCallback((ev: DragEvent) => {
+    ev.preventDefault();
+    const item = decodeItem(ev.dataTransfer.getData(DND_TYPE) || ev.dataTransfer.getData("text/plain"));
+    if (!item) return;
+    const p = flow.screenToFlowPosition({ x: ev.clientX, y: ev.clientY });
+    const { scheme: next, id } = addItem(scheme, item, Math.round(p.x - 20), Math.round(p.y - 30));
+    onEdit(next);
+    onSelect([id]);
+  }, [flow, scheme, onEdit, onSelect]);
+
+  return (
+    <div className="canvas" data-testid="canvas" onDragOver={(e) => { e.preventDefault(); e.dataTransfer.dropEffect = "copy"; }} onDrop={onDrop}>
+      <ReactFlow
+        nodes={nodes} edges={edges} nodeTypes={nodeTypes}
+        onNodesChange={onNodesChange} onEdgesChange={onEdgesChange} onConnect={onConnect} onDelete={onDelete}
+        onPaneClick={() => onSelect([])}
+        connectionMode={ConnectionMode.Loose} connectionRadius={30}
+        deleteKeyCode={["Delete", "Backspace"]} multiSelectionKeyCode={["Shift", "Meta", "Control"]}
+        minZoom={0.2} maxZoom={3} fitView fitViewOptions={{ padding: 0.2, maxZoom: 1.2 }}
+        proOptions={{ hideAttribution: true }}
+      >
+        <Background gap={20} />
+        <Controls showInteractive={false} />
+        <MiniMap pannable zoomable />
+      </ReactFlow>
+    </div>
+  );
+}

@@ -1,0 +1,122 @@
+// Properties of the selected item (or of the scheme when nothing is selected).
+import { useState, type ReactElement } from "react";
+import type { Device, Diagnostic, Load, Mass, Scheme, Signal } from "../api/types";
+import { DEVICE_KINDS, ID_RE, LOAD_KINDS, MASS_FIELDS, SIMULATION_FIELDS, allIds, type FieldSpec } from "../scheme/catalog";
+import { NumberField, NumbersField, TextField } from "./fields";
+import { findItem, replaceItem } from "./graph";
+import { SignalEditor } from "./SignalEditor";
+
+interface Props {
+  scheme: Scheme;
+  selected: string[];
+  diagnostics: Diagnostic[];
+  onChange: (s: Scheme, coalesce: string) => void;
+  onSelect: (id: string) => void;
+}
+
+type Item = Mass | Device | Load;
+
+/** Diagnostics of one item, keyed by the field they name ('' for the item as a whole). */
+function itemDiagnostics(scheme: Scheme, id: string, diagnostics: Diagnostic[]): Map<string, string[]> {
+  const out = new Map<string, string[]>();
+  const found = findItem(scheme, id);
+  if (!found) return out;
+  const list = found.kind === "mass" ? scheme.masses : found.kind === "device" ? scheme.devices : scheme.loads;
+  const index = (list as { id: string }[] | undefined)?.findIndex((x) => x.id === id) ?? -1;
+  const prefix = `${found.kind === "mass" ? "masses" : found.kind === "device" ? "devices" : "loads"}[${index}]`;
+  for (const d of diagnostics) {
+    let key: string | null = null;
+    if (d.path.startsWith(prefix)) key = d.path.slice(prefix.length).replace(/^\./, "").replace(/\[.*$/, "").split(".")[0] ?? "";
+    else if (d.device === id) key = "";
+    if (key === null) continue;
+    out.set(key, [...(out.get(key) ?? []), d.message]);
+  }
+  return out;
+}
+
+export function Properties({ scheme, selected, diagnostics, onChange, onSelect }: Props): ReactElement {
+  if (selected.length === 0) return <SchemeProperties scheme={scheme} diagnostics={diagnostics} onChange={onChange} />;
+  if (selected.length > 1) return <div className="panel-body"><p className="muted">{selected.length} items selected. Ctrl+C copies them, Delete removes them.</p></div>;
+  const found = findItem(scheme, selected[0]!);
+  if (!found) return <div className="panel-body" />;
+  return <ItemProperties key={found.item.id} scheme={scheme} item={found.item} kind={found.kind} diagnostics={diagnostics} onChange={onChange} onSelect={onSelect} />;
+}
+
+function ItemProperties({ scheme, item, kind, diagnostics, onChange, onSelect }: { scheme: Scheme; item: Item; kind: "mass" | "device" | "load"; diagnostics: Diagnostic[]; onChange: Props["onChange"]; onSelect: Props["onSelect"] }): ReactElement {
+  const diag = itemDiagnostics(scheme, item.id, diagnostics);
+  const [idText, setIdText] = useState(item.id);
+  const [idError, setIdError] = useState<string | null>(null);
+  const put = (next: Item, key: string) => onChange(replaceItem(scheme, item.id, next), `${item.id}.${key}`);
+  const set = (key: string, v: unknown) => {
+    const next = { ...item } as Record<string, unknown>;
+    if (v === undefined) delete next[key]; else next[key] = v;
+    put(next as unknown as Item, key);
+  };
+  const rename = (text: string) => {
+    setIdText(text);
+    if (!ID_RE.test(text)) { setIdError("letters, digits and _; not starting with a digit"); return; }
+    if (text !== item.id && allIds(scheme).has(text)) { setIdError("this id is taken"); return; }
+    setIdError(null);
+    if (text !== item.id) { onChange(replaceItem(scheme, item.id, { ...item, id: text } as Item), `${item.id}.id`); onSelect(text); }
+  };
+  const spec = kind === "mass" ? { title: "Mass", fields: MASS_FIELDS, links: [] as string[], help: "Flywheel mass" }
+    : kind === "device" ? DEVICE_KINDS[(item as Device).kind] : LOAD_KINDS[(item as Load).kind];
+  const masses = (scheme.masses ?? []).map((m) => m.id);
+  const tEnd = scheme.simulation.t_end;
+  return (
+    <div className="panel-body" data-testid="properties">
+      <h3>{spec.title} <span className="muted">{item.id}</span></h3>
+      <p className="muted small">{spec.help}</p>
+      {diag.get("")?.map((m, i) => <div key={i} className="diag-inline" role="alert">{m}</div>)}
+      <TextField label="Id" value={idText} onChange={rename} error={idError} testId="f-id" />
+      <TextField label="Label" value={item.label ?? ""} onChange={(v) => set("label", v || undefined)} />
+      {kind === "device" && (item as Device).links.map((l, i) => (
+        <label key={i} className={`field${diag.get("links") ? " invalid" : ""}`}>
+          <span className="field-label">Link {spec.links[i]}</span>
+          <select data-testid={`f-link-${i}`} value={l} onChange={(e) => { const links = [...(item as Device).links]; links[i] = e.target.value; set("links", links); }}>
+            <option value="">— not connected —</option>
+            {masses.map((m) => <option key={m} value={m}>{m}</option>)}
+          </select>
+        </label>
+      ))}
+      {kind === "device" && diag.get("links")?.map((m, i) => <div key={i} className="field-error">{m}</div>)}
+      {kind === "load" && (
+        <label className="field"><span className="field-label">Mass</span>
+          <select data-testid="f-mass" value={(item as Load).mass} onChange={(e) => set("mass", e.target.value)}>
+            <option value="">— not connected —</option>
+            {masses.map((m) => <option key={m} value={m}>{m}</option>)}
+          </select>
+        </label>
+      )}
+      {spec.fields.map((f) => <Field key={f.key} f={f} item={item} set={set} tEnd={tEnd} error={diag.get(f.key)?.join("; ")} />)}
+    </div>
+  );
+}
+
+function Field({ f, item, set, tEnd, error }: { f: FieldSpec; item: Item; set: (k: string, v: unknown) => void; tEnd: number; error: string | undefined }): ReactElement {
+  const value = (item as unknown as Record<string, unknown>)[f.key];
+  if (f.type === "signal") return <SignalEditor spec={f} value={value as Signal | undefined} tEnd={tEnd} onChange={(s) => set(f.key, s)} serverError={error} />;
+  if (f.type === "numbers") return <NumbersField spec={f} value={value as number[] | undefined} onChange={(v) => set(f.key, v)} serverError={error} />;
+  return <NumberField spec={f} value={value as number | undefined} onChange={(v) => set(f.key, v)} serverError={error} />;
+}
+
+function SchemeProperties({ scheme, diagnostics, onChange }: { scheme: Scheme; diagnostics: Diagnostic[]; onChange: Props["onChange"] }): ReactElement {
+  const sim = scheme.simulation;
+  const general = diagnostics.filter((d) => !/^(masses|devices|loads)\[/.test(d.path) && !d.device);
+  return (
+    <div className="panel-body" data-testid="properties">
+      <h3>Scheme</h3>
+      <TextField label="Name" value={scheme.name ?? ""} onChange={(v) => onChange({ ...scheme, name: v }, "scheme.name")} testId="f-scheme-name" />
+      <label className="field"><span className="field-label">Description</span>
+        <textarea rows={3} value={scheme.description ?? ""} onChange={(e) => onChange({ ...scheme, description: e.target.value || null }, "scheme.description")} />
+      </label>
+      <h4>Simulation</h4>
+      {SIMULATION_FIELDS.map((f) => (
+        <NumberField key={f.key} spec={f} value={(sim as Record<string, number | null | undefined>)[f.key]}
+          serverError={general.filter((d) => d.path === `simulation.${f.key}`).map((d) => d.message).join("; ") || undefined}
+          onChange={(v) => { const next = { ...sim } as Record<string, unknown>; if (v === undefined) delete next[f.key]; else next[f.key] = v; onChange({ ...scheme, simulation: next as Scheme["simulation"] }, `sim.${f.key}`); }} />
+      ))}
+      <p className="muted small">Select an item on the canvas to edit it. Drag items from the palette; connect a device's link to a mass by dragging from its handle.</p>
+    </div>
+  );
+}
