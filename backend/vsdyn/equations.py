@@ -185,8 +185,11 @@ class Model:
         p_conv = 0.0
         for k in range(len(self.tc_ids)):
             mp, mt = converter_moments(
-                omega[self.tc_pump[k]], omega[self.tc_turbine[k]],
-                self.tc_i[k], self.tc_lam[k], self.tc_K[k],
+                omega[self.tc_pump[k]],
+                omega[self.tc_turbine[k]],
+                self.tc_i[k],
+                self.tc_lam[k],
+                self.tc_K[k],
             )
             F[self.tc_pump[k]] -= mp
             F[self.tc_turbine[k]] += mt
@@ -291,7 +294,7 @@ def compile_model(scheme: Scheme) -> Model:
         damping=arr([d.damping for d in ed]),  # type: ignore[union-attr]
         torque0=arr([d.torque0 for d in ed]),  # type: ignore[union-attr]
         damper_mass=np.array([index[d.links[0]] for d in dampers], dtype=np.int64),
-        damper_d=arr([d.damping for d in dampers]),  # type: ignore[union-attr]
+        damper_d=arr([d.damping for d in dampers]),
         torque_mass=np.array([index[ld.mass] for ld in tl], dtype=np.int64),
         torque_sig=[signals.pack(ld.torque) for ld in tl],
         curve_mass=np.array([index[ld.mass] for ld in cl], dtype=np.int64),

@@ -67,15 +67,17 @@ def rk_step(
     return y_new, f_new, K
 
 
-def error_norm(K: FloatArray, h: float, y0: FloatArray, y1: FloatArray, rtol: float,
-               atol: float) -> float:
+def error_norm(
+    K: FloatArray, h: float, y0: FloatArray, y1: FloatArray, rtol: float, atol: float
+) -> float:
     scale = atol + rtol * np.maximum(np.abs(y0), np.abs(y1))
     err = h * (K.T @ E) / scale
     return float(np.sqrt(np.mean(err * err))) if err.size else 0.0
 
 
-def initial_step(fun: Rhs, t: float, y: FloatArray, f: FloatArray, rtol: float, atol: float,
-                 max_step: float) -> float:
+def initial_step(
+    fun: Rhs, t: float, y: FloatArray, f: FloatArray, rtol: float, atol: float, max_step: float
+) -> float:
     """Hairer, Nørsett & Wanner's starting step for an order-5 method."""
     scale = atol + np.abs(y) * rtol
     d0 = float(np.sqrt(np.mean((y / scale) ** 2)))

@@ -101,7 +101,9 @@ class Gear(_Device):
 
 class Differential(_Device):
     kind: Literal["differential"]
-    ratio: float = _f("Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)")
+    ratio: float = _f(
+        "Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)"
+    )
 
 
 class _Friction(_Device):
@@ -216,7 +218,7 @@ class Simulation(_Model):
 
 
 class Scheme(_Model):
-    format: Literal["vsdyn.scheme/1"] = FORMAT
+    format: Literal["vsdyn.scheme/1"] = "vsdyn.scheme/1"
     name: str = "Untitled"
     description: str | None = None
     masses: list[Mass] = Field(default_factory=list)
@@ -315,9 +317,9 @@ def load_scheme(source: str | Path | dict[str, Any] | Scheme) -> Scheme:
         return Scheme.model_validate(data)
     except ValidationError as exc:
         msgs = validation_messages(exc)
-        path, msg = msgs[0]
+        where, msg = msgs[0]
         more = f" (and {len(msgs) - 1} more)" if len(msgs) > 1 else ""
-        raise SchemeError(f"{path}: {msg}{more}") from exc
+        raise SchemeError(f"{where}: {msg}{more}") from exc
 
 
 def json_schema() -> dict[str, Any]:

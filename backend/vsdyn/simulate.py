@@ -24,7 +24,7 @@ DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-6
 DEFAULT_POINTS = 1000
 # a locked moment may exceed the static capacity by this fraction before it slips
-CAPACITY_TOL = 1e-9
+CAPACITY_TOL = 1e-12
 # event times are located to this fraction of the step (plus an absolute floor)
 EVENT_XTOL = 1e-10
 MAX_STEPS = 5_000_000
@@ -96,7 +96,7 @@ class _Run:
         grid = np.arange(npts + 1) * dt
         if self.t_end - grid[-1] > 1e-9 * dt:
             grid = np.append(grid, self.t_end)
-        self.grid = grid
+        self.grid: FloatArray = np.asarray(grid, dtype=np.float64)
         self.next_out = 0
         self.names = series_names(model)
         self.rows: list[FloatArray] = []
@@ -266,6 +266,7 @@ class _Run:
     def locate(self, step: rk.Step, st: Structure, i: int) -> float:
         """Earliest time in the step where guard i falls to <= 0: a bracketing
         regula falsi (Illinois) that returns the right end, where the guard is <= 0."""
+
         def g(t: float) -> float:
             return float(self.guards(t, step(t), st)[i])
 
@@ -308,8 +309,9 @@ class _Run:
         locked = set(cols)
         lam = tuple(0 if c in locked else 1 for c in m.fric)
         slip = m.slip(y)
-        s = tuple(1 if (m.fric_kind[i] == "one_way_clutch" or slip[i] >= 0) else -1
-                  for i in range(nf))
+        s = tuple(
+            1 if (m.fric_kind[i] == "one_way_clutch" or slip[i] >= 0) else -1 for i in range(nf)
+        )
         st = m.structure(lam, s)
         y, st = self.resolve(0.0, y, st, set())
         self.events.clear()  # the starting state is not an event
@@ -391,13 +393,11 @@ class _Run:
             return False
         ms = m.static_capacity(t)
         slip = m.slip(y)
-        return any(
-            st.lam[i] == 1 and ms[i] > 0 and st.s[i] * slip[i] <= 0 for i in range(m.n_fric)
-        )
+        return any(st.lam[i] == 1 and ms[i] > 0 and st.s[i] * slip[i] <= 0 for i in range(m.n_fric))
 
-    def apply(self, t: float, y: FloatArray, st: Structure, devs: set[int]) -> tuple[
-        FloatArray, Structure
-    ]:
+    def apply(
+        self, t: float, y: FloatArray, st: Structure, devs: set[int]
+    ) -> tuple[FloatArray, Structure]:
         """Apply guard crossings at t: slipping -> try to lock; locked -> release."""
         m = self.m
         lam = list(st.lam)
@@ -423,7 +423,13 @@ class _Run:
         return self.resolve(t, y, st, try_lock)
 
     def finish(
-        self, y0: FloatArray, t: float, y: FloatArray, st: Structure, status: str, message: str,
+        self,
+        y0: FloatArray,
+        t: float,
+        y: FloatArray,
+        st: Structure,
+        status: str,
+        message: str,
         wall: float,
     ) -> Result:
         m = self.m

@@ -86,8 +86,10 @@ class SRM:
 
     def table(self, digits: int = 4) -> str:
         """The SRM and a_ik as aligned text tables, as in the paper."""
-        return _table(self.masses, self.devices, self.A, digits, "mass") + "\n\n" + _table(
-            self.a_devices, self.a_devices, self.a, digits, "a_ik"
+        return (
+            _table(self.masses, self.devices, self.A, digits, "mass")
+            + "\n\n"
+            + _table(self.a_devices, self.a_devices, self.a, digits, "a_ik")
         )
 
 
@@ -231,12 +233,13 @@ def initially_locked(scheme: Scheme, srm_: SRM) -> list[int]:
         d: Any = dev[d_id]
         if d.kind != "one_way_clutch" and d.capacity * value(pack(d.engagement), 0.0) <= 0:
             continue
-        speeds = [given[m] for m in d.links]
-        if any(w is None for w in speeds):
+        given_speeds = [given[m] for m in d.links]
+        speeds = [w for w in given_speeds if w is not None]
+        if len(speeds) < len(given_speeds):
             out.append(k)
             continue
-        slip = sum(c * float(w) for c, w in zip(coefficients(d), speeds, strict=True))  # type: ignore[arg-type]
-        if abs(slip) <= 1e-12 * (1.0 + sum(abs(float(w)) for w in speeds)):  # type: ignore[arg-type]
+        slip = sum(c * w for c, w in zip(coefficients(d), speeds, strict=True))
+        if abs(slip) <= 1e-12 * (1.0 + sum(abs(w) for w in speeds)):
             out.append(k)
     return out
 

@@ -10,8 +10,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, Literal
 
-import numpy as np
-
 from vsdyn.scheme import LINK_COUNT, Scheme, SchemeError
 from vsdyn.signals import signal_values
 from vsdyn.structure import (
@@ -60,13 +58,16 @@ def _num(path: str, dev: str | None, name: str, x: float | None, rule: str) -> I
     """Range rules: 'finite', '>0', '>=0', '>=1', '!=0'."""
     if x is None:
         return
-    ok = _finite(x) and {
-        "finite": True,
-        ">0": x > 0,
-        ">=0": x >= 0,
-        ">=1": x >= 1,
-        "!=0": x != 0,
-    }[rule]
+    ok = (
+        _finite(x)
+        and {
+            "finite": True,
+            ">0": x > 0,
+            ">=0": x >= 0,
+            ">=1": x >= 1,
+            "!=0": x != 0,
+        }[rule]
+    )
     if not ok:
         what = {"finite": "a finite number", ">0": "> 0", ">=0": ">= 0", ">=1": ">= 1"}.get(
             rule, "finite and non-zero"
@@ -139,9 +140,7 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
         else:
             n = len(ld.speed)
             if n < 1 or len(ld.torque) != n:
-                yield Diagnostic(
-                    f"{p}.speed", ld.id, "speed and torque need equal lengths >= 1"
-                )
+                yield Diagnostic(f"{p}.speed", ld.id, "speed and torque need equal lengths >= 1")
             elif not all(map(_finite, ld.speed + ld.torque)):
                 yield Diagnostic(f"{p}.speed", ld.id, "curve values must be finite")
             elif not _increasing(ld.speed):
@@ -210,7 +209,9 @@ def _links(scheme: Scheme) -> Iterator[Diagnostic]:
             )
     for i, ld in enumerate(scheme.loads):
         if ld.mass not in masses:
-            yield Diagnostic(f"loads[{i}].mass", ld.id, f"load {ld.id} acts on unknown mass '{ld.mass}'")
+            yield Diagnostic(
+                f"loads[{i}].mass", ld.id, f"load {ld.id} acts on unknown mass '{ld.mass}'"
+            )
     for i, m in enumerate(scheme.masses):
         if not (_finite(m.inertia) and m.inertia > 0):
             devs = attached[m.id]
@@ -242,9 +243,7 @@ def _rigid_structure(scheme: Scheme) -> Iterator[Diagnostic]:
         )
     stuck = immobilised_masses(G)
     if stuck:
-        cols = {
-            srm_.devices[rigid[c]] for c in range(len(rigid)) for j in stuck if G[j, c] != 0
-        }
+        cols = {srm_.devices[rigid[c]] for c in range(len(rigid)) for j in stuck if G[j, c] != 0}
         names = sorted(cols)
         yield Diagnostic(
             path_of[names[0]],

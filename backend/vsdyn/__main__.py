@@ -1,0 +1,5 @@
+import sys
+
+from vsdyn.cli import main
+
+sys.exit(main())

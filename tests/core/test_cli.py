@@ -1,0 +1,99 @@
+"""The CLI as a user meets it: real subprocesses, exit codes, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.core.conftest import scheme
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "vsdyn", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
+
+
+@pytest.mark.parametrize("name", ["case1", "case2", "case3", "oscillator", "clutch_startoff"])
+def test_simulate_each_example_writes_results(name: str, tmp_path: Path) -> None:
+    out = tmp_path / f"{name}.csv"
+    p = run("simulate", name, "-o", str(out))
+    assert p.returncode == 0, p.stderr
+    assert f"results written to {out}" in p.stdout
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[0] == "time" and any(h.startswith("omega.") for h in header)
+
+
+def test_simulate_json_output_and_events(tmp_path: Path) -> None:
+    out = tmp_path / "c3.json"
+    p = run("simulate", "case3", "-o", str(out))
+    assert p.returncode == 0
+    assert "F2 unlock" in p.stdout and "F1 lock" in p.stdout
+    data = json.loads(out.read_text())
+    assert [e["device"] for e in data["events"]] == ["F2", "F1"]
+
+
+def test_srm_prints_tables_and_json() -> None:
+    p = run("srm", "case3")
+    assert p.returncode == 0
+    assert "F1 (friction)" in p.stdout and "a_ik" in p.stdout
+    data = json.loads(run("srm", "case3", "--json").stdout)
+    assert data["devices"] == ["F1", "F2", "D", "E"]
+
+
+def test_examples_list_and_write(tmp_path: Path) -> None:
+    p = run("examples")
+    assert "case3" in p.stdout and "oscillator" in p.stdout
+    out = tmp_path / "x.json"
+    assert run("examples", "oscillator", "-o", str(out)).returncode == 0
+    assert json.loads(out.read_text())["format"] == "vsdyn.scheme/1"
+    p = run("simulate", str(out), "-o", str(tmp_path / "x.csv"))
+    assert p.returncode == 0
+
+
+def _write(tmp_path: Path, data: object) -> str:
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(data))
+    return str(path)
+
+
+@pytest.mark.parametrize("command", ["simulate", "validate", "srm"])
+def test_irregular_scheme_exit_2_one_line(command: str, tmp_path: Path) -> None:
+    s = scheme(
+        [{"id": "J1", "inertia": 1.0}, {"id": "J2", "inertia": 0.0}],
+        [{"id": "F1", "kind": "clutch", "links": ["J1", "J2"], "capacity": 5.0}],
+    )
+    p = run(command, _write(tmp_path, s))
+    assert p.returncode == 2
+    first = [ln for ln in p.stderr.splitlines() + p.stdout.splitlines() if "J2" in ln][0]
+    assert "masses[1].inertia" in first and "F1" in first
+    assert "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize(
+    ("content", "words"),
+    [("{not json", "not valid JSON"), ('{"masses": []}', "simulation"), ("[1, 2]", "JSON object")],
+)
+def test_bad_files_exit_2(content: str, words: str, tmp_path: Path) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text(content)
+    p = run("simulate", str(path))
+    assert p.returncode == 2 and words in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_unknown_scheme_and_bad_output_suffix(tmp_path: Path) -> None:
+    p = run("simulate", "nosuchthing")
+    assert p.returncode == 2 and "no shipped example" in p.stderr
+    p = run("simulate", "case1", "-o", str(tmp_path / "out.txt"))
+    assert p.returncode == 2 and ".csv or .json" in p.stderr
+    assert run("bogus").returncode == 2
+
+
+def test_validate_clean_scheme_exit_0() -> None:
+    p = run("validate", "case3")
+    assert p.returncode == 0 and "valid" in p.stdout

@@ -1,0 +1,175 @@
+"""Every validation rule, through the package API (the CLI is tested in test_cli.py)."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import pytest
+
+import vsdyn
+from tests.core.conftest import scheme, torque
+from vsdyn.examples import example_data, example_names
+
+
+def two_masses(**dev: Any) -> dict[str, Any]:
+    d = {"id": "F1", "kind": "clutch", "links": ["J1", "J2"], "capacity": 100.0} | dev
+    return scheme(
+        [{"id": "J1", "inertia": 1.0}, {"id": "J2", "inertia": 2.0}],
+        [d],
+        [torque("T1", "J1", 10.0)],
+    )
+
+
+def errors(s: dict[str, Any]) -> list[vsdyn.Diagnostic]:
+    return [d for d in vsdyn.validate(s) if d.severity == "error"]
+
+
+@pytest.mark.parametrize("name", example_names())
+def test_examples_are_valid(name: str) -> None:
+    assert errors(example_data(name)) == []
+
+
+def test_massless_clutch_end_is_irregular_and_names_the_clutch() -> None:
+    s = two_masses()
+    s["masses"][1]["inertia"] = 0.0
+    (d,) = errors(s)
+    assert d.path == "masses[1].inertia" and d.device == "J2"
+    assert "J > 0" in d.message and "F1" in d.message and "clutch" in d.message
+
+
+@pytest.mark.parametrize(
+    ("change", "path", "words"),
+    [
+        ({"links": ["J1"]}, "devices[0].links", "needs 2 links"),
+        ({"links": ["J1", "J9"]}, "devices[0].links[1]", "unknown mass 'J9'"),
+        ({"links": ["J1", "J1"]}, "devices[0].links", "twice"),
+        ({"capacity": -1.0}, "devices[0].capacity", ">= 0"),
+        ({"capacity": float("nan")}, "devices[0].capacity", ">= 0"),
+        ({"static_factor": 0.5}, "devices[0].static_factor", ">= 1"),
+        ({"friction_area": 0.0}, "devices[0].friction_area", "> 0"),
+        ({"engagement": {"table": [[1, 0], [0, 1]]}}, "devices[0].engagement", "not decrease"),
+        ({"engagement": float("inf")}, "devices[0].engagement", "finite"),
+    ],
+)
+def test_device_rules(change: dict[str, Any], path: str, words: str) -> None:
+    errs = errors(two_masses(**change))
+    assert errs, change
+    assert errs[0].path == path and errs[0].device == "F1" and words in errs[0].message
+
+
+def test_duplicate_and_unknown_ids() -> None:
+    s = two_masses()
+    s["loads"].append(torque("F1", "J1", 1.0))
+    s["loads"].append(torque("T3", "J7", 1.0))
+    msgs = {d.path: d.message for d in errors(s)}
+    assert "duplicate id 'F1'" in msgs["loads[1].id"]
+    assert "unknown mass 'J7'" in msgs["loads[2].mass"]
+
+
+@pytest.mark.parametrize(
+    ("sim", "path"),
+    [
+        ({"t_end": 0.0}, "simulation.t_end"),
+        ({"t_end": 1.0, "rtol": 2.0}, "simulation.rtol"),
+        ({"t_end": 1.0, "output_interval": 5.0}, "simulation.output_interval"),
+        ({"t_end": 1.0, "atol": -1.0}, "simulation.atol"),
+    ],
+)
+def test_simulation_rules(sim: dict[str, Any], path: str) -> None:
+    s = two_masses()
+    s["simulation"] = sim
+    assert errors(s)[0].path == path
+
+
+def test_spring_and_ratio_rules() -> None:
+    s = scheme(
+        [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 1.0}, {"id": "C", "inertia": 1.0}],
+        [
+            {"id": "E", "kind": "spring_damper", "links": ["A", "B"], "stiffness": 0.0},
+            {"id": "G", "kind": "gear", "links": ["B", "C"], "ratio": 0.0},
+            {"id": "D", "kind": "differential", "links": ["A", "B", "C"], "ratio": 1.0},
+        ],
+    )
+    paths = {(d.path, d.device) for d in errors(s)}
+    assert {
+        ("devices[0].stiffness", "E"),
+        ("devices[1].ratio", "G"),
+        ("devices[2].ratio", "D"),
+    } <= paths
+
+
+def test_two_shafts_between_the_same_masses_are_redundant() -> None:
+    s = scheme(
+        [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 1.0}],
+        [
+            {"id": "S1", "kind": "shaft", "links": ["A", "B"]},
+            {"id": "S2", "kind": "shaft", "links": ["B", "A"]},
+        ],
+    )
+    (d,) = errors(s)
+    assert "redundant" in d.message and "S1" in d.message and "S2" in d.message
+
+
+def test_gear_loop_with_inconsistent_ratios_is_contradictory() -> None:
+    # w_A = 2 w_B, w_B = 3 w_C, w_A = 5 w_C: only w = 0 satisfies all three
+    s = scheme(
+        [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 1.0}, {"id": "C", "inertia": 1.0}],
+        [
+            {"id": "G1", "kind": "gear", "links": ["A", "B"], "ratio": 2.0},
+            {"id": "G2", "kind": "gear", "links": ["B", "C"], "ratio": 3.0},
+            {"id": "G3", "kind": "gear", "links": ["A", "C"], "ratio": 5.0},
+        ],
+    )
+    (d,) = errors(s)
+    assert "contradictory" in d.message and all(g in d.message for g in ("G1", "G2", "G3"))
+    # a consistent loop (ratio 6) is redundant instead
+    s["devices"][2]["ratio"] = 6.0
+    (d,) = errors(s)
+    assert "redundant" in d.message
+
+
+def test_initial_speeds_are_projected_with_a_warning() -> None:
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 100.0}, {"id": "B", "inertia": 3.0, "omega0": 0.0}],
+        [{"id": "S", "kind": "shaft", "links": ["A", "B"]}],
+    )
+    (w,) = vsdyn.validate(s)
+    assert w.severity == "warning" and w.device == "S"
+    assert "A=25" in w.message and "B=25" in w.message  # momentum 100 over J = 4
+    r = vsdyn.simulate(s)
+    assert r["omega.B"][0] == pytest.approx(25.0)
+    assert r.summary["warnings"] == [w.message]
+
+
+def test_mass_without_omega0_follows_its_rigid_neighbour() -> None:
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 100.0}, {"id": "B", "inertia": 3.0}],
+        [{"id": "S", "kind": "shaft", "links": ["A", "B"]}],
+    )
+    assert vsdyn.validate(s) == []
+    r = vsdyn.simulate(s)
+    assert r["omega.B"][0] == pytest.approx(100.0, rel=1e-8)
+
+
+def test_simulate_refuses_an_invalid_scheme_naming_the_device() -> None:
+    s = two_masses(links=["J1", "J1"])
+    with pytest.raises(vsdyn.SchemeInvalid, match=r"devices\[0\].links: clutch F1") as exc:
+        vsdyn.simulate(s)
+    assert exc.value.diagnostics[0].device == "F1"
+
+
+def test_wrong_shape_names_the_field() -> None:
+    s = two_masses()
+    s2 = copy.deepcopy(s)
+    s2["devices"][0]["capacity"] = "lots"
+    with pytest.raises(vsdyn.SchemeError, match=r"^devices\[0\]\.capacity"):
+        vsdyn.load_scheme(s2)
+    s2 = copy.deepcopy(s)
+    s2["devices"][0]["kind"] = "flux"
+    with pytest.raises(vsdyn.SchemeError, match=r"^devices\[0\]"):
+        vsdyn.load_scheme(s2)
+    s2 = copy.deepcopy(s)
+    s2["devices"][0]["capcity"] = 3
+    with pytest.raises(vsdyn.SchemeError, match=r"devices\[0\]\.capcity"):
+        vsdyn.load_scheme(s2)
