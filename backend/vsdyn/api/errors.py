@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -10,6 +11,7 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import compile_path
 
 import vsdyn
 from vsdyn.api.runner import LimitExceeded
@@ -18,6 +20,7 @@ from vsdyn.scheme import format_loc
 
 # answers documented on every route that takes a scheme
 SCHEME_ERRORS: dict[int | str, dict[str, Any]] = {
+    400: {"description": "The body could not be read (e.g. it is not UTF-8)"},
     413: {"description": "Request body over VSDYN_MAX_REQUEST_BYTES"},
     422: {"description": "Wrong shape (names the field), a limit passed, or an invalid scheme"},
 }
@@ -103,7 +106,29 @@ async def _stale(request: Request, exc: Exception) -> JSONResponse:
 
 async def _http(request: Request, exc: Exception) -> JSONResponse:
     assert isinstance(exc, StarletteHTTPException)
-    return error_response(exc.status_code, str(exc.detail), headers=exc.headers)
+    headers = dict(exc.headers or {})
+    if exc.status_code == 405:
+        # Starlette names only the methods of the first route of the path: list them all
+        methods = allowed_methods(request.app, request.url.path)
+        if methods:
+            headers["Allow"] = ", ".join(methods)
+    return error_response(exc.status_code, str(exc.detail), headers=headers)
+
+
+def allowed_methods(app: FastAPI, path: str) -> list[str]:
+    """The methods the OpenAPI document gives for the path template that ``path`` matches."""
+    table: list[tuple[re.Pattern[str], list[str]]] | None = getattr(app.state, "allow", None)
+    if table is None:
+        table = []
+        for template, ops in app.openapi().get("paths", {}).items():
+            regex, _, _ = compile_path(template)
+            table.append((regex, sorted(m.upper() for m in ops)))
+        app.state.allow = table
+    out: set[str] = set()
+    for regex, methods in table:
+        if regex.match(path):
+            out.update(methods)
+    return sorted(out)
 
 
 def install(app: FastAPI) -> None:

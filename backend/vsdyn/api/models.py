@@ -9,6 +9,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from vsdyn.scheme import Scheme
 
+MAX_ID = 2**63 - 1  # SQLite INTEGER
+
 
 class Health(BaseModel):
     status: Literal["ok"] = "ok"
@@ -91,7 +93,9 @@ class SchemeCreate(BaseModel):
 
 
 class SchemeUpdate(SchemeCreate):
-    version: int = Field(description="The version the client last read; stale -> 409")
+    version: int = Field(
+        ge=1, le=MAX_ID, description="The version the client last read; stale -> 409"
+    )
 
 
 class SchemeRecord(BaseModel):

@@ -7,13 +7,14 @@ import io
 import math
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Depends, Response
+from fastapi import APIRouter, Depends, Path, Response
 from fastapi.responses import JSONResponse
 
 from vsdyn.api.deps import get_storage
-from vsdyn.api.models import ErrorBody, StoredRunResult
+from vsdyn.api.models import MAX_ID, ErrorBody, StoredRunResult
 from vsdyn.api.storage import Storage
 
+IdPath = Annotated[int, Path(ge=1, le=MAX_ID, description="Id")]
 router = APIRouter(tags=["runs"])
 StorageDep = Annotated[Storage, Depends(get_storage)]
 NOT_FOUND: dict[int | str, dict[str, Any]] = {
@@ -43,7 +44,7 @@ def result_csv(result: dict[str, Any]) -> str:
         **NOT_FOUND,
     },
 )
-def get_run_csv(run_id: int, storage: StorageDep) -> Response:
+def get_run_csv(run_id: IdPath, storage: StorageDep) -> Response:
     info, result = storage.get_run(run_id)
     return Response(
         result_csv(result),
@@ -58,7 +59,7 @@ def get_run_csv(run_id: int, storage: StorageDep) -> Response:
     summary="A stored run: the result as POST /api/simulate gave it",
     responses=NOT_FOUND,
 )
-def get_run(run_id: int, storage: StorageDep) -> Any:
+def get_run(run_id: IdPath, storage: StorageDep) -> Any:
     info, result = storage.get_run(run_id)
     return JSONResponse(
         {

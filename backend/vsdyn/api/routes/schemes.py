@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Depends, Response
+from fastapi import APIRouter, Body, Depends, Path, Response
 
 from vsdyn.api.deps import example_scheme, get_settings, get_storage
 from vsdyn.api.errors import SCHEME_ERRORS
 from vsdyn.api.models import (
+    MAX_ID,
     ErrorBody,
     RunInfo,
     SchemeCreate,
@@ -20,6 +21,7 @@ from vsdyn.api.runner import check_limits
 from vsdyn.api.settings import Settings
 from vsdyn.api.storage import Storage, StoredRun, StoredScheme
 
+IdPath = Annotated[int, Path(ge=1, le=MAX_ID, description="Id")]
 router = APIRouter(tags=["schemes"])
 
 _name, _scheme = example_scheme()
@@ -99,7 +101,7 @@ def list_schemes(storage: StorageDep) -> list[SchemeListItem]:
     summary="One saved scheme",
     responses=NOT_FOUND,
 )
-def get_scheme(scheme_id: int, storage: StorageDep) -> SchemeRecord:
+def get_scheme(scheme_id: IdPath, storage: StorageDep) -> SchemeRecord:
     return _record(storage.get_scheme(scheme_id))
 
 
@@ -114,7 +116,7 @@ def get_scheme(scheme_id: int, storage: StorageDep) -> SchemeRecord:
     },
 )
 def update_scheme(
-    scheme_id: int,
+    scheme_id: IdPath,
     body: Annotated[
         SchemeUpdate,
         Body(
@@ -139,7 +141,7 @@ def update_scheme(
     summary="Delete a saved scheme and its runs",
     responses=NOT_FOUND,
 )
-def delete_scheme(scheme_id: int, storage: StorageDep) -> Response:
+def delete_scheme(scheme_id: IdPath, storage: StorageDep) -> Response:
     storage.delete_scheme(scheme_id)
     return Response(status_code=204)
 
@@ -150,5 +152,5 @@ def delete_scheme(scheme_id: int, storage: StorageDep) -> Response:
     summary="The stored runs of a saved scheme, oldest first",
     responses=NOT_FOUND,
 )
-def list_runs(scheme_id: int, storage: StorageDep) -> list[RunInfo]:
+def list_runs(scheme_id: IdPath, storage: StorageDep) -> list[RunInfo]:
     return [run_info(r) for r in storage.list_runs(scheme_id)]

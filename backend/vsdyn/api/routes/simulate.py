@@ -12,7 +12,7 @@ from starlette.concurrency import run_in_threadpool
 
 from vsdyn.api.deps import get_runner, get_settings, get_storage, scheme_examples
 from vsdyn.api.errors import SCHEME_ERRORS
-from vsdyn.api.models import ErrorBody, SimulationResult
+from vsdyn.api.models import MAX_ID, ErrorBody, SimulationResult
 from vsdyn.api.runner import Runner, check_limits, clean_json
 from vsdyn.api.settings import Settings
 from vsdyn.api.storage import NotFound, Storage
@@ -52,7 +52,7 @@ async def simulate(
     storage: Annotated[Storage, Depends(get_storage)],
     runner: Annotated[Runner, Depends(get_runner)],
     scheme_id: Annotated[
-        int | None, Query(description="Store the run under this saved scheme")
+        int | None, Query(ge=1, le=MAX_ID, description="Store the run under this saved scheme")
     ] = None,
 ) -> Any:
     check_limits(scheme, settings)

@@ -29,6 +29,7 @@ from starlette.websockets import WebSocketState
 
 import vsdyn
 from vsdyn.api.deps import runner_of, settings_of, storage_of
+from vsdyn.api.models import MAX_ID
 from vsdyn.api.routes.simulate import result_data
 from vsdyn.api.runner import LimitExceeded, check_limits
 from vsdyn.result import StepInfo
@@ -117,8 +118,10 @@ def _parse_first(text: str, max_bytes: int) -> tuple[Scheme, int | None]:
     if not isinstance(msg, dict) or "scheme" not in msg:
         raise _BadRequest('the first message must be {"scheme": {...}, "scheme_id": optional}')
     sid = msg.get("scheme_id")
-    if sid is not None and (isinstance(sid, bool) or not isinstance(sid, int)):
-        raise _BadRequest("scheme_id: must be an integer or null")
+    if sid is not None and (
+        isinstance(sid, bool) or not isinstance(sid, int) or not 1 <= sid <= MAX_ID
+    ):
+        raise _BadRequest("scheme_id: must be a positive integer or null")
     try:
         scheme = Scheme.model_validate(msg["scheme"])
     except ValidationError as exc:
