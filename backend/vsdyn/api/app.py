@@ -30,8 +30,19 @@ variables; a request over a limit is answered with 413 (body size) or 422 naming
 """
 
 
-class _TooLarge(Exception):
-    pass
+def _too_large_detail(size: int, limit: int, more: bool) -> str:
+    return (
+        f"request body of {size}{'+' if more else ''} bytes exceeds the limit of {limit} bytes "
+        "(VSDYN_MAX_REQUEST_BYTES)"
+    )
+
+
+class _TooLarge(HTTPException):
+    """Raised from ``receive``: an HTTPException, so FastAPI's body reader passes it on and
+    the app's handler answers 413."""
+
+    def __init__(self, size: int, limit: int) -> None:
+        super().__init__(413, _too_large_detail(size, limit, True))
 
 
 class BodyLimitMiddleware:
@@ -64,7 +75,7 @@ class BodyLimitMiddleware:
             if msg["type"] == "http.request":
                 received += len(msg.get("body", b""))
                 if received > limit:
-                    raise _TooLarge
+                    raise _TooLarge(received, limit)
             return msg
 
         async def tracking_send(msg: Message) -> None:
@@ -81,10 +92,7 @@ class BodyLimitMiddleware:
             await self._reject(send, received)
 
     async def _reject(self, send: Send, size: int) -> None:
-        detail = (
-            f"request body of {size}{'+' if size > self.max_bytes else ''} bytes exceeds the "
-            f"limit of {self.max_bytes} bytes (VSDYN_MAX_REQUEST_BYTES)"
-        )
+        detail = _too_large_detail(size, self.max_bytes, False)
         body = json.dumps({"detail": detail, "message": detail, "diagnostics": []}).encode()
         await send(
             {
