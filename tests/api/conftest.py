@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -18,67 +17,6 @@ except ImportError:  # running from a checkout without `pip install -e .`
 from fastapi.testclient import TestClient
 
 from vsdyn.api import Settings, create_app
-
-CLUTCH: dict[str, Any] = {
-    "format": "vsdyn.scheme/1",
-    "name": "Clutch engagement",
-    "masses": [
-        {"id": "J1", "inertia": 0.5, "omega0": 100.0},
-        {"id": "J2", "inertia": 2.0},
-    ],
-    "devices": [
-        {
-            "id": "F1",
-            "kind": "clutch",
-            "links": ["J1", "J2"],
-            "capacity": 150.0,
-            "engagement": {"table": [[0, 0], [0.1, 1]]},
-            "static_factor": 1.0,
-            "friction_area": 0.02,
-        }
-    ],
-    "loads": [
-        {"id": "T1", "kind": "torque", "mass": "J1", "torque": 50.0},
-        {"id": "T2", "kind": "torque", "mass": "J2", "torque": -20.0},
-    ],
-    "simulation": {"t_end": 1.0, "output_interval": 0.001},
-}
-
-
-def clutch(**simulation: Any) -> dict[str, Any]:
-    s = copy.deepcopy(CLUTCH)
-    s["simulation"].update(simulation)
-    return s
-
-
-def long_run() -> dict[str, Any]:
-    """A spring-mass oscillator forced by a sine, with a tiny max_step: many seconds of CPU."""
-    return {
-        "format": "vsdyn.scheme/1",
-        "name": "Long run",
-        "masses": [
-            {"id": "J1", "inertia": 0.1, "omega0": 1.0},
-            {"id": "J2", "inertia": 0.2},
-        ],
-        "devices": [
-            {
-                "id": "S1",
-                "kind": "spring_damper",
-                "links": ["J1", "J2"],
-                "stiffness": 1000.0,
-                "damping": 0.01,
-            },
-        ],
-        "loads": [
-            {
-                "id": "T1",
-                "kind": "torque",
-                "mass": "J1",
-                "torque": {"sine": {"amplitude": 5.0, "frequency": 3.0}},
-            },
-        ],
-        "simulation": {"t_end": 1000.0, "output_interval": 0.01, "max_step": 1e-5},
-    }
 
 
 @pytest.fixture

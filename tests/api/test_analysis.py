@@ -1,8 +1,9 @@
 import copy
 from typing import Any
 
-from conftest import CLUTCH
 from fastapi.testclient import TestClient
+
+from tests.api.helpers import CLUTCH
 
 
 def broken_links() -> dict[str, Any]:

@@ -6,8 +6,9 @@ import copy
 import json
 
 import pytest
-from conftest import CLUTCH, clutch
 from fastapi.testclient import TestClient
+
+from tests.api.helpers import CLUTCH, clutch
 
 
 def many_masses(n: int) -> dict:  # type: ignore[type-arg]
@@ -87,7 +88,7 @@ def test_server_keeps_answering_during_runs(make_client) -> None:  # type: ignor
     """While the worker threads are busy, other requests are still answered at once."""
     import time
 
-    from conftest import long_run
+    from tests.api.helpers import long_run
 
     c: TestClient = make_client(max_concurrent_runs=1)
     with c.websocket_connect("/api/simulate/ws") as ws:

@@ -2,10 +2,10 @@ import csv
 import io
 import math
 
-from conftest import CLUTCH
 from fastapi.testclient import TestClient
 
 import vsdyn
+from tests.api.helpers import CLUTCH
 
 
 def test_run_json_and_csv(client: TestClient, tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -7,8 +7,9 @@ import sys
 import textwrap
 from pathlib import Path
 
-from conftest import CLUTCH, clutch
 from fastapi.testclient import TestClient
+
+from tests.api.helpers import CLUTCH, clutch
 
 
 def test_crud_and_versions(client: TestClient) -> None:

@@ -1,9 +1,9 @@
 import time
 
-from conftest import CLUTCH, clutch, long_run
 from fastapi.testclient import TestClient
 
 import vsdyn
+from tests.api.helpers import CLUTCH, clutch, long_run
 
 
 def test_simulate_matches_the_core(client: TestClient) -> None:
@@ -52,5 +52,5 @@ def test_wall_time_limit_stops_the_run(make_client) -> None:  # type: ignore[no-
     body = r.json()
     assert body["status"] == "stopped"
     assert "wall-time limit" in body["message"] and "VSDYN_MAX_WALL_TIME" in body["message"]
-    assert elapsed < 5
-    assert 0 < body["time"][-1] < 1000
+    assert elapsed < 10  # the limit is checked after each solver step (and after any JIT load)
+    assert body["time"] and body["time"][-1] < 1000

@@ -6,10 +6,11 @@ import time
 from typing import Any
 
 import pytest
-from conftest import CLUTCH, clutch, long_run
 from fastapi.testclient import TestClient
 from starlette.testclient import WebSocketTestSession
 from starlette.websockets import WebSocketDisconnect
+
+from tests.api.helpers import CLUTCH, clutch, long_run
 
 
 def collect(ws: WebSocketTestSession) -> list[dict[str, Any]]:
