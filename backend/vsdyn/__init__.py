@@ -8,6 +8,7 @@ The public surface is small::
     result = vsdyn.simulate(scheme, rtol=1e-8)   # Result: time, series, events, summary
 """
 
+from vsdyn.kinematics import GearTable, gear_table
 from vsdyn.result import Event, Result, StepInfo
 from vsdyn.scheme import Scheme, SchemeError, json_schema, load_scheme
 from vsdyn.simulate import SchemeInvalid, SimulationError, series_names, simulate
@@ -18,12 +19,14 @@ __all__ = [
     "SRM",
     "Diagnostic",
     "Event",
+    "GearTable",
     "Result",
     "Scheme",
     "SchemeError",
     "SchemeInvalid",
     "SimulationError",
     "StepInfo",
+    "gear_table",
     "json_schema",
     "load_scheme",
     "series_names",

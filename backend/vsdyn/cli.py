@@ -15,6 +15,7 @@ from typing import Any
 
 from vsdyn import examples
 from vsdyn.equations import SimulationError
+from vsdyn.kinematics import gear_table
 from vsdyn.result import Result, StepInfo
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.simulate import simulate
@@ -128,6 +129,12 @@ def cmd_srm(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_gears(args: argparse.Namespace) -> int:
+    table = gear_table(_scheme(args.scheme), args.input, args.output)
+    print(json.dumps(table.to_dict(), indent=2) if args.json else table.text())
+    return 0
+
+
 def cmd_examples(args: argparse.Namespace) -> int:
     if args.name is None:
         for name in examples.example_names():
@@ -172,6 +179,12 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--json", action="store_true")
     m.add_argument("--digits", type=int, default=4)
     m.set_defaults(func=cmd_srm)
+    g = sub.add_parser("gears", help="the gear table of a planetary box from its kinematics")
+    g.add_argument("scheme", metavar="SCHEME")
+    g.add_argument("--input", required=True, help="input mass of the box")
+    g.add_argument("--output", required=True, help="output mass of the box")
+    g.add_argument("--json", action="store_true")
+    g.set_defaults(func=cmd_gears)
     e = sub.add_parser("examples", help="list the shipped examples, or show / write one out")
     e.add_argument("name", nargs="?")
     e.add_argument("-o", "--output", help="write the example's JSON to this file")
@@ -202,6 +215,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception as exc:  # a bug of ours: still one line, never a traceback
+        print(f"error: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return EXIT_RUN_FAILED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -73,6 +73,10 @@ class Model:
     tc_lam: list[FloatArray]
     tc_K: list[FloatArray]
     breakpoints: list[float]
+    # parallel friction devices (proportional SRM columns, e.g. two brakes on one mass) act
+    # as one: rep[i] is the group's first device, column_i = factor[i] * column_rep
+    rep: list[int] = field(default_factory=list)
+    factor: FloatArray = field(default_factory=lambda: np.zeros(0))
     _cache: dict[tuple[int, ...], tuple[IntArray, FloatArray, FloatArray]] = field(
         default_factory=dict
     )
@@ -101,7 +105,7 @@ class Model:
     def structure(self, lam: tuple[int, ...], s: tuple[int, ...]) -> Structure:
         """The factorised equations (17) for clutch states lam; cached per lam."""
         if lam not in self._cache:
-            locked = [c for c, l_ in zip(self.fric, lam, strict=True) if l_ == 0]
+            locked = [c for i, c in enumerate(self.fric) if lam[i] == 0 and self.rep[i] == i]
             active = np.array(locked + list(self.rigid), dtype=np.int64)
             n = self.n
             Jinv = 1.0 / self.J
@@ -224,12 +228,32 @@ class Model:
         out: FloatArray = self.A[:, self.fric].T @ y[: self.n]
         return out
 
+    def group(self, i: int) -> list[int]:
+        """The friction devices acting in parallel with device i (itself included)."""
+        r = self.rep[i]
+        return [k for k in range(self.n_fric) if self.rep[k] == r]
+
     def device_moments(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
-        """Moment on the first link of every SRM column: internal (17), friction (20), M_Y."""
+        """Moment on the first link of every SRM column: internal (17), friction (20), M_Y.
+
+        A locked group of parallel devices carries one internal moment; it is shared in
+        proportion to the members' static capacities (the split is statically indeterminate).
+        """
         _, M, Mf, _, _ = self.moments(t, y, st)
         out = np.zeros(len(self.srm.devices))
         out[: self.n_fric] = Mf
         out[st.active] = M
+        if self.n_fric and any(self.rep[i] != i for i in range(self.n_fric)):
+            ms = self.static_capacity(t)
+            for r in {self.rep[i] for i in range(self.n_fric) if st.lam[i] == 0}:
+                members = self.group(r)
+                if len(members) == 1:
+                    continue
+                total = out[self.fric[r]]
+                cap = np.array([ms[k] for k in members])
+                w = cap / cap.sum() if cap.sum() > 0 else np.full(len(members), 1 / len(members))
+                for k, wk in zip(members, w, strict=True):
+                    out[self.fric[k]] = total * wk / self.factor[k]
         n = self.n
         out[self.elastic] = y[n : n + self.n_elastic]
         return out
@@ -243,15 +267,39 @@ def _well_conditioned(chol: FloatArray) -> bool:
 def converter_moments(
     wp: float, wt: float, i_tab: FloatArray, lam_tab: FloatArray, K_tab: FloatArray
 ) -> tuple[float, float]:
-    """Pump load and turbine moment of a torque converter (METHOD §7).
+    """(pump load M_P, turbine moment M_T) of a torque converter (METHOD §7).
 
-    M_P = λ(i) ω_p |ω_p|, M_T = K(i) M_P, i = ω_t / ω_p (held at the table ends).
+    Driving (|ω_t| ≤ |ω_p|): M_P = λ(i) ω_p |ω_p|, M_T = K(i) M_P, i = ω_t / ω_p; the
+    stator takes the difference to the ground. Overrun (|ω_t| > |ω_p|, engine braking):
+    the turbine drives the pump as a fluid coupling, moment λ(ω_p/ω_t) ω_t |ω_t| on both,
+    so a table with λ(1) = 0 is continuous at the coupling point. At rest both are 0.
     """
-    if wp == 0.0:
-        return 0.0, 0.0
-    i = wt / wp
-    mp = float(np.interp(i, i_tab, lam_tab)) * wp * abs(wp)
-    return mp, float(np.interp(i, i_tab, K_tab)) * mp
+    if abs(wt) <= abs(wp):
+        if wp == 0.0:
+            return 0.0, 0.0
+        i = wt / wp
+        mp = float(np.interp(i, i_tab, lam_tab)) * wp * abs(wp)
+        return mp, float(np.interp(i, i_tab, K_tab)) * mp
+    m = float(np.interp(wp / wt, i_tab, lam_tab)) * wt * abs(wt)
+    return -m, -m
+
+
+def _parallel_groups(G: FloatArray, kinds: list[str]) -> tuple[list[int], FloatArray]:
+    """Group friction columns that are proportional (same constraint)."""
+    rep = list(range(G.shape[1]))
+    factor = np.ones(G.shape[1])
+    for i in range(G.shape[1]):
+        if kinds[i] == "one_way_clutch":
+            continue
+        for r in range(i):
+            if rep[r] != r or kinds[r] == "one_way_clutch":
+                continue
+            k = int(np.argmax(np.abs(G[:, r])))
+            f = G[k, i] / G[k, r]
+            if f != 0 and np.allclose(G[:, i], f * G[:, r], rtol=1e-12, atol=1e-14):
+                rep[i], factor[i] = r, f
+                break
+    return rep, factor
 
 
 def compile_model(scheme: Scheme) -> Model:
@@ -277,7 +325,10 @@ def compile_model(scheme: Scheme) -> Model:
     bps: set[float] = set()
     for p in eng + [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]:
         bps.update(signals.breakpoints(p))
+    rep, factor = _parallel_groups(srm.A[:, fric], [d.kind for d in fd])
     return Model(
+        rep=rep,
+        factor=factor,
         scheme=scheme,
         srm=srm,
         J=srm.inertia.copy(),

@@ -172,20 +172,27 @@ class _Run:
     # --- logic (21)–(22) --------------------------------------------------------------
 
     def locked_violation(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
-        """How far each locked friction device is over its limit (> 0 means it must slip)."""
+        """How far each locked friction device is over its limit (> 0 means it must slip).
+        Parallel devices are judged together: the group's moment against their summed
+        static capacity."""
         m = self.m
         moments = m.device_moments(t, y, st)[: m.n_fric]
         ms = m.static_capacity(t)
         out = np.full(m.n_fric, -np.inf)
         for i, kind in enumerate(m.fric_kind):
-            if st.lam[i] != 0:
+            if st.lam[i] != 0 or m.rep[i] != i:
                 continue
             if kind == "one_way_clutch":
                 out[i] = moments[i]  # it may only push: M <= 0 (the driven side a is held up)
-            else:
-                out[i] = abs(moments[i]) - ms[i] * (1 + CAPACITY_TOL)
-                if ms[i] <= 0:
-                    out[i] = max(out[i], 1.0)
+                continue
+            members = m.group(i)
+            total = sum(moments[k] * m.factor[k] for k in members)
+            cap = sum(ms[k] for k in members)
+            out[i] = abs(total) - cap * (1 + CAPACITY_TOL)
+            if cap <= 0:
+                out[i] = max(out[i], 1.0)
+            for k in members:
+                out[k] = out[i]
         return out
 
     def resolve(
@@ -209,7 +216,8 @@ class _Run:
             if i in no_lock:
                 continue
             if lam[i] == 1 and ms[i] > 0 and (i in try_lock or s[i] * slip[i] <= 0):
-                lam[i] = 0
+                for k in m.group(i):
+                    lam[k] = 0
         released: set[int] = set(no_lock)
         for _ in range(2 * m.n_fric + 2):
             new = m.structure(tuple(lam), tuple(s))
@@ -218,10 +226,11 @@ class _Run:
             worst = int(np.argmax(viol)) if viol.size else -1
             if worst < 0 or viol[worst] <= 0:
                 break
-            moment = m.device_moments(t, y, new)[worst]
-            lam[worst] = 1
-            released.add(worst)
-            s[worst] = 1 if m.fric_kind[worst] == "one_way_clutch" or moment >= 0 else -1
+            moments = m.device_moments(t, y, new)
+            for k in m.group(worst):
+                lam[k] = 1
+                released.add(k)
+                s[k] = 1 if m.fric_kind[k] == "one_way_clutch" or moments[k] >= 0 else -1
         else:  # pragma: no cover - the loop releases one device per pass
             raise SimulationError(f"no consistent clutch state found at t = {t:.9g} s")
         # a slipping device keeps or takes the direction of its slip
@@ -307,7 +316,8 @@ class _Run:
         y[: m.n] = omega
         y[m.n : m.n + m.n_elastic] = m.torque0
         locked = set(cols)
-        lam = tuple(0 if c in locked else 1 for c in m.fric)
+        groups = {m.rep[i] for i in range(nf) if m.fric[i] in locked}
+        lam = tuple(0 if m.rep[i] in groups else 1 for i in range(nf))
         slip = m.slip(y)
         s = tuple(
             1 if (m.fric_kind[i] == "one_way_clutch" or slip[i] >= 0) else -1 for i in range(nf)
@@ -400,6 +410,7 @@ class _Run:
     ) -> tuple[FloatArray, Structure]:
         """Apply guard crossings at t: slipping -> try to lock; locked -> release."""
         m = self.m
+        devs = {k for i in devs for k in m.group(i)}
         lam = list(st.lam)
         s = list(st.s)
         try_lock: set[int] = set()

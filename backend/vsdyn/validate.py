@@ -10,6 +10,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, Literal
 
+import numpy as np
+
 from vsdyn.scheme import LINK_COUNT, Scheme, SchemeError
 from vsdyn.signals import signal_values
 from vsdyn.structure import (
@@ -133,6 +135,16 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
                 yield Diagnostic(f"{p}.speed_ratio", d.id, "speed_ratio must increase")
             elif min(tc.pump_coefficient) < 0:
                 yield Diagnostic(f"{p}.pump_coefficient", d.id, "pump_coefficient must be >= 0")
+            else:
+                lam1 = float(np.interp(1.0, tc.speed_ratio, tc.pump_coefficient))
+                if tc.speed_ratio[0] > 0 or tc.speed_ratio[-1] < 1 or lam1 != 0:
+                    yield Diagnostic(
+                        f"{p}.speed_ratio",
+                        d.id,
+                        "the tables should cover speed ratios 0 to 1 with pump_coefficient 0 at "
+                        f"i = 1 (got {lam1:g}), so that the turbine can overrun the pump smoothly",
+                        "warning",
+                    )
     for i, ld in enumerate(scheme.loads):
         p = f"loads[{i}]"
         if ld.kind == "torque":

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from tests.core.conftest import scheme
+from vsdyn.examples import example_names
 
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
@@ -18,7 +19,7 @@ def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]
     )
 
 
-@pytest.mark.parametrize("name", ["case1", "case2", "case3", "oscillator", "clutch_startoff"])
+@pytest.mark.parametrize("name", example_names())
 def test_simulate_each_example_writes_results(name: str, tmp_path: Path) -> None:
     out = tmp_path / f"{name}.csv"
     p = run("simulate", name, "-o", str(out))
@@ -97,3 +98,16 @@ def test_unknown_scheme_and_bad_output_suffix(tmp_path: Path) -> None:
 def test_validate_clean_scheme_exit_0() -> None:
     p = run("validate", "case3")
     assert p.returncode == 0 and "valid" in p.stdout
+
+
+def test_gears_prints_the_table() -> None:
+    p = run("gears", "mzkt7922", "--input", "J4", "--output", "J9")
+    assert p.returncode == 0
+    assert "F1+F4" in p.stdout and "6.2308" in p.stdout and "locks output" in p.stdout
+    p = run("gears", "mzkt7922", "--input", "J4", "--output", "J42")
+    assert p.returncode == 2 and "J42" in p.stderr
+
+
+def test_simulate_mzkt_by_name(tmp_path: Path) -> None:
+    p = run("simulate", "mzkt7922", "-o", str(tmp_path / "m.csv"))
+    assert p.returncode == 0 and "F1 unlock" in p.stdout and "F2 lock" in p.stdout

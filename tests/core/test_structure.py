@@ -56,14 +56,16 @@ def test_projection_preserves_momentum_and_satisfies_constraint() -> None:
     assert w[2] == 5.0
 
 
-def test_two_locked_clutches_in_parallel_are_a_clear_error() -> None:
+def test_a_tie_up_of_locked_devices_is_a_clear_error() -> None:
+    # brakes on A and on B and a clutch A-B, all engaged: three constraints on two masses
     s = scheme(
         [{"id": "A", "inertia": 1.0, "omega0": 0.0}, {"id": "B", "inertia": 1.0, "omega0": 0.0}],
         [
-            {"id": "C1", "kind": "clutch", "links": ["A", "B"], "capacity": 10.0},
-            {"id": "C2", "kind": "clutch", "links": ["A", "B"], "capacity": 10.0},
+            {"id": "BA", "kind": "brake", "links": ["A"], "capacity": 10.0},
+            {"id": "BB", "kind": "brake", "links": ["B"], "capacity": 10.0},
+            {"id": "C", "kind": "clutch", "links": ["A", "B"], "capacity": 10.0},
         ],
         [torque("T", "A", 1.0)],
     )
-    with pytest.raises(vsdyn.SimulationError, match="C1, C2 over-constrain"):
+    with pytest.raises(vsdyn.SimulationError, match="BA, BB, C over-constrain"):
         vsdyn.simulate(s)

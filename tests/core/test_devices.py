@@ -1,0 +1,155 @@
+"""Device laws: torque converter, one-way clutch, parallel brakes, speed curves."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import vsdyn
+from tests.core.conftest import scheme, torque
+
+TC = {
+    "speed_ratio": [0.0, 0.5, 0.85, 1.0],
+    "pump_coefficient": [0.08, 0.07, 0.05, 0.0],
+    "torque_ratio": [2.5, 1.6, 1.0, 1.0],
+}
+
+
+def k(r: vsdyn.Result, t: float) -> int:
+    return int(np.searchsorted(r.time, t))
+
+
+def test_torque_converter_stall_moment() -> None:
+    # turbine held by a brake; pump driven by exactly its load lambda(0) wp^2 -> wp constant.
+    wp = 150.0
+    s = scheme(
+        [{"id": "P", "inertia": 1.0, "omega0": wp}, {"id": "T", "inertia": 0.5, "omega0": 0.0}],
+        [
+            {"id": "TC", "kind": "torque_converter", "links": ["P", "T"], **TC},
+            {"id": "HOLD", "kind": "brake", "links": ["T"], "capacity": 1e5},
+        ],
+        [torque("ENG", "P", 0.08 * wp**2)],
+        rtol=1e-10,
+        atol=1e-10,
+    )
+    r = vsdyn.simulate(s)
+    np.testing.assert_allclose(r["omega.P"], wp, rtol=1e-8)
+    np.testing.assert_allclose(r["torque.TC"], 0.08 * wp**2, rtol=1e-8)
+    # turbine moment K(0) lambda(0) wp^2, held by the brake
+    np.testing.assert_allclose(r["torque.TC.turbine"], 2.5 * 0.08 * wp**2, rtol=1e-8)
+    np.testing.assert_allclose(r["torque.HOLD"], 2.5 * 0.08 * wp**2, rtol=1e-8)
+    assert r.events == []
+
+
+def test_torque_converter_at_coupling_point_and_at_rest() -> None:
+    # i = 1: lambda(1) = 0, nothing is transmitted; both at rest: nothing either
+    for w in (100.0, 0.0):
+        s = scheme(
+            [{"id": "P", "inertia": 1.0, "omega0": w}, {"id": "T", "inertia": 1.0, "omega0": w}],
+            [{"id": "TC", "kind": "torque_converter", "links": ["P", "T"], **TC}],
+        )
+        r = vsdyn.simulate(s)
+        np.testing.assert_allclose(r["omega.T"], w, rtol=1e-12)
+        assert np.all(r["torque.TC"] == 0.0)
+
+
+def test_torque_converter_overrun_acts_as_a_coupling() -> None:
+    # turbine 100, pump 50: the turbine drives the pump with lambda(0.5) wt^2 on both sides
+    s = scheme(
+        [{"id": "P", "inertia": 1.0, "omega0": 50.0}, {"id": "T", "inertia": 1.0, "omega0": 100.0}],
+        [{"id": "TC", "kind": "torque_converter", "links": ["P", "T"], **TC}],
+        t_end=0.01,
+        rtol=1e-10,
+        atol=1e-10,
+    )
+    r = vsdyn.simulate(s)
+    m = 0.07 * 100.0**2
+    assert r["torque.TC"][0] == pytest.approx(-m) and r["torque.TC.turbine"][0] == pytest.approx(-m)
+    assert r["omega.T"][1] < 100.0 and r["omega.P"][1] > 50.0
+    assert r.summary["energy"]["converter_loss"] > 0
+
+
+def _owc(torque2: object) -> vsdyn.Result:
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 10.0}, {"id": "B", "inertia": 2.0, "omega0": 0.0}],
+        [{"id": "W", "kind": "one_way_clutch", "links": ["A", "B"]}],
+        [torque("TB", "B", torque2)],
+        t_end=3.0,
+        rtol=1e-10,
+        atol=1e-10,
+    )
+    return vsdyn.simulate(s)
+
+
+def test_one_way_clutch_overruns_then_locks_when_the_driver_catches_up() -> None:
+    # B: w = 10 t reaches A's 10 rad/s at t = 1, then both accelerate at 20/3
+    r = _owc(20.0)
+    assert [(e.device, e.event) for e in r.events] == [("W", "lock")]
+    assert r.events[0].time == pytest.approx(1.0, abs=1e-9)
+    np.testing.assert_allclose(r["omega.A"][r.time < 1.0], 10.0, rtol=1e-12)
+    assert np.all(r["torque.W"][r.time < 1.0] == 0.0)
+    i = k(r, 2.0)
+    assert r["omega.A"][i] == pytest.approx(10.0 + 20.0 / 3.0 * (r.time[i] - 1.0), rel=1e-9)
+    # the clutch pushes A forward: M = -J_A * 20/3 < 0, the only sign it can carry
+    assert r["torque.W"][i] == pytest.approx(-20.0 / 3.0, rel=1e-9)
+
+
+def test_one_way_clutch_releases_instead_of_pulling() -> None:
+    # the driving moment reverses at t = 2: holding A would need M > 0, so it unlocks at once
+    r = _owc({"step": {"time": 2.0, "before": 20.0, "after": -20.0}})
+    assert [(e.device, e.event) for e in r.events] == [("W", "lock"), ("W", "unlock")]
+    assert r.events[1].time == pytest.approx(2.0, abs=1e-9)
+    i = k(r, 2.5)
+    w2 = 10.0 + 20.0 / 3.0
+    assert r["omega.A"][i] == pytest.approx(w2, rel=1e-9)  # A coasts
+    assert r["omega.B"][i] == pytest.approx(w2 - 10.0 * (r.time[i] - 2.0), rel=1e-9)
+    assert np.all(r["torque.W"] <= 1e-9)
+
+
+def test_parallel_brakes_lock_together_and_share_by_capacity() -> None:
+    # J = 2 at 10 rad/s, brakes 30 + 10: stops at t = 2*10/40 = 0.5; the moment ramp
+    # 200 (t - 0.5) exceeds the summed capacity 40 at t = 0.7; shares 3 : 1 while held
+    s = scheme(
+        [{"id": "A", "inertia": 2.0, "omega0": 10.0}],
+        [
+            {"id": "B1", "kind": "brake", "links": ["A"], "capacity": 30.0},
+            {"id": "B2", "kind": "brake", "links": ["A"], "capacity": 10.0},
+        ],
+        [torque("T", "A", {"table": [[0, 0], [0.5, 0], [1, 100]]})],
+        rtol=1e-10,
+        atol=1e-10,
+        output_interval=0.01,
+    )
+    r = vsdyn.simulate(s)
+    assert [(e.time, e.event) for e in r.events][::2] == [
+        (pytest.approx(0.5, abs=1e-9), "lock"),
+        (pytest.approx(0.7, abs=1e-9), "unlock"),
+    ]
+    i = k(r, 0.6)
+    assert r["torque.B1"][i] == pytest.approx(15.0) and r["torque.B2"][i] == pytest.approx(5.0)
+    i = k(r, 0.9)
+    assert r["omega.A"][i] == pytest.approx(
+        50.0 * (r.time[i] - 0.7) ** 2, rel=1e-8
+    )  # (T - 40)/J = 100 (t - 0.7)
+
+
+def test_speed_curve_is_piecewise_linear_and_held() -> None:
+    # M(w) = 10 - w on [0, 10] with J = 1: w = 10 (1 - exp(-t))
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 0.0}],
+        [],
+        [
+            {
+                "id": "C",
+                "kind": "speed_curve",
+                "mass": "A",
+                "speed": [0.0, 10.0],
+                "torque": [10.0, 0.0],
+                "scale": 1.0,
+            }
+        ],
+        rtol=1e-10,
+        atol=1e-10,
+    )
+    r = vsdyn.simulate(s)
+    np.testing.assert_allclose(r["omega.A"], 10 * (1 - np.exp(-r.time)), atol=1e-8)
