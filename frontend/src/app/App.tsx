@@ -9,7 +9,7 @@ import { addItem, Canvas } from "../editor/Canvas";
 import { duplicate, extract, fixPositions, itemOfPath } from "../editor/graph";
 import { Palette, type PaletteItem } from "../editor/Palette";
 import { Properties } from "../editor/Properties";
-import { emptyScheme } from "../scheme/catalog";
+import { DEVICE_KINDS, emptyScheme } from "../scheme/catalog";
 import { historyReducer, initHistory, loadAutosave, writeAutosave } from "./history";
 import { GearView, SrmView } from "./SrmView";
 
@@ -37,6 +37,18 @@ export function parseSchemeFile(text: string): Scheme {
   if (o.format !== undefined && o.format !== "vsdyn.scheme/1") throw new Error(`format: expected vsdyn.scheme/1, got ${JSON.stringify(o.format)}`);
   if (!o.simulation || typeof o.simulation !== "object") throw new Error("simulation: required (with t_end)");
   return { format: "vsdyn.scheme/1", ...(o as Scheme) };
+}
+
+/** A diagnostic as the canvas shows it: an empty link is said to be "not connected". */
+export function friendlyMessage(scheme: Scheme, d: Diagnostic): string {
+  const m = /^devices\[(\d+)\]\.links\[(\d+)\]$/.exec(d.path);
+  if (m) {
+    const dev = scheme.devices?.[Number(m[1])];
+    if (dev && dev.links[Number(m[2])] === "") return `link ${DEVICE_KINDS[dev.kind].links[Number(m[2])] ?? Number(m[2]) + 1} is not connected`;
+  }
+  const l = /^loads\[(\d+)\]\.mass$/.exec(d.path);
+  if (l && scheme.loads?.[Number(l[1])]?.mass === "") return "not connected to a mass";
+  return d.message;
 }
 
 export function App(): ReactElement {
@@ -99,7 +111,8 @@ export function App(): ReactElement {
     const m = new Map<string, string[]>();
     for (const d of diagnostics) {
       const id = d.device ?? itemOfPath(scheme, d.path);
-      if (id) m.set(id, [...(m.get(id) ?? []), d.message]);
+      const text = friendlyMessage(scheme, d);
+      if (id && !m.get(id)?.includes(text)) m.set(id, [...(m.get(id) ?? []), text]);
     }
     return m;
   }, [diagnostics, scheme]);
@@ -114,7 +127,7 @@ export function App(): ReactElement {
     redraw.current = window.setTimeout(() => {
       redraw.current = null;
       const a = acc.current;
-      if (a) setRun((r) => ({ ...r, fraction: a.fraction, t: a.t, revision: a.revision }));
+      if (a) setRun((r) => ({ ...r, fraction: r.status === "finished" ? 1 : a.fraction, t: a.t, revision: Math.max(r.revision, a.revision) }));
     }, 120);
   }, []);
 

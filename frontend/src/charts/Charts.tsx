@@ -31,12 +31,12 @@ export function Charts({ panels, events, tEnd, revision, onPick }: Props): React
       if (!el) continue;
       const layout: Record<string, unknown> = {
         title: { text: p.title, font: { size: 13 }, x: 0.01, xanchor: "left" },
-        margin: { l: 56, r: p.y2Title ? 56 : 16, t: 30, b: 34 },
-        height: 260,
+        margin: { l: 56, r: p.y2Title && !p.y2Ticks ? 56 : 16, t: 30, b: 30 },
+        height: 290,
         hovermode: "x unified",
         showlegend: true,
-        legend: { orientation: "h", y: -0.18, font: { size: 10 } },
-        xaxis: { title: { text: "t, s" }, range: xRange.current ?? [0, tEnd], autorange: false },
+        legend: { orientation: "v", x: p.y2Title && !p.y2Ticks ? 1.1 : 1.01, y: 1, font: { size: 10 } },
+        xaxis: { ticksuffix: " s", range: xRange.current ?? [0, tEnd], autorange: false },
         yaxis: { title: { text: p.yTitle }, zeroline: true },
         shapes: marks.shapes,
         annotations: marks.annotations,
@@ -44,7 +44,14 @@ export function Charts({ panels, events, tEnd, revision, onPick }: Props): React
         datarevision: revision,
         font: { family: "system-ui, sans-serif", size: 11 },
       };
-      if (p.y2Title) layout.yaxis2 = { title: { text: p.y2Title }, overlaying: "y", side: "right", showgrid: false, ...(p.id === "clutches" ? { range: [-0.05, 1.6] } : {}) };
+      if (p.y2Ticks) {
+        // moments above, one λ lane per friction element below (a step trace: low = locked)
+        const lanes = p.y2Ticks.text.length;
+        const split = Math.min(0.55, 0.12 + 0.06 * lanes);
+        layout.height = 290 + Math.max(0, lanes - 3) * 14;
+        layout.yaxis = { ...(layout.yaxis as object), domain: [split + 0.06, 1] };
+        layout.yaxis2 = { domain: [0, split], range: p.y2Ticks.range, tickvals: p.y2Ticks.vals, ticktext: p.y2Ticks.text, autorange: false, zeroline: false, title: { text: "λ", font: { size: 10 } } };
+      } else if (p.y2Title) layout.yaxis2 = { title: { text: p.y2Title }, overlaying: "y", side: "right", showgrid: false };
       void plotly.react(el, p.traces, layout, { displaylogo: false, responsive: true }).then((gd) => {
         if ((gd as unknown as { _vsdynBound?: boolean })._vsdynBound) return;
         (gd as unknown as { _vsdynBound?: boolean })._vsdynBound = true;

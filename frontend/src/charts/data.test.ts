@@ -52,6 +52,8 @@ describe("buildPanels", () => {
     ]);
     const lam = panels[2]!.traces[1]!;
     expect(lam).toMatchObject({ yaxis: "y2", line: { shape: "hv" } });
+    expect(lam.customdata).toEqual([1, 1, 0]);
+    expect(panels[2]!.y2Ticks).toEqual({ vals: [0.5], text: ["F1"], range: [-0.2, 1.2] });
   });
 
   it("focus hides other items; overlay adds dashed traces", () => {
@@ -62,6 +64,15 @@ describe("buildPanels", () => {
       ["omega.J1", "legendonly"], ["omega.J2", undefined], ["omega.J1 (run 1)", "legendonly"], ["omega.J2 (run 1)", undefined],
     ]);
     expect(speeds[3]!.line!.dash).toBe("dash");
+  });
+
+  it("puts each friction element's λ in its own lane", () => {
+    const run = { time: [0, 1], series: { "lambda.A": [1, 0], "lambda.B": [0, 1], "torque.TC.turbine": [1, 2] }, events: [] };
+    const panels = buildPanels(run, scheme);
+    const lam = panels.find((p) => p.id === "clutches")!;
+    expect(lam.traces.map((t) => t.y)).toEqual([[1, 0], [1.5, 2.5]]);
+    expect(lam.y2Ticks!.text).toEqual(["A", "B"]);
+    expect(panels.find((p) => p.id === "moments")!.traces[0]!.meta).toBe("TC");
   });
 
   it("skips unknown quantities and empty panels", () => {

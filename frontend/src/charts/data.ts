@@ -63,7 +63,8 @@ export class RunAccumulator {
   }
 }
 
-export const seriesOwner = (name: string): string => name.slice(name.indexOf(".") + 1);
+/** The item a series belongs to: `torque.TC.turbine` -> `TC` (ids never contain a dot). */
+export const seriesOwner = (name: string): string => name.split(".")[1] ?? "";
 export const seriesQuantity = (name: string): string => name.slice(0, name.indexOf("."));
 
 export type PanelId = "speeds" | "moments" | "clutches" | "friction";
@@ -76,11 +77,12 @@ export interface Trace {
   mode: "lines";
   yaxis?: "y" | "y2";
   line?: { shape?: "hv" | "linear"; dash?: "solid" | "dash" | "dot"; width?: number; color?: string };
-  fill?: "tozeroy";
   opacity?: number;
   visible?: boolean | "legendonly";
   legendgroup?: string;
   meta?: string;
+  customdata?: (number | null)[];
+  hovertemplate?: string;
 }
 
 export interface Panel {
@@ -88,13 +90,15 @@ export interface Panel {
   title: string;
   yTitle: string;
   y2Title?: string;
+  /** λ traces sit in lanes of the right axis, one per friction element: ticks name them */
+  y2Ticks?: { vals: number[]; text: string[]; range: [number, number] };
   traces: Trace[];
 }
 
 const PANEL_META: Record<PanelId, { title: string; yTitle: string; y2Title?: string }> = {
   speeds: { title: "Speeds of the masses", yTitle: "ω, rad/s" },
   moments: { title: "Elastic and internal moments", yTitle: "M, N·m" },
-  clutches: { title: "Friction elements: moment and state λ", yTitle: "M, N·m", y2Title: "λ (0 locked, 1 slipping)" },
+  clutches: { title: "Friction elements: moment and state λ", yTitle: "M, N·m", y2Title: "λ: low locked, high slipping" },
   friction: { title: "Friction power and work", yTitle: "power", y2Title: "work" },
 };
 
@@ -109,6 +113,9 @@ function panelOf(name: string, frictionIds: Set<string>): { panel: PanelId; y2: 
     default: return null;
   }
 }
+
+/** Vertical distance between the λ lanes of two friction elements on the right axis. */
+export const LAMBDA_LANE = 1.5;
 
 export interface PanelOptions {
   /** ids whose series to show; empty shows every series */
@@ -140,7 +147,16 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
       legendgroup: owner,
     };
     if (where.y2) t.yaxis = "y2";
-    if (isLambda) { t.line = { shape: "hv", width: 1 }; t.fill = "tozeroy"; t.opacity = 0.35; }
+    if (isLambda) {
+      // λ as a step trace in its own lane: lane k spans [LANE·k, LANE·k + 1]; hover shows λ itself
+      const lanes = (p.y2Ticks ??= { vals: [], text: [], range: [-0.2, 1.2] });
+      let k = lanes.text.indexOf(owner);
+      if (k < 0) { k = lanes.text.length; lanes.text.push(owner); lanes.vals.push(LAMBDA_LANE * k + 0.5); lanes.range = [-0.2, LAMBDA_LANE * k + 1.2]; }
+      t.customdata = t.y;
+      t.y = t.y.map((v) => (v === null ? null : v + LAMBDA_LANE * k));
+      t.hovertemplate = `λ ${owner} = %{customdata}<extra></extra>`;
+      t.line = { shape: "hv", width: 1.5 };
+    }
     if (overlay) { t.line = { ...(t.line ?? {}), dash: "dash", width: 1 }; t.opacity = 0.6; }
     if (focus && !focus.has(owner)) t.visible = "legendonly";
     p.traces.push(t);

@@ -1,6 +1,6 @@
 // The canvas: nodes and edges derived from the scheme; gestures turned into scheme edits.
 import {
-  Background, ConnectionMode, Controls, MiniMap, ReactFlow, useReactFlow,
+  Background, ConnectionMode, Controls, ReactFlow, useReactFlow,
   type Edge, type EdgeChange, type Node, type NodeChange, type OnConnect,
 } from "@xyflow/react";
 import { useCallback, useMemo, type DragEvent, type ReactElement } from "react";
@@ -95,7 +95,6 @@ export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect }: P
       >
         <Background gap={20} />
         <Controls showInteractive={false} />
-        <MiniMap pannable zoomable />
       </ReactFlow>
     </div>
   );

@@ -29,7 +29,7 @@ function itemDiagnostics(scheme: Scheme, id: string, diagnostics: Diagnostic[]):
     if (d.path.startsWith(prefix)) key = d.path.slice(prefix.length).replace(/^\./, "").replace(/\[.*$/, "").split(".")[0] ?? "";
     else if (d.device === id) key = "";
     if (key === null) continue;
-    out.set(key, [...(out.get(key) ?? []), d.message]);
+    if (!out.get(key)?.includes(d.message)) out.set(key, [...(out.get(key) ?? []), d.message]);
   }
   return out;
 }

@@ -1,0 +1,121 @@
+"""End-to-end fixtures: the real server (``python -m vsdyn.api`` serving frontend/dist) and the
+Debian Chromium, headless. Nothing here skips: a missing browser or build is a test failure."""
+
+from __future__ import annotations
+
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DIST = ROOT / "frontend" / "dist"
+CHROMIUM = os.environ.get("VSDYN_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+SHOTS = Path(os.environ.get("VSDYN_E2E_SHOTS", ROOT / "test-results" / "e2e"))
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture(scope="session")
+def browser_type_launch_args(browser_type_launch_args: dict[str, Any]) -> dict[str, Any]:
+    if not Path(CHROMIUM).is_file():
+        pytest.fail(
+            f"{CHROMIUM} is missing: install it with `apt-get update && apt-get install -y chromium` "
+            "(scripts/e2e.sh does); the end-to-end tests never skip",
+            pytrace=False,
+        )
+    return {**browser_type_launch_args, "executable_path": CHROMIUM, "args": CHROMIUM_ARGS}
+
+
+@pytest.fixture(scope="session")
+def browser_context_args(browser_context_args: dict[str, Any]) -> dict[str, Any]:
+    return {**browser_context_args, "viewport": {"width": 1500, "height": 950}}
+
+
+@pytest.fixture(scope="session", autouse=True)
+def delete_output_dir() -> None:
+    """pytest-playwright wipes its --output folder (test-results/) at start; our screenshots live
+    there, one folder per test, so keep the folder and only clear our own screenshots once."""
+    if SHOTS.exists():
+        for png in SHOTS.glob("*/*.png"):
+            png.unlink()
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """Start the API with the built frontend on a free port of 127.0.0.1; yield its URL."""
+    if not (DIST / "index.html").is_file():
+        pytest.fail(f"{DIST}/index.html is missing: run `npm run build` first", pytrace=False)
+    port = _free_port()
+    data = tmp_path_factory.mktemp("server")
+    env = {
+        **os.environ,
+        "VSDYN_HOST": "127.0.0.1",
+        "VSDYN_PORT": str(port),
+        "VSDYN_STATIC_DIR": str(DIST),
+        "VSDYN_DB_PATH": str(data / "vsdyn.sqlite3"),
+        "PYTHONPATH": os.pathsep.join([str(ROOT / "backend"), os.environ.get("PYTHONPATH", "")]),
+    }
+    log = open(data / "server.log", "w")  # noqa: SIM115 - closed below
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vsdyn.api"], cwd=data, env=env, stdout=log, stderr=subprocess.STDOUT
+    )
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 90
+    try:
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"the server exited ({proc.returncode}): {(data / 'server.log').read_text()}")
+            try:
+                with urllib.request.urlopen(url + "/api/examples", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail(f"the server did not answer in 90 s: {(data / 'server.log').read_text()}")
+            time.sleep(0.3)
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        log.close()
+
+
+@pytest.fixture
+def shot(request: pytest.FixtureRequest, page: Any) -> Callable[[str], Path]:
+    """shot("01-step") saves a full-page screenshot under test-results/e2e/<test>/."""
+    folder = SHOTS / re.sub(r"[^\w.-]+", "_", request.node.name)
+    folder.mkdir(parents=True, exist_ok=True)
+
+    def take(name: str) -> Path:
+        path = folder / f"{name}.png"
+        page.screenshot(path=str(path), full_page=True)
+        return path
+
+    return take

@@ -1,0 +1,180 @@
+"""The product in a real browser, used as a new user would (issue 5)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from pathlib import Path
+
+from playwright.sync_api import Locator, Page, expect
+
+Shot = Callable[[str], Path]
+RUN_TIMEOUT = 180_000  # ms: the first run of a scheme compiles the solver kernels
+
+
+def open_app(page: Page, server: str) -> None:
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(server + "/")
+    expect(page.get_by_text("VSDyn", exact=True)).to_be_visible()
+    page.context.errors = errors  # type: ignore[attr-defined]
+
+
+def close_gallery(page: Page) -> None:
+    dialog = page.get_by_test_id("examples-dialog")
+    expect(dialog).to_be_visible()
+    dialog.get_by_role("button", name="Close", exact=True).click()
+    expect(dialog).to_be_hidden()
+
+
+def drop(page: Page, palette_code: str, x: float, y: float) -> None:
+    """Drag a palette entry onto the canvas at (x, y) relative to the canvas."""
+    page.get_by_test_id(f"palette-{palette_code}").drag_to(
+        page.get_by_test_id("canvas"), target_position={"x": x, "y": y}
+    )
+
+
+def centre(loc: Locator) -> tuple[float, float]:
+    box = loc.bounding_box()
+    assert box is not None, loc
+    return box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+
+
+def wire(page: Page, handle: Locator, target: Locator) -> None:
+    """Drag from a device's link handle to a mass handle, as a user connects them."""
+    x0, y0 = centre(handle)
+    x1, y1 = centre(target)
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2, steps=8)
+    page.mouse.move(x1, y1, steps=8)
+    page.mouse.up()
+
+
+def mass_handle(page: Page, mass: str, side: str) -> Locator:
+    return page.get_by_test_id(f"node-{mass}").locator(f".react-flow__handle[data-handleid='{side}']")
+
+
+def select(page: Page, item: str) -> None:
+    page.get_by_test_id(f"node-{item}").locator(".node-title").click()
+    expect(page.get_by_test_id("properties")).to_contain_text(item)
+
+
+def set_field(page: Page, test_id: str, value: str) -> None:
+    field = page.get_by_test_id(test_id)
+    field.fill(value)
+    expect(field).to_have_attribute("aria-invalid", "false")
+
+
+def run_to_end(page: Page) -> None:
+    run = page.get_by_test_id("btn-run")
+    expect(run).to_be_enabled(timeout=10_000)
+    run.click()
+    expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^finished"), timeout=RUN_TIMEOUT)
+
+
+def points(page: Page, chart: str) -> int:
+    return int(page.get_by_test_id(f"chart-{chart}").get_attribute("data-points") or 0)
+
+
+def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot: Shot) -> None:
+    open_app(page, server)
+    shot("01-gallery")
+    gallery = page.get_by_test_id("examples-dialog")
+    mzkt = gallery.get_by_test_id("example-mzkt7922")
+    expect(mzkt, "the MZKT-7922 example is in the gallery").to_be_visible()
+    expect(mzkt).to_contain_text("MZKT")
+    mzkt.click()
+    expect(gallery).to_be_hidden()
+    expect(page.locator(".vs-mass")).to_have_count(11)
+    expect(page.get_by_test_id("why-not")).to_have_count(0)
+    shot("02-opened")
+
+    page.get_by_test_id("btn-run").click()
+    expect(page.get_by_test_id("btn-stop")).to_be_visible()
+    shot("03-running")
+    expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^finished"), timeout=RUN_TIMEOUT)
+    page.wait_for_timeout(500)
+
+    assert points(page, "speeds") > 50
+    assert points(page, "clutches") > 50
+    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible()
+    expect(page.locator("[data-testid='chart-clutches'] .main-svg").first).to_be_visible()
+    events = page.get_by_test_id("events")
+    expect(events).to_contain_text("F1")
+    expect(events).to_contain_text("F2")
+    shot("04-finished")
+
+
+def test_build_two_mass_clutch_from_empty_canvas(page: Page, server: str, shot: Shot) -> None:
+    open_app(page, server)
+    close_gallery(page)
+    shot("01-empty")
+
+    drop(page, "mass", 260, 200)
+    drop(page, "mass", 640, 200)
+    drop(page, "device:clutch", 420, 90)
+    drop(page, "load:torque", 250, 330)
+    expect(page.locator(".vs-mass")).to_have_count(2)
+    expect(page.get_by_test_id("node-F1")).to_be_visible()
+    shot("02-dropped")
+
+    wire(page, page.get_by_test_id("handle-F1-0"), mass_handle(page, "J1", "R"))
+    wire(page, page.get_by_test_id("handle-F1-1"), mass_handle(page, "J2", "L"))
+    wire(page, page.get_by_test_id("handle-T1-0"), mass_handle(page, "J1", "B"))
+    expect(page.locator(".react-flow__edge")).to_have_count(3)
+
+    select(page, "J1")
+    set_field(page, "f-omega0", "100")
+    set_field(page, "f-inertia", "0.5")
+    select(page, "J2")
+    set_field(page, "f-inertia", "2")
+    select(page, "F1")
+    set_field(page, "f-capacity", "150")
+    select(page, "T1")
+    set_field(page, "f-torque-value", "50")
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+    expect(page.locator(".vs-node.has-error")).to_have_count(0)
+    shot("03-wired")
+
+    run_to_end(page)
+    expect(page.get_by_test_id("event-item").filter(has_text="F1 lock")).to_have_count(1)
+    assert points(page, "speeds") > 50
+    expect(page.locator("[data-testid='chart-clutches'] .main-svg").first).to_be_visible()
+    expect(page.locator("[data-testid='chart-clutches'] .shapelayer path").first).to_be_attached()
+    shot("04-locked")
+
+    # the scheme survives a reload (autosave)
+    page.reload()
+    expect(page.get_by_test_id("node-F1")).to_be_visible()
+    expect(page.get_by_test_id("examples-dialog")).to_have_count(0)
+
+
+def test_invalid_scheme_marks_the_offending_device(page: Page, server: str, shot: Shot) -> None:
+    open_app(page, server)
+    close_gallery(page)
+    drop(page, "mass", 260, 200)
+    drop(page, "mass", 640, 200)
+    drop(page, "device:clutch", 420, 90)
+    wire(page, page.get_by_test_id("handle-F1-0"), mass_handle(page, "J1", "R"))
+
+    clutch = page.get_by_test_id("node-F1")
+    expect(clutch).to_have_class(re.compile(r"\bhas-error\b"), timeout=10_000)
+    message = clutch.get_by_test_id("node-error")
+    expect(message).to_have_text("link b is not connected", timeout=10_000)
+    expect(page.get_by_test_id("btn-run")).to_be_disabled()
+    expect(page.get_by_test_id("why-not")).to_contain_text("Cannot run")
+    shot("01-error-on-device")
+
+    # connecting the open link clears the error
+    wire(page, page.get_by_test_id("handle-F1-1"), mass_handle(page, "J2", "L"))
+    expect(clutch).not_to_have_class(re.compile(r"\bhas-error\b"), timeout=10_000)
+    expect(page.get_by_test_id("btn-run")).to_be_enabled()
+
+    # delete and undo
+    select(page, "F1")
+    page.keyboard.press("Delete")
+    expect(page.get_by_test_id("node-F1")).to_have_count(0)
+    page.keyboard.press("Control+z")
+    expect(page.get_by_test_id("node-F1")).to_be_visible()
+    shot("02-fixed")
