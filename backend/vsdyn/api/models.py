@@ -13,11 +13,25 @@ MAX_ID = 2**63 - 1  # SQLite INTEGER
 
 
 class Health(BaseModel):
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"status": "ok", "version": "0.1.0"}]}
+    )
     status: Literal["ok"] = "ok"
     version: str
 
 
 class ExampleInfo(BaseModel):
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "case3",
+                    "title": "Case 3: two-speed planetary shift",
+                    "description": "...",
+                }
+            ]
+        }
+    )
     name: str = Field(description="Name to pass to GET /api/examples/{name}")
     title: str = Field(description="The scheme's own name")
     description: str
@@ -31,6 +45,23 @@ class DiagnosticModel(BaseModel):
 
 
 class ValidationReport(BaseModel):
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "valid": False,
+                    "diagnostics": [
+                        {
+                            "path": "devices[0].links[1]",
+                            "device": "F1",
+                            "message": "clutch F1 links to unknown mass 'J9'",
+                            "severity": "error",
+                        }
+                    ],
+                }
+            ]
+        }
+    )
     valid: bool = Field(description="True when no diagnostic has severity 'error'")
     diagnostics: list[DiagnosticModel]
 
@@ -38,6 +69,18 @@ class ValidationReport(BaseModel):
 class ErrorBody(BaseModel):
     """Every 4xx answer. ``detail`` is a text, or FastAPI's list of field errors for a
     request of the wrong shape (each with ``loc``, ``msg``, ``type`` and our ``path``)."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "detail": "masses: 612 masses exceed the limit of 500 (VSDYN_MAX_MASSES)",
+                    "message": "masses: 612 masses exceed the limit of 500 (VSDYN_MAX_MASSES)",
+                    "diagnostics": [],
+                }
+            ]
+        }
+    )
 
     detail: str | list[dict[str, Any]]
     message: str | None = Field(None, description="One-line summary naming the field or limit")
@@ -70,6 +113,21 @@ class EventModel(BaseModel):
 
 
 class SimulationResult(BaseModel):
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "time": [0.0, 0.5, 1.0],
+                    "series": {"omega.J1": [100.0, 40.2, 32.0], "omega.J2": [0.0, 30.1, 32.0]},
+                    "events": [{"time": 0.448, "device": "F1", "event": "lock"}],
+                    "summary": {"t_end": 1.0, "steps": 6},
+                    "status": "finished",
+                    "message": "",
+                    "run_id": 7,
+                }
+            ]
+        }
+    )
     time: list[float] = Field(description="Output times (s)")
     series: dict[str, list[float | None]] = Field(
         description="Series by name (omega.<mass>, torque.<device>, ...); null = not finite"
@@ -108,6 +166,19 @@ class SchemeRecord(BaseModel):
 
 
 class SchemeListItem(BaseModel):
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "id": 1,
+                    "name": "My shift",
+                    "version": 2,
+                    "created": "2026-01-01T12:00:00Z",
+                    "updated": "2026-01-01T12:00:00Z",
+                }
+            ]
+        }
+    )
     id: int
     name: str
     version: int
@@ -116,6 +187,21 @@ class SchemeListItem(BaseModel):
 
 
 class RunInfo(BaseModel):
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "id": 7,
+                    "scheme_id": 1,
+                    "scheme_version": 2,
+                    "created": "2026-01-01T12:00:00Z",
+                    "status": "finished",
+                    "message": "",
+                    "summary": {"t_end": 1.0, "steps": 6},
+                }
+            ]
+        }
+    )
     id: int
     scheme_id: int
     scheme_version: int = Field(description="Version of the stored scheme when the run was saved")
