@@ -389,6 +389,11 @@ export interface components {
          * ErrorBody
          * @description Every 4xx answer. ``detail`` is a text, or FastAPI's list of field errors for a
          *     request of the wrong shape (each with ``loc``, ``msg``, ``type`` and our ``path``).
+         * @example {
+         *       "detail": "masses: 612 masses exceed the limit of 500 (VSDYN_MAX_MASSES)",
+         *       "diagnostics": [],
+         *       "message": "masses: 612 masses exceed the limit of 500 (VSDYN_MAX_MASSES)"
+         *     }
          */
         ErrorBody: {
             /** Detail */
@@ -418,7 +423,14 @@ export interface components {
             /** Time */
             time: number;
         };
-        /** ExampleInfo */
+        /**
+         * ExampleInfo
+         * @example {
+         *       "description": "...",
+         *       "name": "case3",
+         *       "title": "Case 3: two-speed planetary shift"
+         *     }
+         */
         ExampleInfo: {
             /** Description */
             description: string;
@@ -476,7 +488,13 @@ export interface components {
             output: string;
             scheme: components["schemas"]["Scheme"];
         };
-        /** Health */
+        /**
+         * Health
+         * @example {
+         *       "status": "ok",
+         *       "version": "0.1.0"
+         *     }
+         */
         Health: {
             /**
              * Status
@@ -540,7 +558,21 @@ export interface components {
             /** Y */
             y?: number | null;
         };
-        /** RunInfo */
+        /**
+         * RunInfo
+         * @example {
+         *       "created": "2026-01-01T12:00:00Z",
+         *       "id": 7,
+         *       "message": "",
+         *       "scheme_id": 1,
+         *       "scheme_version": 2,
+         *       "status": "finished",
+         *       "summary": {
+         *         "steps": 6,
+         *         "t_end": 1
+         *       }
+         *     }
+         */
         RunInfo: {
             /**
              * Created
@@ -597,7 +629,16 @@ export interface components {
             name: string;
             scheme: components["schemas"]["Scheme"];
         };
-        /** SchemeListItem */
+        /**
+         * SchemeListItem
+         * @example {
+         *       "created": "2026-01-01T12:00:00Z",
+         *       "id": 1,
+         *       "name": "My shift",
+         *       "updated": "2026-01-01T12:00:00Z",
+         *       "version": 2
+         *     }
+         */
         SchemeListItem: {
             /**
              * Created
@@ -705,7 +746,42 @@ export interface components {
              */
             t_end: number;
         };
-        /** SimulationResult */
+        /**
+         * SimulationResult
+         * @example {
+         *       "events": [
+         *         {
+         *           "device": "F1",
+         *           "event": "lock",
+         *           "time": 0.448
+         *         }
+         *       ],
+         *       "message": "",
+         *       "run_id": 7,
+         *       "series": {
+         *         "omega.J1": [
+         *           100,
+         *           40.2,
+         *           32
+         *         ],
+         *         "omega.J2": [
+         *           0,
+         *           30.1,
+         *           32
+         *         ]
+         *       },
+         *       "status": "finished",
+         *       "summary": {
+         *         "steps": 6,
+         *         "t_end": 1
+         *       },
+         *       "time": [
+         *         0,
+         *         0.5,
+         *         1
+         *       ]
+         *     }
+         */
         SimulationResult: {
             /** Events */
             events: components["schemas"]["EventModel"][];
@@ -918,7 +994,42 @@ export interface components {
              */
             time: number;
         };
-        /** StoredRunResult */
+        /**
+         * StoredRunResult
+         * @example {
+         *       "events": [
+         *         {
+         *           "device": "F1",
+         *           "event": "lock",
+         *           "time": 0.448
+         *         }
+         *       ],
+         *       "message": "",
+         *       "run_id": 7,
+         *       "series": {
+         *         "omega.J1": [
+         *           100,
+         *           40.2,
+         *           32
+         *         ],
+         *         "omega.J2": [
+         *           0,
+         *           30.1,
+         *           32
+         *         ]
+         *       },
+         *       "status": "finished",
+         *       "summary": {
+         *         "steps": 6,
+         *         "t_end": 1
+         *       },
+         *       "time": [
+         *         0,
+         *         0.5,
+         *         1
+         *       ]
+         *     }
+         */
         StoredRunResult: {
             /**
              * Created
@@ -1050,7 +1161,20 @@ export interface components {
             /** Error Type */
             type: string;
         };
-        /** ValidationReport */
+        /**
+         * ValidationReport
+         * @example {
+         *       "diagnostics": [
+         *         {
+         *           "device": "F1",
+         *           "message": "clutch F1 links to unknown mass 'J9'",
+         *           "path": "devices[0].links[1]",
+         *           "severity": "error"
+         *         }
+         *       ],
+         *       "valid": false
+         *     }
+         */
         ValidationReport: {
             /** Diagnostics */
             diagnostics: components["schemas"]["DiagnosticModel"][];
@@ -1298,6 +1422,15 @@ export interface operations {
                     };
                 };
             };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
             /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
             413: {
                 headers: {
@@ -1352,6 +1485,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description Id */
                 run_id: number;
             };
             cookie?: never;
@@ -1392,6 +1526,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description Id */
                 run_id: number;
             };
             cookie?: never;
@@ -1469,6 +1604,15 @@ export interface operations {
                     "application/json": components["schemas"]["SchemeRecord"];
                 };
             };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
             /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
             413: {
                 headers: {
@@ -1494,6 +1638,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description Id */
                 scheme_id: number;
             };
             cookie?: never;
@@ -1534,6 +1679,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description Id */
                 scheme_id: number;
             };
             cookie?: never;
@@ -1551,6 +1697,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SchemeRecord"];
+                };
+            };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
                 };
             };
             /** @description No saved scheme with that id */
@@ -1596,6 +1751,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description Id */
                 scheme_id: number;
             };
             cookie?: never;
@@ -1634,6 +1790,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description Id */
                 scheme_id: number;
             };
             cookie?: never;
@@ -1694,6 +1851,15 @@ export interface operations {
                     "application/json": components["schemas"]["SimulationResult"];
                 };
             };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
             /** @description scheme_id names no saved scheme */
             404: {
                 headers: {
@@ -1745,6 +1911,15 @@ export interface operations {
                     "application/json": components["schemas"]["SRMModel"];
                 };
             };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
             /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
             413: {
                 headers: {
@@ -1785,6 +1960,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ValidationReport"];
+                };
+            };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
                 };
             };
             /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
