@@ -78,4 +78,10 @@ def gears(
     gear_table = getattr(vsdyn, "gear_table", None)
     if gear_table is None:
         raise HTTPException(501, "the gear table is not available in this version of vsdyn")
-    return gear_table(body.scheme, body.input, body.output).to_dict()
+    try:
+        table = gear_table(body.scheme, body.input, body.output)
+    except vsdyn.SchemeError:
+        raise  # 422, with the diagnostics if the scheme is invalid
+    except ValueError as exc:  # e.g. an unknown input or output mass
+        raise HTTPException(422, str(exc)) from exc
+    return table.to_dict()
