@@ -11,6 +11,7 @@ from starlette.testclient import WebSocketTestSession
 from starlette.websockets import WebSocketDisconnect
 
 from tests.api.helpers import CLUTCH, clutch, long_run
+from vsdyn import examples
 
 
 def collect(ws: WebSocketTestSession) -> list[dict[str, Any]]:
@@ -154,9 +155,13 @@ def test_stream_first_chunk_is_fast(client: TestClient) -> None:
 
 def test_concurrent_streams_get_their_own_results(make_client) -> None:  # type: ignore[no-untyped-def]
     c = make_client(max_concurrent_runs=2)
-    schemes = [clutch(t_end=t) for t in (0.5, 0.8, 1.0, 1.2)]
-    for s, cap in zip(schemes, (150.0, 100.0, 200.0, 120.0), strict=True):
+    schemes = [clutch(t_end=t) for t in (0.5, 0.8, 1.0)]
+    for s, cap in zip(schemes, (150.0, 100.0, 200.0), strict=True):
         s["devices"][0]["capacity"] = cap
+    # a longer run (about 0.6 s here) so that the streams really overlap
+    for name in ("mzkt7922",):
+        if name in examples.example_names():
+            schemes.append(examples.load_example(name).to_dict())
     expected = [c.post("/api/simulate", json=s).json() for s in schemes]
     sockets = [c.websocket_connect("/api/simulate/ws") for _ in schemes]
     sessions = [ws.__enter__() for ws in sockets]
