@@ -73,6 +73,15 @@ def run_to_end(page: Page) -> None:
     expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^finished"), timeout=RUN_TIMEOUT)
 
 
+WATCH_POINTS = """() => {
+  window.__points = [];
+  new MutationObserver(() => {
+    const el = document.querySelector("[data-testid='chart-speeds']");
+    if (el) window.__points.push(Number(el.getAttribute("data-points")));
+  }).observe(document.body, { subtree: true, childList: true, attributes: true, attributeFilter: ["data-points"] });
+}"""
+
+
 def points(page: Page, chart: str) -> int:
     return int(page.get_by_test_id(f"chart-{chart}").get_attribute("data-points") or 0)
 
@@ -90,11 +99,17 @@ def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot:
     expect(page.get_by_test_id("why-not")).to_have_count(0)
     shot("02-opened")
 
+    # record how the speed chart grows while the run streams
+    page.evaluate(WATCH_POINTS)
     page.get_by_test_id("btn-run").click()
     expect(page.get_by_test_id("btn-stop")).to_be_visible()
+    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible(timeout=RUN_TIMEOUT)
     shot("03-running")
     expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^finished"), timeout=RUN_TIMEOUT)
     page.wait_for_timeout(500)
+    seen = page.evaluate("window.__points")
+    assert len({n for n in seen if n > 0}) >= 2, f"the chart did not grow while streaming: {seen}"
+    expect(page.get_by_test_id("progress").locator("div")).to_have_attribute("style", re.compile("100"))
 
     assert points(page, "speeds") > 50
     assert points(page, "clutches") > 50
@@ -178,3 +193,47 @@ def test_invalid_scheme_marks_the_offending_device(page: Page, server: str, shot
     page.keyboard.press("Control+z")
     expect(page.get_by_test_id("node-F1")).to_be_visible()
     shot("02-fixed")
+
+
+def test_teacher_tabs_save_compare_and_files(page: Page, server: str, shot: Shot, tmp_path: Path) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-case3").click()
+    expect(page.get_by_test_id("node-F1")).to_be_visible()
+
+    # the SRM as in the paper's table, and the gear-table tab
+    page.get_by_test_id("tab-srm").click()
+    table = page.get_by_test_id("srm-table")
+    expect(table).to_be_visible()
+    expect(table).to_contain_text("Clutches and brakes")
+    expect(table.locator("thead tr").nth(1)).to_contain_text("F1")
+    shot("01-srm")
+    page.get_by_test_id("tab-gears").click()
+    page.get_by_test_id("gears").get_by_role("button", name="Gear table").click()
+    expect(page.get_by_test_id("gears-message").or_(page.get_by_test_id("gear-table"))).to_be_visible()
+    expect(page.get_by_test_id("gears-message")).not_to_have_text("Computing…")
+
+    # save on the server, run twice, overlay the stored first run
+    page.get_by_test_id("btn-save").click()
+    expect(page.get_by_role("status")).to_contain_text("Saved on the server")
+    run_to_end(page)
+    run_to_end(page)
+    overlay = page.get_by_test_id("overlay")
+    expect(overlay.locator("option")).to_have_count(3)  # none, run 1 of this session, stored run
+    overlay.select_option(index=2)
+    expect(page.locator("[data-testid='chart-speeds'] .legendtext", has_text="saved run").first).to_be_attached(timeout=10_000)
+    shot("02-overlay")
+
+    # export the scheme, start anew, import it back
+    with page.expect_download() as dl:
+        page.get_by_role("button", name="Export", exact=True).click()
+    path = tmp_path / "case3.vsdyn.json"
+    dl.value.save_as(path)
+    page.get_by_role("button", name="New", exact=True).click()
+    expect(page.get_by_test_id("node-F1")).to_have_count(0)
+    page.get_by_test_id("file-import").set_input_files(path)
+    expect(page.get_by_test_id("node-F1")).to_be_visible()
+    with page.expect_download() as csv:
+        page.get_by_test_id("tab-results").click()
+        run_to_end(page)
+        page.get_by_test_id("dl-csv").click()
+    assert csv.value.suggested_filename.endswith(".csv")

@@ -3,7 +3,7 @@ import { ReactFlowProvider } from "@xyflow/react";
 import { useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
 import { api, ApiError, simulateStream, type SimMessage } from "../api/client";
 import type { Diagnostic, ExampleInfo, RunInfo, Scheme, SchemeInfo } from "../api/types";
-import { Charts } from "../charts/Charts";
+import { Charts, loadPlotly } from "../charts/Charts";
 import { buildPanels, RunAccumulator, toCSV, type RunData } from "../charts/data";
 import { addItem, Canvas } from "../editor/Canvas";
 import { duplicate, extract, fixPositions, itemOfPath } from "../editor/graph";
@@ -15,7 +15,7 @@ import { GearView, SrmView } from "./SrmView";
 
 type Tab = "results" | "srm" | "gears" | "problems";
 type RunStatus = "idle" | "running" | "finished" | "stopped" | "error";
-interface RunView { status: RunStatus; message: string; fraction: number; t: number; revision: number; runId: number | null }
+interface RunView { status: RunStatus; message: string; fraction: number; t: number; revision: number; runId: number | null; seq: number }
 interface PastRun { label: string; data: RunData }
 
 const saved = loadAutosave();
@@ -62,7 +62,7 @@ export function App(): ReactElement {
   const [tab, setTab] = useState<Tab>("results");
   const [dialog, setDialog] = useState<"examples" | "open" | null>(saved ? null : "examples");
   const [notice, setNotice] = useState<string | null>(null);
-  const [run, setRun] = useState<RunView>({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null });
+  const [run, setRun] = useState<RunView>({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: 0 });
   const [pastRuns, setPastRuns] = useState<PastRun[]>([]);
   const [overlayKey, setOverlayKey] = useState("");
   const [overlay, setOverlay] = useState<PastRun | null>(null);
@@ -81,8 +81,11 @@ export function App(): ReactElement {
     dispatch({ type: "reset", scheme: fixPositions(s) });
     setServerId(id); setServerVersion(version); setSelected(new Set()); setPastRuns([]); setOverlay(null); setOverlayKey("");
     acc.current = null;
-    setRun({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null });
+    setRun((r) => ({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
   }, []);
+
+  // the editor first; Plotly (~4.6 MB) is fetched once the page is idle, before the first run
+  useEffect(() => { const t = setTimeout(() => void loadPlotly().catch(() => undefined), 800); return () => clearTimeout(t); }, []);
 
   // autosave: a reload loses nothing
   useEffect(() => {
@@ -139,7 +142,7 @@ export function App(): ReactElement {
     acc.current = a;
     runScheme.current = scheme;
     setTab("results");
-    setRun({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null });
+    setRun((r) => ({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
     cancel.current = simulateStream(scheme, serverId, {
       onMessage: (m: SimMessage) => {
         switch (m.type) {
@@ -179,7 +182,8 @@ export function App(): ReactElement {
     api.run(id).then((r) => setOverlay({ label: `saved run ${id}`, data: { time: r.time, series: r.series, events: r.events } }), (e: unknown) => setNotice(String(e)));
   }, [pastRuns]);
 
-  const runData = useMemo(() => acc.current?.data() ?? null, [run.revision]); // eslint-disable-line react-hooks/exhaustive-deps
+  // acc.current changes with run.seq and grows with run.revision
+  const runData = useMemo(() => acc.current?.data() ?? null, [run.seq, run.revision]);
   const focus = useMemo(() => (onlySelected ? selected : new Set<string>()), [onlySelected, selected]);
   const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "" }) : []), [runData, focus, overlay]);
 
