@@ -192,6 +192,13 @@ def test_invalid_scheme_marks_the_offending_device(page: Page, server: str, shot
     expect(page.get_by_test_id("node-F1")).to_have_count(0)
     page.keyboard.press("Control+z")
     expect(page.get_by_test_id("node-F1")).to_be_visible()
+
+    # copy and paste: the copy gets a fresh id and keeps its links to the masses
+    select(page, "F1")
+    page.keyboard.press("Control+c")
+    page.keyboard.press("Control+v")
+    expect(page.get_by_test_id("node-F2")).to_be_visible()
+    expect(page.locator(".react-flow__edge")).to_have_count(4)
     shot("02-fixed")
 
 
