@@ -76,11 +76,21 @@ def test_srm_of_invalid_scheme_is_422_with_diagnostics(client: TestClient) -> No
 
 def test_gears(client: TestClient) -> None:
     import vsdyn
+    from vsdyn import examples
 
     r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J2"})
-    if hasattr(vsdyn, "gear_table"):
-        assert r.status_code in (200, 422)
-    else:
+    if not hasattr(vsdyn, "gear_table"):
         assert r.status_code == 501
+        return
+    assert r.status_code in (200, 422)
     r = client.post("/api/gears", json={"scheme": CLUTCH})
     assert r.status_code == 422
+    r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J7"})
+    assert r.status_code == 422 and "J7" in r.json()["detail"]
+    if "mzkt7922" in examples.example_names():
+        scheme = examples.load_example("mzkt7922")
+        body = {"scheme": scheme.to_dict(), "input": "J4", "output": "J9"}
+        r = client.post("/api/gears", json=body)
+        assert r.status_code == 200
+        assert r.json() == vsdyn.gear_table(scheme, "J4", "J9").to_dict()
+        assert any(row["outcome"] == "gear" for row in r.json()["rows"])

@@ -106,6 +106,23 @@ class GearsRequest(BaseModel):
     output: str = Field(description="Output mass id")
 
 
+class GearRow(BaseModel):
+    elements: list[str] = Field(description="Shift elements engaged (locked) together")
+    outcome: Literal[
+        "gear", "locks input", "locks output", "locks input and output", "free", "redundant"
+    ]
+    ratio: float | None = Field(description="omega_input / omega_output for a gear, else null")
+
+
+class GearTableModel(BaseModel):
+    input: str
+    output: str
+    masses: list[str] = Field(description="Masses of the box between input and output")
+    shift_elements: list[str] = Field(description="Clutches and brakes of the box")
+    dof: int = Field(description="Degrees of freedom of the box with every element open")
+    rows: list[GearRow]
+
+
 class EventModel(BaseModel):
     time: float
     device: str

@@ -13,10 +13,11 @@ from vsdyn.api.models import (
     DiagnosticModel,
     ErrorBody,
     GearsRequest,
+    GearTableModel,
     SRMModel,
     ValidationReport,
 )
-from vsdyn.api.runner import check_limits
+from vsdyn.api.runner import check_limits, clean_json
 from vsdyn.api.settings import Settings
 from vsdyn.scheme import Scheme
 
@@ -55,18 +56,23 @@ def srm(scheme: SchemeBody, settings: Annotated[Settings, Depends(get_settings)]
     return vsdyn.srm(scheme).to_dict()
 
 
-_gear_name, _gear_scheme = example_scheme()
-_masses = [m["id"] for m in _gear_scheme.get("masses", [])]
-GEARS_EXAMPLE: dict[str, Any] = {
-    "scheme": _gear_scheme,
-    "input": _masses[0] if _masses else "J1",
-    "output": _masses[-1] if _masses else "J2",
-}
+def _gears_example() -> tuple[str, dict[str, Any]]:
+    from vsdyn import examples
+
+    if "mzkt7922" in examples.example_names():
+        scheme = examples.load_example("mzkt7922").to_dict()
+        return "mzkt7922", {"scheme": scheme, "input": "J4", "output": "J9"}
+    name, scheme = example_scheme()
+    masses = [m["id"] for m in scheme.get("masses", [])]
+    return name, {"scheme": scheme, "input": masses[0], "output": masses[-1]}
+
+
+_gear_name, GEARS_EXAMPLE = _gears_example()
 
 
 @router.post(
     "/api/gears",
-    response_model=dict[str, Any],
+    response_model=GearTableModel,
     summary="The gear table between an input and an output mass",
     responses={**ERRORS, 501: {"model": ErrorBody, "description": "Not available yet"}},
 )
@@ -84,4 +90,4 @@ def gears(
         raise  # 422, with the diagnostics if the scheme is invalid
     except ValueError as exc:  # e.g. an unknown input or output mass
         raise HTTPException(422, str(exc)) from exc
-    return table.to_dict()
+    return clean_json(table.to_dict())
