@@ -38,6 +38,7 @@ from vsdyn.scheme import Scheme, validation_messages
 router = APIRouter()
 
 Message = dict[str, Any]
+FIRST_CHUNK_ROWS = 20
 
 
 class _BadRequest(Exception):
@@ -80,7 +81,16 @@ class _Batcher:
             t = np.concatenate(self.times)
             r = np.vstack(self.rows) if len(self.rows) > 1 else self.rows[0]
             self.times, self.rows = [], []
-            msgs.append({"type": "rows", "time": _rows_json(t[None, :])[0], "rows": _rows_json(r)})
+            # the very first message is kept small, so that it is encoded and sent at once
+            cut = FIRST_CHUNK_ROWS if self.last_send is None and len(t) > FIRST_CHUNK_ROWS else 0
+            for a, b in ((0, cut), (cut, len(t))) if cut else ((0, len(t)),):
+                msgs.append(
+                    {
+                        "type": "rows",
+                        "time": _rows_json(t[None, a:b])[0],
+                        "rows": _rows_json(r[a:b]),
+                    }
+                )
         msgs.append({"type": "progress", "t": self.t, "t_end": self.t_end})
         return msgs
 
