@@ -120,6 +120,14 @@ def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot:
     expect(events).to_contain_text("F2")
     shot("04-finished")
 
+    # the gear table of the planetary box (paper: F1+F4 6.231 ... F3+F5 -1.600)
+    page.get_by_test_id("tab-gears").click()
+    page.get_by_test_id("gears").get_by_role("button", name="Gear table").click()
+    gears = page.get_by_test_id("gear-table")
+    expect(gears).to_contain_text("6.231")
+    expect(gears).to_contain_text("-5.538")
+    shot("05-gear-table")
+
 
 def test_build_two_mass_clutch_from_empty_canvas(page: Page, server: str, shot: Shot) -> None:
     open_app(page, server)
@@ -216,8 +224,10 @@ def test_teacher_tabs_save_compare_and_files(page: Page, server: str, shot: Shot
     shot("01-srm")
     page.get_by_test_id("tab-gears").click()
     page.get_by_test_id("gears").get_by_role("button", name="Gear table").click()
-    expect(page.get_by_test_id("gears-message").or_(page.get_by_test_id("gear-table"))).to_be_visible()
-    expect(page.get_by_test_id("gears-message")).not_to_have_text("Computing…")
+    answer = page.get_by_test_id("gear-table").or_(
+        page.get_by_test_id("gears-message").filter(has_not_text="Computing")
+    )
+    expect(answer).to_be_visible()
 
     # save on the server, run twice, overlay the stored first run
     page.get_by_test_id("btn-save").click()

@@ -60,8 +60,9 @@ export function SrmView({ scheme, valid }: { scheme: Scheme; valid: boolean }): 
 
 export function GearView({ scheme, valid }: { scheme: Scheme; valid: boolean }): ReactElement {
   const masses = (scheme.masses ?? []).map((m) => m.id);
-  const [input, setInput] = useState(masses[0] ?? "");
-  const [output, setOutput] = useState(masses[masses.length - 1] ?? "");
+  const guess = gearEnds(scheme);
+  const [input, setInput] = useState(guess.input);
+  const [output, setOutput] = useState(guess.output);
   const [result, setResult] = useState<Record<string, unknown> | null>(null);
   const [msg, setMsg] = useState<string | null>(null);
   const compute = () => {
@@ -71,7 +72,9 @@ export function GearView({ scheme, valid }: { scheme: Scheme; valid: boolean }):
       setMsg(e instanceof ApiError && e.status === 501 ? "The gear table is not available on this server yet." : e instanceof Error ? e.message : String(e));
     });
   };
-  const rows = result ? (Object.values(result).find((v) => Array.isArray(v)) as Record<string, unknown>[] | undefined) ?? [] : [];
+  // the table is the `rows` list (or the first list of objects) of the answer
+  const rows = result ? ((Array.isArray(result.rows) ? result.rows : Object.values(result).find((v) => Array.isArray(v) && typeof v[0] === "object")) as Record<string, unknown>[] | undefined) ?? [] : [];
+  const facts = result ? Object.entries(result).filter(([, v]) => !Array.isArray(v) || typeof v[0] !== "object") : [];
   const keys = rows.length ? Object.keys(rows[0]!) : [];
   return (
     <div className="gears" data-testid="gears">
@@ -81,6 +84,7 @@ export function GearView({ scheme, valid }: { scheme: Scheme; valid: boolean }):
         <button onClick={compute} disabled={!valid || !input || !output}>Gear table</button>
       </div>
       {msg && <p className="muted" data-testid="gears-message">{msg}</p>}
+      {facts.length > 0 && <p className="muted small" data-testid="gear-facts">{facts.map(([k, v]) => `${k}: ${fmtValue(v)}`).join(" · ")}</p>}
       {rows.length > 0 && (
         <table className="matrix" data-testid="gear-table">
           <thead><tr>{keys.map((k) => <th key={k}>{k}</th>)}</tr></thead>
@@ -89,6 +93,15 @@ export function GearView({ scheme, valid }: { scheme: Scheme; valid: boolean }):
       )}
     </div>
   );
+}
+
+/** A first guess of a gearbox's input and output: link 1 of the first differential and the carrier
+ * of the last one (the MZKT-7922 box: J4 and J9); else the first and last masses. */
+export function gearEnds(scheme: Scheme): { input: string; output: string } {
+  const masses = (scheme.masses ?? []).map((m) => m.id);
+  const diffs = (scheme.devices ?? []).filter((d) => d.kind === "differential" && d.links.every((l) => masses.includes(l)));
+  if (diffs.length) return { input: diffs[0]!.links[0]!, output: diffs[diffs.length - 1]!.links[2]! };
+  return { input: masses[0] ?? "", output: masses[masses.length - 1] ?? "" };
 }
 
 function fmtValue(v: unknown): string {
