@@ -254,3 +254,22 @@ def test_teacher_tabs_save_compare_and_files(page: Page, server: str, shot: Shot
         run_to_end(page)
         page.get_by_test_id("dl-csv").click()
     assert csv.value.suggested_filename.endswith(".csv")
+
+
+def test_stop_cancels_a_long_run(page: Page, server: str, shot: Shot) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-mzkt7922").click()
+    expect(page.get_by_test_id("node-F5")).to_be_visible()
+    set_field(page, "f-t_end", "60")
+    run = page.get_by_test_id("btn-run")
+    expect(run).to_be_enabled(timeout=10_000)
+    run.click()
+    expect(page.get_by_test_id("run-status")).to_contain_text("Running t = ", timeout=RUN_TIMEOUT)
+    page.wait_for_function(
+        "Number(document.querySelector(\"[data-testid='chart-speeds']\")?.dataset.points) > 10",
+        timeout=RUN_TIMEOUT,
+    )
+    page.get_by_test_id("btn-stop").click()
+    expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^stopped"), timeout=30_000)
+    expect(page.get_by_test_id("btn-run")).to_be_visible()
+    shot("01-stopped")

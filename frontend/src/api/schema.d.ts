@@ -474,6 +474,24 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /** GearRow */
+        GearRow: {
+            /**
+             * Elements
+             * @description Shift elements engaged (locked) together
+             */
+            elements: string[];
+            /**
+             * Outcome
+             * @enum {string}
+             */
+            outcome: "gear" | "locks input" | "locks output" | "locks input and output" | "free" | "redundant";
+            /**
+             * Ratio
+             * @description omega_input / omega_output for a gear, else null
+             */
+            ratio: number | null;
+        };
         /** GearsRequest */
         GearsRequest: {
             /**
@@ -487,6 +505,30 @@ export interface components {
              */
             output: string;
             scheme: components["schemas"]["Scheme"];
+        };
+        /** GearTableModel */
+        GearTableModel: {
+            /**
+             * Dof
+             * @description Degrees of freedom of the box with every element open
+             */
+            dof: number;
+            /** Input */
+            input: string;
+            /**
+             * Masses
+             * @description Masses of the box between input and output
+             */
+            masses: string[];
+            /** Output */
+            output: string;
+            /** Rows */
+            rows: components["schemas"]["GearRow"][];
+            /**
+             * Shift Elements
+             * @description Clutches and brakes of the box
+             */
+            shift_elements: string[];
         };
         /**
          * Health
@@ -1417,9 +1459,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["GearTableModel"];
                 };
             };
             /** @description The body could not be read (e.g. it is not UTF-8) */
