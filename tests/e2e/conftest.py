@@ -76,7 +76,10 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         "VSDYN_PORT": str(port),
         "VSDYN_STATIC_DIR": str(DIST),
         "VSDYN_DB_PATH": str(data / "vsdyn.sqlite3"),
-        "PYTHONPATH": os.pathsep.join([str(ROOT / "backend"), os.environ.get("PYTHONPATH", "")]),
+        # VSDYN_E2E_BACKEND: test another checkout of the backend (e.g. a clean export of HEAD)
+        "PYTHONPATH": os.pathsep.join(
+            [os.environ.get("VSDYN_E2E_BACKEND", str(ROOT / "backend")), os.environ.get("PYTHONPATH", "")]
+        ),
     }
     log = open(data / "server.log", "w")  # noqa: SIM115 - closed below
     proc = subprocess.Popen(
