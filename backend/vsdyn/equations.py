@@ -11,9 +11,12 @@ device) | W_ext, W_diss, W_conv (work of external moments, damping losses, conve
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.csgraph
 from numpy.typing import NDArray
 
 from vsdyn import signals
@@ -31,14 +34,49 @@ class SimulationError(RuntimeError):
 
 
 @dataclass
+class Factor:
+    """The factorised matrix a (16) of one set of locked devices ("SIMQB").
+
+    The columns are ordered by reverse Cuthill–McKee so that a is banded; ``cb`` is its
+    lower band Cholesky factor (scipy's layout), ``g_*`` the sparse columns of G = A_active.
+    A chain of N masses then costs O(N) per right-hand side, not O(N^2).
+    """
+
+    active: IntArray  # SRM columns that act as rigid constraints, in solve order
+    G: scipy.sparse.csc_array  # n x k
+    cb: FloatArray  # (bw + 1) x k
+    g_ptr: IntArray
+    g_idx: IntArray
+    g_coef: FloatArray
+    _dense: Any = None
+
+    @property
+    def Gd(self) -> Any:
+        """G for products in numpy: dense while small (faster there), else sparse."""
+        if self._dense is None:
+            self._dense = (
+                self.G.toarray() if self.G.shape[0] * self.G.shape[1] <= 40_000 else self.G
+            )
+        return self._dense
+
+    def solve(self, rhs: FloatArray) -> FloatArray:
+        if self.active.size == 0:
+            return np.zeros(0)
+        out: FloatArray = scipy.linalg.cho_solve_banded((self.cb, True), rhs)
+        return out
+
+
+@dataclass
 class Structure:
     """One structural state: λ per friction device and the slip direction s (±1)."""
 
     lam: tuple[int, ...]
     s: tuple[int, ...]
-    active: IntArray  # SRM columns that act as rigid constraints now
-    P: FloatArray  # omega_dot = P @ F     (n x n)
-    Q: FloatArray  # M_active  = Q @ F     (k x n)
+    factor: Factor
+
+    @property
+    def active(self) -> IntArray:
+        return self.factor.active
 
 
 @dataclass
@@ -77,9 +115,10 @@ class Model:
     # as one: rep[i] is the group's first device, column_i = factor[i] * column_rep
     rep: list[int] = field(default_factory=list)
     factor: FloatArray = field(default_factory=lambda: np.zeros(0))
-    _cache: dict[tuple[int, ...], tuple[IntArray, FloatArray, FloatArray]] = field(
-        default_factory=dict
-    )
+    _members: list[list[int]] = field(default_factory=list)
+    _cols: dict[tuple[int, ...], Any] = field(default_factory=dict)
+    _sparse: dict[str, Any] = field(default_factory=dict)
+    _cache: dict[tuple[int, ...], Factor] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -106,35 +145,47 @@ class Model:
         """The factorised equations (17) for clutch states lam; cached per lam."""
         if lam not in self._cache:
             locked = [c for i, c in enumerate(self.fric) if lam[i] == 0 and self.rep[i] == i]
-            active = np.array(locked + list(self.rigid), dtype=np.int64)
-            n = self.n
-            Jinv = 1.0 / self.J
-            if active.size == 0:
-                P = np.diag(Jinv)
-                Q = np.zeros((0, n))
-            else:
-                G = self.A[:, active]
-                JiG = G * Jinv[:, None]
-                a = G.T @ JiG  # a_ik (16) of the locked devices
-                try:
-                    cho = scipy.linalg.cho_factor(a)
-                    ok = np.all(np.isfinite(cho[0])) and _well_conditioned(cho[0])
-                except np.linalg.LinAlgError:
-                    ok = False
-                if not ok:
-                    groups = dependent_columns(G)
-                    names = sorted({self.srm.devices[int(active[c])] for g in groups for c in g})
-                    raise SimulationError(
-                        "locked devices "
-                        + ", ".join(names or self.ids(locked))
-                        + " over-constrain the scheme (their constraints are linearly dependent,"
-                        " a tie-up): the internal moments (17) are not determined"
-                    )
-                Q = scipy.linalg.cho_solve(cho, JiG.T)  # a^-1 G^T J^-1
-                P = np.diag(Jinv) - JiG @ Q
-            self._cache[lam] = (active, P, Q)
-        active, P, Q = self._cache[lam]
-        return Structure(lam=lam, s=s, active=active, P=P, Q=Q)
+            self._cache[lam] = self._factor(np.array(locked + list(self.rigid), dtype=np.int64))
+        return Structure(lam=lam, s=s, factor=self._cache[lam])
+
+    def _factor(self, cols: IntArray) -> Factor:
+        G = scipy.sparse.csc_array(self.A_sparse[:, cols])
+        if cols.size:
+            a = (G.T @ scipy.sparse.diags_array(1.0 / self.J) @ G).tocsr()  # a_ik (16)
+            order = scipy.sparse.csgraph.reverse_cuthill_mckee(a, symmetric_mode=True)
+            cols, G = cols[order], G[:, order]
+            a = a[order][:, order].tocoo()
+            k = cols.size
+            low = a.row >= a.col
+            bw = int(np.max(a.row[low] - a.col[low], initial=0))
+            ab = np.zeros((bw + 1, k))
+            ab[a.row[low] - a.col[low], a.col[low]] = a.data[low]
+            try:
+                cb = scipy.linalg.cholesky_banded(ab, lower=True)
+                ok = bool(np.all(np.isfinite(cb))) and _well_conditioned(cb[0])
+            except np.linalg.LinAlgError:
+                ok = False
+            if not ok:
+                groups = dependent_columns(self.A[:, cols])
+                names = sorted({self.srm.devices[int(cols[c])] for g in groups for c in g})
+                raise SimulationError(
+                    "locked devices "
+                    + ", ".join(names or self.ids(cols))
+                    + " over-constrain the scheme (their constraints are linearly dependent,"
+                    " a tie-up): the internal moments (17) are not determined"
+                )
+        else:
+            cb = np.zeros((1, 0))
+        G = scipy.sparse.csc_array(G)
+        G.sort_indices()
+        return Factor(
+            active=cols,
+            G=G,
+            cb=cb,
+            g_ptr=G.indptr.astype(np.int64),
+            g_idx=G.indices.astype(np.int64),
+            g_coef=G.data.astype(np.float64),
+        )
 
     # --- moments ------------------------------------------------------------------
 
@@ -178,9 +229,10 @@ class Model:
             F[j] += m
             p_ext += m * omega[j]
         # elastic moments (18): M = M_Y + d * relative speed, on the first link
-        rel = self.A[:, self.elastic].T @ omega
+        A_el = self.A_el
+        rel = A_el.T @ omega
         Mel = MY + self.damping * rel
-        F -= self.A[:, self.elastic] @ Mel
+        F -= A_el @ Mel
         p_diss = float(np.sum(self.damping * rel * rel))
         if self.damper_mass.size:
             md = self.damper_d * omega[self.damper_mass]
@@ -202,36 +254,67 @@ class Model:
         Mf = np.zeros(self.n_fric)
         if self.n_fric:
             kin = self.kinetic_capacity(t)
-            for i, c in enumerate(self.fric):
-                if st.lam[i] == 1:
-                    Mf[i] = kin[i] * st.s[i]
-                    if Mf[i] != 0.0:
-                        F -= self.A[:, c] * Mf[i]
-        M = st.Q @ F  # internal moments (17)
+            slipping = np.array(st.lam) == 1
+            Mf[slipping] = kin[slipping] * np.array(st.s)[slipping]
+            F -= self.A_fric @ Mf
+        # internal moments (17): a M = G^T J^-1 F with the cached factor of a
+        M = st.factor.solve(st.factor.Gd.T @ (F / self.J))
         return F, M, Mf, rel, np.array([p_ext, p_diss, p_conv])
 
     def rhs(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         """dy/dt: (19), (18), friction work, energy accumulators."""
         n, e = self.n, self.n_elastic
-        F, _, Mf, rel, powers = self.moments(t, y, st)
+        F, M, Mf, rel, powers = self.moments(t, y, st)
         dy = np.empty(self.size)
-        dy[:n] = st.P @ F  # (19) with the internal moments eliminated
+        dy[:n] = (F - st.factor.Gd @ M) / self.J  # (19)
         dy[n : n + e] = self.stiffness * rel
         if self.n_fric:
-            slip = self.A[:, self.fric].T @ y[:n]
+            slip = self.A_fric.T @ y[:n]
             dy[n + e : n + e + self.n_fric] = Mf * slip
         dy[-3:] = powers
         return dy
 
     def slip(self, y: FloatArray) -> FloatArray:
         """Slip speed Δω = Σ A_jk ω_j of each friction device."""
-        out: FloatArray = self.A[:, self.fric].T @ y[: self.n]
+        out: FloatArray = self.A_fric.T @ y[: self.n]
         return out
+
+    def _columns(self, cols: IntArray | list[int]) -> Any:
+        """Columns of A for products: dense while small, else sparse (cached)."""
+        key = tuple(int(c) for c in cols)
+        if key not in self._cols:
+            if self.n * len(key) <= 40_000:
+                self._cols[key] = self.A[:, list(key)]
+            else:
+                self._cols[key] = self.A_sparse[:, list(key)]
+        return self._cols[key]
+
+    @property
+    def A_sparse(self) -> Any:
+        """The SRM as a sparse matrix (CSC), for large schemes."""
+        if "sparse" not in self._sparse:
+            self._sparse["sparse"] = scipy.sparse.csc_array(self.A)
+        return self._sparse["sparse"]
+
+    @property
+    def A_el(self) -> Any:
+        return self._columns(self.elastic)
+
+    @property
+    def A_fric(self) -> Any:
+        return self._columns(self.fric)
+
+    @property
+    def has_groups(self) -> bool:
+        return any(r != i for i, r in enumerate(self.rep))
 
     def group(self, i: int) -> list[int]:
         """The friction devices acting in parallel with device i (itself included)."""
-        r = self.rep[i]
-        return [k for k in range(self.n_fric) if self.rep[k] == r]
+        if len(self._members) != self.n_fric:
+            self._members = [[] for _ in range(self.n_fric)]
+            for k, r in enumerate(self.rep):
+                self._members[r].append(k)
+        return self._members[self.rep[i]]
 
     def device_moments(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         """Moment on the first link of every SRM column: internal (17), friction (20), M_Y.
@@ -243,7 +326,7 @@ class Model:
         out = np.zeros(len(self.srm.devices))
         out[: self.n_fric] = Mf
         out[st.active] = M
-        if self.n_fric and any(self.rep[i] != i for i in range(self.n_fric)):
+        if self.n_fric and self.has_groups:
             ms = self.static_capacity(t)
             for r in {self.rep[i] for i in range(self.n_fric) if st.lam[i] == 0}:
                 members = self.group(r)
@@ -259,8 +342,9 @@ class Model:
         return out
 
 
-def _well_conditioned(chol: FloatArray) -> bool:
-    d = np.abs(np.diag(chol))
+def _well_conditioned(diag: FloatArray) -> bool:
+    """Pivots of a Cholesky factor (its diagonal): a tiny one means dependent constraints."""
+    d = np.abs(diag)
     return bool(d.size == 0 or d.min() > 1e-7 * d.max())
 
 
@@ -285,20 +369,26 @@ def converter_moments(
 
 
 def _parallel_groups(G: FloatArray, kinds: list[str]) -> tuple[list[int], FloatArray]:
-    """Group friction columns that are proportional (same constraint)."""
+    """Group friction columns that are proportional (the same constraint): a column is
+    keyed by its support and its coefficients divided by the first one."""
     rep = list(range(G.shape[1]))
     factor = np.ones(G.shape[1])
+    seen: dict[tuple[Any, ...], int] = {}
+    Gs = scipy.sparse.csc_array(G)
     for i in range(G.shape[1]):
         if kinds[i] == "one_way_clutch":
             continue
-        for r in range(i):
-            if rep[r] != r or kinds[r] == "one_way_clutch":
-                continue
-            k = int(np.argmax(np.abs(G[:, r])))
-            f = G[k, i] / G[k, r]
-            if f != 0 and np.allclose(G[:, i], f * G[:, r], rtol=1e-12, atol=1e-14):
-                rep[i], factor[i] = r, f
-                break
+        lo, hi = Gs.indptr[i], Gs.indptr[i + 1]
+        idx, val = Gs.indices[lo:hi], Gs.data[lo:hi]
+        if val.size == 0:
+            continue
+        key = (tuple(int(x) for x in idx), tuple(round(float(v / val[0]), 12) for v in val))
+        if key in seen:
+            r = seen[key]
+            rep[i] = r
+            factor[i] = float(val[0] / G[idx[0], r])
+        else:
+            seen[key] = i
     return rep, factor
 
 

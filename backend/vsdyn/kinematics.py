@@ -91,12 +91,12 @@ def gear_table(scheme: Any, input: str, output: str) -> GearTable:
     srm = build_srm(s)
     for role, mass in (("input", input), ("output", output)):
         if mass not in srm.masses:
-            raise SchemeError(f"--{role} {mass}: no such mass (masses: {', '.join(srm.masses)})")
+            raise SchemeError(f"{role} {mass}: no such mass (masses: {', '.join(srm.masses)})")
     jin, jout = srm.masses.index(input), srm.masses.index(output)
     box = _box(srm, jin)
     if jout not in box:
         raise SchemeError(
-            f"--output {output}: not joined to {input} by shafts, gears or differentials"
+            f"output {output}: not joined to {input} by shafts, gears or differentials"
         )
     inbox = set(box)
     rigid = [

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from vsdyn import integrate as rk
 from vsdyn.equations import FloatArray, Model, SimulationError, Structure, compile_model
 from vsdyn.result import Event, Result, StepInfo
 from vsdyn.scheme import Scheme, load_scheme
-from vsdyn.structure import initial_speeds, initially_locked, kinetic_energy, project_speeds
+from vsdyn.structure import initial_speeds, initially_locked, kinetic_energy
 from vsdyn.validate import SchemeInvalid, require_valid
 
 __all__ = ["SchemeInvalid", "SimulationError", "series_names", "simulate"]
@@ -28,6 +28,9 @@ CAPACITY_TOL = 1e-12
 # event times are located to this fraction of the step (plus an absolute floor)
 EVENT_XTOL = 1e-10
 MAX_STEPS = 5_000_000
+# the compiled kernel returns to Python (callback, progress) after this many steps
+BATCH_STEPS = 256
+FIRST_BATCH = 8  # the first rows reach a streaming client at once
 
 StepCallback = Callable[[StepInfo], bool | None]
 
@@ -57,12 +60,15 @@ def simulate(
     atol: float | None = None,
     max_step: float | None = None,
     step_callback: StepCallback | None = None,
+    engine: Literal["fast", "plain"] = "fast",
 ) -> Result:
     """Simulate a scheme (path, dict, JSON text, model or example name).
 
     Options override the scheme's ``simulation`` block. ``step_callback(info)`` is called
-    after every accepted step with the new output rows and events; returning ``False``
-    stops the run (the result then has ``status == "stopped"``).
+    as the run goes on (after every event and at least every few hundred steps) with the
+    new output rows and events; returning ``False`` stops the run (``status == "stopped"``).
+    ``engine="fast"`` steps in the compiled kernel of :mod:`vsdyn.fast`; ``"plain"`` is the
+    same algorithm in numpy, step by step, kept as the reference.
     Raises :class:`SchemeInvalid` (with ``diagnostics``) or :class:`SimulationError`.
     """
     s = load_scheme(scheme)
@@ -77,14 +83,16 @@ def simulate(
         sim = s.simulation.model_copy(update={k: v for k, v in overrides.items() if v is not None})
         s = s.model_copy(update={"simulation": sim})
     warnings = require_valid(s)
-    run = _Run(compile_model(s), step_callback)
+    if engine not in ("fast", "plain"):
+        raise ValueError(f"engine must be 'fast' or 'plain', not {engine!r}")
+    run = _Run(compile_model(s), step_callback, engine)
     result = run.execute()
     result.summary["warnings"] = [w.message for w in warnings]
     return result
 
 
 class _Run:
-    def __init__(self, model: Model, callback: StepCallback | None):
+    def __init__(self, model: Model, callback: StepCallback | None, engine: str = "fast"):
         self.m = model
         sim = model.scheme.simulation
         self.t_end = float(sim.t_end)
@@ -99,7 +107,9 @@ class _Run:
         self.grid: FloatArray = np.asarray(grid, dtype=np.float64)
         self.next_out = 0
         self.names = series_names(model)
-        self.rows: list[FloatArray] = []
+        self.engine = engine
+        self.kernel: _Kernel | None = None
+        self.out = np.zeros((len(self.grid), len(self.names)))
         self.events: list[Event] = []
         self.callback = callback
         self.sent_rows = 0
@@ -150,22 +160,21 @@ class _Run:
         while self.next_out < len(g) and g[self.next_out] <= upto * (1 + 1e-15) + 1e-300:
             tg = float(g[self.next_out])
             yg = step.y1 if tg >= step.t1 else step(tg)
-            self.rows.append(self.row(tg, yg, st))
+            self.out[self.next_out] = self.row(tg, yg, st)
             self.next_out += 1
 
     def notify(self, t: float) -> bool:
         if self.callback is None:
             return True
-        rows = self.rows[self.sent_rows :]
         info = StepInfo(
             t=t,
             t_end=self.t_end,
             series_names=self.names,
-            time=self.grid[self.sent_rows : self.sent_rows + len(rows)].copy(),
-            rows=np.array(rows).reshape(len(rows), len(self.names)),
+            time=self.grid[self.sent_rows : self.next_out].copy(),
+            rows=self.out[self.sent_rows : self.next_out].copy(),
             events=self.events[self.sent_events :],
         )
-        self.sent_rows += len(rows)
+        self.sent_rows = self.next_out
         self.sent_events = len(self.events)
         return self.callback(info) is not False
 
@@ -250,10 +259,12 @@ class _Run:
         if st.active.size == 0:
             return y
         omega = y[: m.n]
-        G = m.A[:, st.active]
-        if np.max(np.abs(G.T @ omega), initial=0.0) == 0.0:
+        G = st.factor.Gd
+        viol = G.T @ omega
+        if np.max(np.abs(viol), initial=0.0) == 0.0:
             return y
-        new = project_speeds(omega, m.J, G)
+        # omega+ = omega - J^-1 G a^-1 G^T omega, with the cached factor of a (METHOD §4)
+        new = omega - (G @ st.factor.solve(viol)) / m.J
         self.w_lock += kinetic_energy(omega, m.J) - kinetic_energy(new, m.J)
         y = y.copy()
         y[: m.n] = new
@@ -272,6 +283,9 @@ class _Run:
             g[locked] = -self.locked_violation(t, y, st)[locked]
         return g
 
+    def xtol(self, step: rk.Step) -> float:
+        return EVENT_XTOL * max(step.t1 - step.t0, 1e-300) + 4e-16 * abs(step.t1)
+
     def locate(self, step: rk.Step, st: Structure, i: int) -> float:
         """Earliest time in the step where guard i falls to <= 0: a bracketing
         regula falsi (Illinois) that returns the right end, where the guard is <= 0."""
@@ -281,7 +295,7 @@ class _Run:
 
         a, b = step.t0, step.t1
         ga, gb = g(a), g(b)
-        xtol = EVENT_XTOL * max(b - a, 1e-300) + 4e-16 * abs(b)
+        xtol = self.xtol(step)
         side = 0
         for _ in range(200):
             if b - a <= xtol:
@@ -329,71 +343,89 @@ class _Run:
 
     def execute(self) -> Result:
         wall0 = _time.perf_counter()
-        m = self.m
         t = 0.0
         y, st = self.initial()
-        self.lam0 = st.lam
         y_start = y.copy()
         fun = self.fun(st)
         f = fun(t, y)
-        self.rows.append(self.row(t, y, st))
+        self.out[0] = self.row(t, y, st)
         self.next_out = 1
         h = rk.initial_step(fun, t, y, f, self.rtol, self.atol, self.max_step)
         status: str = "finished"
         message = ""
         bp = 0
+        kernel = self.kernel = _Kernel(self) if self.engine == "fast" else None
         while t < self.t_end:
             if self.steps >= MAX_STEPS:
                 raise SimulationError(f"more than {MAX_STEPS} steps at t = {t:.9g} s")
             while bp < len(self.bps) and self.bps[bp] <= t * (1 + 1e-14):
                 bp += 1
             t_stop = self.bps[bp] if bp < len(self.bps) else self.t_end
+            if kernel is not None:
+                t, y, f, st, h = kernel.advance(t, y, f, st, h, t_stop)
+            else:
+                t, y, f, st, h = self.plain_step(t, y, f, st, h, t_stop)
+            if not self.notify(t):
+                status, message = "stopped", f"stopped by the caller at t = {t:.6g} s"
+                break
+        wall = _time.perf_counter() - wall0
+        return self.finish(y_start, t, y, st, status, message, wall)
+
+    def plain_step(
+        self, t: float, y: FloatArray, f: FloatArray, st: Structure, h: float, t_stop: float
+    ) -> tuple[float, FloatArray, FloatArray, Structure, float]:
+        """One accepted Dormand–Prince step (after any rejected tries) and its logic."""
+        fun = self.fun(st)
+        while True:
             h = min(h, self.max_step)
             at_stop = t + h >= t_stop * (1 - 1e-13)
             if at_stop:
                 h = t_stop - t
             y1, f1, K = rk.rk_step(fun, t, y, f, h)
             err = rk.error_norm(K, h, y, y1, self.rtol, self.atol)
-            if not np.isfinite(err) or err > 1.0:
-                self.rejected += 1
-                h *= rk.MIN_FACTOR if not np.isfinite(err) else rk.step_factor(err)
-                if h < 1e-14 * max(1.0, abs(t)):
-                    raise SimulationError(f"step size underflow at t = {t:.9g} s")
-                continue
-            self.steps += 1
-            t1 = t_stop if at_stop else t + h
-            step = rk.Step(t, t1, y, y1, f1, K)
-            h_next = h * rk.step_factor(err)
-            # logical equations: does a guard cross zero inside the step?
-            g0 = self.guards(t, y, st)
-            g1 = self.guards(t1, y1, st)
-            crossing = [i for i in range(m.n_fric) if g0[i] > 0 and g1[i] <= 0]
-            if crossing:
-                times = {i: self.locate(step, st, i) for i in crossing}
-                t_ev = min(times.values())
-                first = {i for i, te in times.items() if te <= t_ev}
-                y_ev = step(t_ev)
-                self.emit(step, t_ev, st)
-                t, y = t_ev, y_ev
-                y, st = self.apply(t, y, st, first)
-                fun = self.fun(st)
-                f = fun(t, y)
-                h = max(h_next, 1e-6 * (t_stop - t)) if t < t_stop else h_next
-            else:
-                self.emit(step, t1, st)
-                t, y, f = t1, y1, f1
-                h = h_next
-                if at_stop or self.needs_resolve(t, y, st):
-                    y2, st2 = self.resolve(t, y, st, set())
-                    if at_stop or st2.lam != st.lam or st2.s != st.s or y2 is not y:
-                        y, st = y2, st2
-                        fun = self.fun(st)
-                        f = fun(t, y)
-            if not self.notify(t):
-                status, message = "stopped", f"stopped by the caller at t = {t:.6g} s"
+            if np.isfinite(err) and err <= 1.0:
                 break
-        wall = _time.perf_counter() - wall0
-        return self.finish(y_start, t, y, st, status, message, wall)
+            self.rejected += 1
+            h *= rk.MIN_FACTOR if not np.isfinite(err) else rk.step_factor(err)
+            if h < 1e-14 * max(1.0, abs(t)):
+                raise SimulationError(f"step size underflow at t = {t:.9g} s")
+        self.steps += 1
+        t1 = t_stop if at_stop else t + h
+        step = rk.Step(t, t1, y, y1, f1, K)
+        return self.after_step(step, st, at_stop, h * rk.step_factor(err))
+
+    def after_step(
+        self, step: rk.Step, st: Structure, at_stop: bool, h_next: float
+    ) -> tuple[float, FloatArray, FloatArray, Structure, float]:
+        """Logical equations after an accepted step: locate a guard crossing inside it and
+        apply it, or emit the step's output and settle the structure at a breakpoint."""
+        m = self.m
+        k = self.kernel
+        g0 = k.guards(step.t0, step.y0, st) if k else self.guards(step.t0, step.y0, st)
+        g1 = k.guards(step.t1, step.y1, st) if k else self.guards(step.t1, step.y1, st)
+        crossing = [i for i in range(m.n_fric) if g0[i] > 0 and g1[i] <= 0]
+        if crossing:
+            locate = k.locate if k else self.locate
+            times = {i: locate(step, st, i) for i in crossing}
+            t_ev = min(times.values())
+            first = {i for i, te in times.items() if te <= t_ev}
+            y = step(t_ev)
+            self.emit(step, t_ev, st)
+            y, st = self.apply(t_ev, y, st, first)
+            return t_ev, y, self.fun(st)(t_ev, y), st, h_next
+        self.emit(step, step.t1, st)
+        t, y, f = step.t1, step.y1, step.f1
+        return (t, *self.settle(t, y, f, st, at_stop), h_next)
+
+    def settle(
+        self, t: float, y: FloatArray, f: FloatArray, st: Structure, at_stop: bool
+    ) -> tuple[FloatArray, FloatArray, Structure]:
+        """At a breakpoint, or where a friction direction is undefined, resolve the state."""
+        if at_stop or self.needs_resolve(t, y, st):
+            y2, st2 = self.resolve(t, y, st, set())
+            if at_stop or st2.lam != st.lam or st2.s != st.s or y2 is not y:
+                return y2, self.fun(st2)(t, y2), st2
+        return y, f, st
 
     def needs_resolve(self, t: float, y: FloatArray, st: Structure) -> bool:
         """A slipping, engaged device with no slip (or slip against its direction): the
@@ -447,12 +479,13 @@ class _Run:
         n, e, nf = m.n, m.n_elastic, m.n_fric
         if status == "finished" and self.next_out < len(self.grid):
             # the last grid point is t_end itself
-            self.rows.append(self.row(self.t_end, y, st))
+            self.out[self.next_out] = self.row(self.t_end, y, st)
             self.next_out += 1
-        self.notify(t)
-        rows = np.array(self.rows).reshape(len(self.rows), len(self.names))
+        if status == "finished":
+            self.notify(t)  # the last rows
+        rows = self.out[: self.next_out]
         series = {name: rows[:, k].copy() for k, name in enumerate(self.names)}
-        time = self.grid[: len(self.rows)].copy()
+        time = self.grid[: self.next_out].copy()
 
         def pe(z: FloatArray) -> float:
             return float(np.sum(z[n : n + e] ** 2 / (2 * m.stiffness))) if e else 0.0
@@ -503,3 +536,78 @@ class _Run:
             status="stopped" if status == "stopped" else "finished",
             message=message,
         )
+
+
+class _Kernel:
+    """The compiled stepping loop of :mod:`vsdyn.fast` between structure changes."""
+
+    def __init__(self, run: _Run):
+        from vsdyn import fast
+
+        self.fast = fast
+        self.run = run
+        m = run.m
+        self.md = fast.pack_model(m)
+        self.packed: dict[tuple[tuple[int, ...], tuple[int, ...]], tuple[Any, ...]] = {}
+        self.K = np.empty((rk.N_STAGES + 1, m.size))
+        self.y_old = np.empty(m.size)
+        self.g0 = np.empty(m.n_fric)
+        self.counters = np.zeros(3, dtype=np.int64)
+
+    def pack(self, st: Structure) -> tuple[Any, ...]:
+        key = (st.lam, st.s)
+        if key not in self.packed:
+            self.packed[key] = self.fast.pack_structure(self.run.m, st)
+        return self.packed[key]
+
+    def guards(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
+        g: FloatArray = self.fast.guards(t, y, self.md, self.pack(st))
+        return g
+
+    def locate(self, step: rk.Step, st: Structure, i: int) -> float:
+        return float(
+            self.fast.locate(
+                step.t0, step.t1, step.y0, step.K, self.md, self.pack(st), i, self.run.xtol(step)
+            )
+        )
+
+    def advance(
+        self, t: float, y: FloatArray, f: FloatArray, st: Structure, h: float, t_stop: float
+    ) -> tuple[float, FloatArray, FloatArray, Structure, float]:
+        run, fast = self.run, self.fast
+        key = (st.lam, st.s)
+        self.pack(st)
+        y = np.array(y, dtype=np.float64)
+        f = np.array(f, dtype=np.float64)
+        self.counters[:] = 0
+        code, t1, t0, h, run.next_out = fast.advance(
+            t,
+            y,
+            f,
+            h,
+            t_stop,
+            run.rtol,
+            run.atol,
+            run.max_step,
+            self.md,
+            self.packed[key],
+            run.grid,
+            run.next_out,
+            run.out,
+            FIRST_BATCH if run.steps == 0 else BATCH_STEPS,
+            self.K,
+            self.y_old,
+            self.g0,
+            self.counters,
+        )
+        run.steps += int(self.counters[0])
+        run.rejected += int(self.counters[1])
+        run.nfev += int(self.counters[2])
+        if code == fast.UNDERFLOW:
+            raise SimulationError(f"step size underflow at t = {t1:.9g} s")
+        if code == fast.CROSSING:
+            step = rk.Step(t0, t1, self.y_old.copy(), y, f, self.K.copy())
+            return run.after_step(step, st, t1 == t_stop, h)
+        if code in (fast.AT_STOP, fast.RESOLVE):
+            return (t1, *run.settle(t1, y, f, st, code == fast.AT_STOP), h)
+        return t1, y, f, st, h

@@ -204,9 +204,23 @@ def project_speeds(omega: FloatArray, J: FloatArray, G: FloatArray) -> FloatArra
     omega+ = omega - J^-1 G (G^T J^-1 G)^+ G^T omega."""
     if G.shape[1] == 0:
         return omega.copy()
+    rhs = G.T @ omega
+    if G.size > 40_000:  # large: a sparse LU of a, unless the columns are dependent
+        import scipy.sparse
+        import scipy.sparse.linalg
+
+        Gs = scipy.sparse.csc_array(G)
+        a = (Gs.T @ scipy.sparse.diags_array(1.0 / J) @ Gs).tocsc()
+        try:
+            lam = scipy.sparse.linalg.splu(a).solve(rhs)
+            if np.all(np.isfinite(lam)):
+                out_s: FloatArray = omega - (Gs @ lam) / J
+                return out_s
+        except RuntimeError:
+            pass
     JiG = G / J[:, None]
-    a = G.T @ JiG
-    lam = np.linalg.lstsq(a, G.T @ omega, rcond=None)[0]
+    a_d = G.T @ JiG
+    lam = np.linalg.lstsq(a_d, rhs, rcond=None)[0]
     out: FloatArray = omega - JiG @ lam
     return out
 
@@ -260,9 +274,8 @@ def initial_speeds(scheme: Scheme, srm_: SRM, cols: list[int]) -> tuple[FloatArr
     new = project_speeds(omega, weight, G)
     scale = 1.0 + float(np.max(np.abs(omega)))
     # constraints broken by the given speeds alone: those whose masses all have speeds
-    broken = []
-    for c, k in enumerate(cols):
-        on = np.flatnonzero(G[:, c])
-        if given[on].all() and abs(float(G[:, c] @ omega)) > 1e-12 * scale:
-            broken.append(srm_.devices[k])
+    viol = np.abs(G.T @ omega) > 1e-12 * scale
+    # a constraint counts as broken only if all its masses have given speeds
+    all_given = (np.abs(G).T @ (~given).astype(float)) == 0
+    broken = [srm_.devices[k] for c, k in enumerate(cols) if viol[c] and all_given[c]]
     return new, broken

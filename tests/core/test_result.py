@@ -43,6 +43,15 @@ def test_callback_chunks_concatenate_to_the_result() -> None:
 
 
 def test_callback_can_stop_the_run() -> None:
-    r = vsdyn.simulate("case3", step_callback=lambda info: info.t < 0.5)
-    assert r.status == "stopped" and 0.5 <= r.summary["t_reached"] < 0.6
+    seen: list[float] = []
+
+    def cb(info: StepInfo) -> bool:
+        seen.append(info.t)
+        return info.t < 0.5
+
+    r = vsdyn.simulate("case3", step_callback=cb)
+    assert r.status == "stopped" and "stopped" in r.message
+    # the run ends at the callback that said stop: no step and no call after it
+    assert r.summary["t_reached"] == seen[-1] and 0.5 <= seen[-1] < 2.0
+    assert all(t < 0.5 for t in seen[:-1])
     assert r.time[-1] <= r.summary["t_reached"] and len(r.time) == len(r["omega.J1"])
