@@ -3,7 +3,7 @@ PY      := .venv/bin/python
 PIP     := .venv/bin/pip
 STAMP   := .venv/.installed
 
-.PHONY: run test bench lint typecheck test-py clean
+.PHONY: venv run test bench lint typecheck test-py clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
@@ -13,8 +13,11 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-run: $(STAMP)
-	$(PY) -m vsdyn simulate case3 -o results/case3.csv
+include make/frontend.mk
+
+# the editor and the API on http://127.0.0.1:8000 (SQLite in ./data by default)
+run: $(STAMP) frontend/dist/index.html
+	VSDYN_STATIC_DIR=$(CURDIR)/frontend/dist $(PY) -m vsdyn.api
 
 lint: $(STAMP)
 	.venv/bin/ruff check backend tests bench
@@ -24,9 +27,9 @@ typecheck: $(STAMP)
 	.venv/bin/mypy
 
 test-py: $(STAMP)
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q tests --ignore=tests/e2e
 
-test: lint typecheck test-py
+test: lint typecheck test-py test-frontend
 
 bench: $(STAMP)
 	$(PY) bench/run.py

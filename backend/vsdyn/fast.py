@@ -465,7 +465,7 @@ def _row(
         row[base + 2 * nf + i] = wk
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance(
     t: float,
     y: FloatArray,
@@ -621,7 +621,7 @@ def _scratch(md: Any, st: Any) -> Any:
     )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def guards(t: float, y: FloatArray, md: Any, st: Any) -> FloatArray:
     """The guards of (21)–(22) at (t, y), as ``_Run.guards`` of the plain path."""
     nf = st[0].size
@@ -630,7 +630,7 @@ def guards(t: float, y: FloatArray, md: Any, st: Any) -> FloatArray:
     return g
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def locate(
     t0: float, t1: float, y0: FloatArray, K: FloatArray, md: Any, st: Any, i: int, xtol: float
 ) -> float:
@@ -654,7 +654,7 @@ def locate(
                 )
             yt[q] = y0[q] + h * acc
         _guards(t, yt, md, st, g, W, ms)
-        return g[i]
+        return float(g[i])
 
     a, b = t0, t1
     ga, gb = value(a), value(b)

@@ -42,7 +42,8 @@ def _free_port() -> int:
 def browser_type_launch_args(browser_type_launch_args: dict[str, Any]) -> dict[str, Any]:
     if not Path(CHROMIUM).is_file():
         pytest.fail(
-            f"{CHROMIUM} is missing: install it with `apt-get update && apt-get install -y chromium` "
+            f"{CHROMIUM} is missing: install it with "
+            "`apt-get update && apt-get install -y chromium` "
             "(scripts/e2e.sh does); the end-to-end tests never skip",
             pytrace=False,
         )
@@ -78,7 +79,10 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         "VSDYN_DB_PATH": str(data / "vsdyn.sqlite3"),
         # VSDYN_E2E_BACKEND: test another checkout of the backend (e.g. a clean export of HEAD)
         "PYTHONPATH": os.pathsep.join(
-            [os.environ.get("VSDYN_E2E_BACKEND", str(ROOT / "backend")), os.environ.get("PYTHONPATH", "")]
+            [
+                os.environ.get("VSDYN_E2E_BACKEND", str(ROOT / "backend")),
+                os.environ.get("PYTHONPATH", ""),
+            ]
         ),
     }
     log = open(data / "server.log", "w")  # noqa: SIM115 - closed below
@@ -90,7 +94,9 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     try:
         while True:
             if proc.poll() is not None:
-                pytest.fail(f"the server exited ({proc.returncode}): {(data / 'server.log').read_text()}")
+                pytest.fail(
+                    f"the server exited ({proc.returncode}): {(data / 'server.log').read_text()}"
+                )
             try:
                 with urllib.request.urlopen(url + "/api/examples", timeout=2) as r:
                     if r.status == 200:
@@ -98,7 +104,9 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
             except OSError:
                 pass
             if time.monotonic() > deadline:
-                pytest.fail(f"the server did not answer in 90 s: {(data / 'server.log').read_text()}")
+                pytest.fail(
+                    f"the server did not answer in 90 s: {(data / 'server.log').read_text()}"
+                )
             time.sleep(0.3)
         yield url
     finally:

@@ -52,7 +52,9 @@ def wire(page: Page, handle: Locator, target: Locator) -> None:
 
 
 def mass_handle(page: Page, mass: str, side: str) -> Locator:
-    return page.get_by_test_id(f"node-{mass}").locator(f".react-flow__handle[data-handleid='{side}']")
+    return page.get_by_test_id(f"node-{mass}").locator(
+        f".react-flow__handle[data-handleid='{side}']"
+    )
 
 
 def select(page: Page, item: str) -> None:
@@ -70,7 +72,9 @@ def run_to_end(page: Page) -> None:
     run = page.get_by_test_id("btn-run")
     expect(run).to_be_enabled(timeout=10_000)
     run.click()
-    expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^finished"), timeout=RUN_TIMEOUT)
+    expect(page.get_by_test_id("run-status")).to_have_text(
+        re.compile(r"^finished"), timeout=RUN_TIMEOUT
+    )
 
 
 WATCH_POINTS = """() => {
@@ -78,7 +82,8 @@ WATCH_POINTS = """() => {
   new MutationObserver(() => {
     const el = document.querySelector("[data-testid='chart-speeds']");
     if (el) window.__points.push(Number(el.getAttribute("data-points")));
-  }).observe(document.body, { subtree: true, childList: true, attributes: true, attributeFilter: ["data-points"] });
+  }).observe(document.body,
+    { subtree: true, childList: true, attributes: true, attributeFilter: ["data-points"] });
 }"""
 
 
@@ -103,13 +108,19 @@ def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot:
     page.evaluate(WATCH_POINTS)
     page.get_by_test_id("btn-run").click()
     expect(page.get_by_test_id("btn-stop")).to_be_visible()
-    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible(timeout=RUN_TIMEOUT)
+    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible(
+        timeout=RUN_TIMEOUT
+    )
     shot("03-running")
-    expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^finished"), timeout=RUN_TIMEOUT)
+    expect(page.get_by_test_id("run-status")).to_have_text(
+        re.compile(r"^finished"), timeout=RUN_TIMEOUT
+    )
     page.wait_for_timeout(500)
     seen = page.evaluate("window.__points")
     assert len({n for n in seen if n > 0}) >= 2, f"the chart did not grow while streaming: {seen}"
-    expect(page.get_by_test_id("progress").locator("div")).to_have_attribute("style", re.compile("100"))
+    expect(page.get_by_test_id("progress").locator("div")).to_have_attribute(
+        "style", re.compile("100")
+    )
 
     assert points(page, "speeds") > 50
     assert points(page, "clutches") > 50
@@ -210,7 +221,9 @@ def test_invalid_scheme_marks_the_offending_device(page: Page, server: str, shot
     shot("02-fixed")
 
 
-def test_teacher_tabs_save_compare_and_files(page: Page, server: str, shot: Shot, tmp_path: Path) -> None:
+def test_teacher_tabs_save_compare_and_files(
+    page: Page, server: str, shot: Shot, tmp_path: Path
+) -> None:
     open_app(page, server)
     page.get_by_test_id("example-case3").click()
     expect(page.get_by_test_id("node-F1")).to_be_visible()
@@ -237,7 +250,9 @@ def test_teacher_tabs_save_compare_and_files(page: Page, server: str, shot: Shot
     overlay = page.get_by_test_id("overlay")
     expect(overlay.locator("option")).to_have_count(3)  # none, run 1 of this session, stored run
     overlay.select_option(index=2)
-    expect(page.locator("[data-testid='chart-speeds'] .legendtext", has_text="saved run").first).to_be_attached(timeout=10_000)
+    expect(
+        page.locator("[data-testid='chart-speeds'] .legendtext", has_text="saved run").first
+    ).to_be_attached(timeout=10_000)
     shot("02-overlay")
 
     # export the scheme, start anew, import it back
@@ -260,7 +275,9 @@ def test_stop_cancels_a_long_run(page: Page, server: str, shot: Shot) -> None:
     open_app(page, server)
     page.get_by_test_id("example-mzkt7922").click()
     expect(page.get_by_test_id("node-F5")).to_be_visible()
-    set_field(page, "f-t_end", "60")
+    # long in wall time even for the compiled solver (~150x real time): 3000 s simulated
+    set_field(page, "f-output_interval", "0.02")
+    set_field(page, "f-t_end", "3000")
     run = page.get_by_test_id("btn-run")
     expect(run).to_be_enabled(timeout=10_000)
     run.click()
