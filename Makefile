@@ -15,7 +15,7 @@ venv: $(STAMP)
 
 include make/frontend.mk
 
-# the editor and the API on http://127.0.0.1:8000 (SQLite in ./data by default)
+# the editor and the API on http://127.0.0.1:8000 (SQLite ./vsdyn.sqlite3 by default)
 run: $(STAMP) frontend/dist/index.html
 	VSDYN_STATIC_DIR=$(CURDIR)/frontend/dist $(PY) -m vsdyn.api
 

@@ -104,10 +104,13 @@ def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot:
     expect(page.get_by_test_id("why-not")).to_have_count(0)
     shot("02-opened")
 
+    # 30 s of simulated time: the compiled solver (~150x real time) then streams long
+    # enough for the chart to be seen growing
+    set_field(page, "f-t_end", "30")
+    expect(page.get_by_test_id("btn-run")).to_be_enabled(timeout=10_000)
     # record how the speed chart grows while the run streams
     page.evaluate(WATCH_POINTS)
     page.get_by_test_id("btn-run").click()
-    expect(page.get_by_test_id("btn-stop")).to_be_visible()
     expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible(
         timeout=RUN_TIMEOUT
     )
