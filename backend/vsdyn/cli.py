@@ -17,7 +17,7 @@ from vsdyn import examples
 from vsdyn.equations import SimulationError
 from vsdyn.kinematics import gear_table
 from vsdyn.result import Result, StepInfo
-from vsdyn.scheme import Scheme, SchemeError, load_scheme
+from vsdyn.scheme import Scheme, SchemeError, json_schema, load_scheme
 from vsdyn.simulate import simulate
 from vsdyn.structure import srm
 from vsdyn.validate import SchemeInvalid, validate
@@ -135,6 +135,16 @@ def cmd_gears(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    text = json.dumps(json_schema(), indent=2)
+    if args.output:
+        Path(args.output).write_text(text + "\n", encoding="utf-8")
+        print(f"JSON Schema of vsdyn.scheme/1 written to {args.output}")
+    else:
+        print(text)
+    return 0
+
+
 def cmd_examples(args: argparse.Namespace) -> int:
     if args.name is None:
         for name in examples.example_names():
@@ -185,6 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--output", required=True, help="output mass of the box")
     g.add_argument("--json", action="store_true")
     g.set_defaults(func=cmd_gears)
+    j = sub.add_parser("schema", help="print the JSON Schema of vsdyn.scheme/1")
+    j.add_argument("-o", "--output", help="write it to this file")
+    j.set_defaults(func=cmd_schema)
     e = sub.add_parser("examples", help="list the shipped examples, or show / write one out")
     e.add_argument("name", nargs="?")
     e.add_argument("-o", "--output", help="write the example's JSON to this file")

@@ -111,3 +111,10 @@ def test_gears_prints_the_table() -> None:
 def test_simulate_mzkt_by_name(tmp_path: Path) -> None:
     p = run("simulate", "mzkt7922", "-o", str(tmp_path / "m.csv"))
     assert p.returncode == 0 and "F1 unlock" in p.stdout and "F2 lock" in p.stdout
+
+
+def test_schema_command_prints_the_json_schema() -> None:
+    p = run("schema")
+    assert p.returncode == 0
+    schema = json.loads(p.stdout)
+    assert schema["title"] == "vsdyn.scheme/1" and "devices" in schema["properties"]
