@@ -118,3 +118,30 @@ def test_schema_command_prints_the_json_schema() -> None:
     assert p.returncode == 0
     schema = json.loads(p.stdout)
     assert schema["title"] == "vsdyn.scheme/1" and "devices" in schema["properties"]
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        ({"devices": [{"id": "J1", "kind": "shaft", "links": ["J1", "J2"]}]}, "duplicate id 'J1'"),
+        ({"devices": [{"id": "S", "kind": "shaft", "links": ["J1"]}]}, "shaft S needs 2 links"),
+        (
+            {
+                "devices": [
+                    {"id": "S1", "kind": "shaft", "links": ["J1", "J2"]},
+                    {"id": "S2", "kind": "shaft", "links": ["J1", "J2"]},
+                ]
+            },
+            "rigid devices S1, S2 are redundant",
+        ),
+        ({"simulation": {"t_end": -1.0}}, "simulation.t_end: t_end must be > 0"),
+    ],
+)
+def test_validation_rules_through_the_cli(
+    change: dict[str, object], words: str, tmp_path: Path
+) -> None:
+    s = scheme([{"id": "J1", "inertia": 1.0}, {"id": "J2", "inertia": 1.0}]) | change
+    p = run("validate", _write(tmp_path, s))
+    assert p.returncode == 2 and words in p.stdout
+    p = run("simulate", _write(tmp_path, s))
+    assert p.returncode == 2 and words in p.stderr and "Traceback" not in p.stderr
