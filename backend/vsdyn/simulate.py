@@ -12,7 +12,14 @@ from typing import Any, Literal
 import numpy as np
 
 from vsdyn import integrate as rk
-from vsdyn.equations import FloatArray, Model, SimulationError, Structure, compile_model
+from vsdyn.equations import (
+    FloatArray,
+    Model,
+    SimulationError,
+    Structure,
+    compile_model,
+    converter_moments,
+)
 from vsdyn.result import Event, Result, StepInfo
 from vsdyn.scheme import Scheme, load_scheme
 from vsdyn.structure import initial_speeds, initially_locked, kinetic_energy
@@ -136,8 +143,6 @@ class _Run:
         omega = y[:n]
         tc = []
         for k in range(len(m.tc_ids)):
-            from vsdyn.equations import converter_moments
-
             tc.append(
                 converter_moments(
                     omega[m.tc_pump[k]], omega[m.tc_turbine[k]], m.tc_i[k], m.tc_lam[k], m.tc_K[k]
@@ -228,9 +233,11 @@ class _Run:
                 for k in m.group(i):
                     lam[k] = 0
         released: set[int] = set(no_lock)
+        y_in = y
         for _ in range(2 * m.n_fric + 2):
             new = m.structure(tuple(lam), tuple(s))
-            y = self.project(y, new)
+            # speeds equalised by the locked constraints, from the speeds before any trial
+            y, loss = self.project(y_in, new)
             viol = self.locked_violation(t, y, new)
             worst = int(np.argmax(viol)) if viol.size else -1
             if worst < 0 or viol[worst] <= 0:
@@ -242,6 +249,7 @@ class _Run:
                 s[k] = 1 if m.fric_kind[k] == "one_way_clutch" or moments[k] >= 0 else -1
         else:  # pragma: no cover - the loop releases one device per pass
             raise SimulationError(f"no consistent clutch state found at t = {t:.9g} s")
+        self.w_lock += loss
         # a slipping device keeps or takes the direction of its slip
         slip = m.slip(y)
         for i in range(m.n_fric):
@@ -254,21 +262,22 @@ class _Run:
                 self.events.append(Event(t, dev, "lock" if lam[i] == 0 else "unlock"))
         return y, new
 
-    def project(self, y: FloatArray, st: Structure) -> FloatArray:
+    def project(self, y: FloatArray, st: Structure) -> tuple[FloatArray, float]:
+        """Speeds projected onto the locked constraints, and the kinetic energy it removes."""
         m = self.m
         if st.active.size == 0:
-            return y
+            return y, 0.0
         omega = y[: m.n]
         G = st.factor.Gd
         viol = G.T @ omega
         if np.max(np.abs(viol), initial=0.0) == 0.0:
-            return y
+            return y, 0.0
         # omega+ = omega - J^-1 G a^-1 G^T omega, with the cached factor of a (METHOD §4)
         new = omega - (G @ st.factor.solve(viol)) / m.J
-        self.w_lock += kinetic_energy(omega, m.J) - kinetic_energy(new, m.J)
+        loss = kinetic_energy(omega, m.J) - kinetic_energy(new, m.J)
         y = y.copy()
         y[: m.n] = new
-        return y
+        return y, loss
 
     def guards(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         """Event functions, positive while the structure holds: s·Δω for slipping devices
