@@ -66,6 +66,12 @@ describe("buildPanels", () => {
     expect(speeds[3]!.line!.dash).toBe("dash");
   });
 
+  it("a selection without series (a load) hides nothing", () => {
+    const run = stream().data();
+    const panels = buildPanels(run, scheme, { focus: new Set(["T1"]) });
+    expect(panels[0]!.traces.every((t) => t.visible === undefined)).toBe(true);
+  });
+
   it("puts each friction element's λ in its own lane", () => {
     const run = { time: [0, 1], series: { "lambda.A": [1, 0], "lambda.B": [0, 1], "torque.TC.turbine": [1, 2] }, events: [] };
     const panels = buildPanels(run, scheme);

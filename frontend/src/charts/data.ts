@@ -118,7 +118,7 @@ function panelOf(name: string, frictionIds: Set<string>): { panel: PanelId; y2: 
 export const LAMBDA_LANE = 1.5;
 
 export interface PanelOptions {
-  /** ids whose series to show; empty shows every series */
+  /** ids whose series to show; empty, or owning no series, shows every series */
   focus?: ReadonlySet<string>;
   /** a previous run drawn dashed under the current one */
   overlay?: RunData | null;
@@ -128,7 +128,9 @@ export interface PanelOptions {
 /** Split a run into the chart panels; panels without series are left out. */
 export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {}): Panel[] {
   const friction = new Set((scheme.devices ?? []).filter((d) => DEVICE_KINDS[d.kind].group === "friction").map((d) => d.id));
-  const focus = opts.focus && opts.focus.size ? opts.focus : null;
+  // a selection that owns no series (e.g. a load) hides nothing, so the charts never look empty
+  const owners = new Set(Object.keys(run.series).map(seriesOwner));
+  const focus = opts.focus && [...opts.focus].some((id) => owners.has(id)) ? opts.focus : null;
   const panels = new Map<PanelId, Panel>();
   const add = (source: RunData, name: string, overlay: boolean) => {
     const where = panelOf(name, friction);
