@@ -556,27 +556,35 @@ class _Kernel:
         self.fast = fast
         self.run = run
         m = run.m
-        self.md = fast.pack_model(m)
-        self.packed: dict[tuple[tuple[int, ...], tuple[int, ...]], tuple[Any, ...]] = {}
+        self.mf, self.mi = fast.pack_model(m)
+        self.packed: dict[tuple[tuple[int, ...], tuple[int, ...]], tuple[FloatArray, Any]] = {}
         self.K = np.empty((rk.N_STAGES + 1, m.size))
         self.y_old = np.empty(m.size)
         self.g0 = np.empty(m.n_fric)
         self.counters = np.zeros(3, dtype=np.int64)
 
-    def pack(self, st: Structure) -> tuple[Any, ...]:
+    def pack(self, st: Structure) -> tuple[FloatArray, Any]:
         key = (st.lam, st.s)
         if key not in self.packed:
             self.packed[key] = self.fast.pack_structure(self.run.m, st)
         return self.packed[key]
 
     def guards(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
-        g: FloatArray = self.fast.guards(t, y, self.md, self.pack(st))
+        g: FloatArray = self.fast.guards(t, y, self.mf, self.mi, *self.pack(st))
         return g
 
     def locate(self, step: rk.Step, st: Structure, i: int) -> float:
         return float(
             self.fast.locate(
-                step.t0, step.t1, step.y0, step.K, self.md, self.pack(st), i, self.run.xtol(step)
+                step.t0,
+                step.t1,
+                step.y0,
+                step.K,
+                self.mf,
+                self.mi,
+                *self.pack(st),
+                i,
+                self.run.xtol(step),
             )
         )
 
@@ -584,8 +592,7 @@ class _Kernel:
         self, t: float, y: FloatArray, f: FloatArray, st: Structure, h: float, t_stop: float
     ) -> tuple[float, FloatArray, FloatArray, Structure, float]:
         run, fast = self.run, self.fast
-        key = (st.lam, st.s)
-        self.pack(st)
+        sf, si = self.pack(st)
         y = np.array(y, dtype=np.float64)
         f = np.array(f, dtype=np.float64)
         self.counters[:] = 0
@@ -598,8 +605,10 @@ class _Kernel:
             run.rtol,
             run.atol,
             run.max_step,
-            self.md,
-            self.packed[key],
+            self.mf,
+            self.mi,
+            sf,
+            si,
             run.grid,
             run.next_out,
             run.out,
