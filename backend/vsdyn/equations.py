@@ -27,6 +27,9 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 INF = float("inf")
+# a structure with at most SMALL_K locked devices and n * k <= SMALL_SIZE is factorised densely
+SMALL_K = 64
+SMALL_SIZE = 40_000
 
 
 class SimulationError(RuntimeError):
@@ -43,12 +46,13 @@ class Factor:
     """
 
     active: IntArray  # SRM columns that act as rigid constraints, in solve order
-    G: scipy.sparse.csc_array  # n x k
+    G: Any  # n x k: scipy.sparse.csc_array, or a dense array for a small structure
     cb: FloatArray  # (bw + 1) x k
     g_ptr: IntArray
     g_idx: IntArray
     g_coef: FloatArray
     _dense: Any = None
+    _inv: FloatArray | None = None
 
     @property
     def Gd(self) -> Any:
@@ -60,8 +64,14 @@ class Factor:
         return self._dense
 
     def solve(self, rhs: FloatArray) -> FloatArray:
-        if self.active.size == 0:
+        k = self.active.size
+        if k == 0:
             return np.zeros(0)
+        if k <= SMALL_K:  # a^-1 from the factor, once: a product is cheaper than a call
+            if self._inv is None:
+                self._inv = scipy.linalg.cho_solve_banded((self.cb, True), np.eye(k))
+            small: FloatArray = self._inv @ rhs
+            return small
         out: FloatArray = scipy.linalg.cho_solve_banded((self.cb, True), rhs)
         return out
 
@@ -149,6 +159,8 @@ class Model:
         return Structure(lam=lam, s=s, factor=self._cache[lam])
 
     def _factor(self, cols: IntArray) -> Factor:
+        if 0 < cols.size <= SMALL_K and self.n * cols.size <= SMALL_SIZE:
+            return self._factor_small(cols)
         G = scipy.sparse.csc_array(self.A_sparse[:, cols])
         if cols.size:
             a = (G.T @ scipy.sparse.diags_array(1.0 / self.J) @ G).tocsr()  # a_ik (16)
@@ -166,14 +178,7 @@ class Model:
             except np.linalg.LinAlgError:
                 ok = False
             if not ok:
-                groups = dependent_columns(self.A[:, cols])
-                names = sorted({self.srm.devices[int(cols[c])] for g in groups for c in g})
-                raise SimulationError(
-                    "locked devices "
-                    + ", ".join(names or self.ids(cols))
-                    + " over-constrain the scheme (their constraints are linearly dependent,"
-                    " a tie-up): the internal moments (17) are not determined"
-                )
+                self._tie_up(cols)
         else:
             cb = np.zeros((1, 0))
         G = scipy.sparse.csc_array(G)
@@ -185,6 +190,44 @@ class Model:
             g_ptr=G.indptr.astype(np.int64),
             g_idx=G.indices.astype(np.int64),
             g_coef=G.data.astype(np.float64),
+        )
+
+    def _factor_small(self, cols: IntArray) -> Factor:
+        """As _factor for a few locked devices: dense algebra, no reordering."""
+        G = self.A[:, cols]
+        a = G.T @ (G / self.J[:, None])  # a_ik (16)
+        k = cols.size
+        ii, jj = np.nonzero(np.tril(a))
+        bw = int(np.max(ii - jj, initial=0))
+        ab = np.zeros((bw + 1, k))
+        ab[ii - jj, jj] = a[ii, jj]
+        try:
+            cb = scipy.linalg.cholesky_banded(ab, lower=True)
+            ok = bool(np.all(np.isfinite(cb))) and _well_conditioned(cb[0])
+        except np.linalg.LinAlgError:
+            ok = False
+        if not ok:
+            self._tie_up(cols)
+        cj, rj = np.nonzero(G.T)  # column-major: pointers, rows, coefficients
+        ptr = np.searchsorted(cj, np.arange(k + 1)).astype(np.int64)
+        return Factor(
+            active=cols,
+            G=G,
+            cb=cb,
+            g_ptr=ptr,
+            g_idx=rj.astype(np.int64),
+            g_coef=G.T[cj, rj].astype(np.float64),
+            _dense=G,
+        )
+
+    def _tie_up(self, cols: IntArray) -> None:
+        groups = dependent_columns(self.A[:, cols])
+        names = sorted({self.srm.devices[int(cols[c])] for g in groups for c in g})
+        raise SimulationError(
+            "locked devices "
+            + ", ".join(names or self.ids(cols))
+            + " over-constrain the scheme (their constraints are linearly dependent,"
+            " a tie-up): the internal moments (17) are not determined"
         )
 
     # --- moments ------------------------------------------------------------------
