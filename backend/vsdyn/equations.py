@@ -11,7 +11,7 @@ device) | W_ext, W_diss, W_conv (work of external moments, damping losses, conve
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 import scipy.linalg
@@ -167,18 +167,8 @@ class Model:
             order = scipy.sparse.csgraph.reverse_cuthill_mckee(a, symmetric_mode=True)
             cols, G = cols[order], G[:, order]
             a = a[order][:, order].tocoo()
-            k = cols.size
             low = a.row >= a.col
-            bw = int(np.max(a.row[low] - a.col[low], initial=0))
-            ab = np.zeros((bw + 1, k))
-            ab[a.row[low] - a.col[low], a.col[low]] = a.data[low]
-            try:
-                cb = scipy.linalg.cholesky_banded(ab, lower=True)
-                ok = bool(np.all(np.isfinite(cb))) and _well_conditioned(cb[0])
-            except np.linalg.LinAlgError:
-                ok = False
-            if not ok:
-                self._tie_up(cols)
+            cb = self._band_cholesky(cols, a.row[low], a.col[low], a.data[low])
         else:
             cb = np.zeros((1, 0))
         G = scipy.sparse.csc_array(G)
@@ -198,16 +188,7 @@ class Model:
         a = G.T @ (G / self.J[:, None])  # a_ik (16)
         k = cols.size
         ii, jj = np.nonzero(np.tril(a))
-        bw = int(np.max(ii - jj, initial=0))
-        ab = np.zeros((bw + 1, k))
-        ab[ii - jj, jj] = a[ii, jj]
-        try:
-            cb = scipy.linalg.cholesky_banded(ab, lower=True)
-            ok = bool(np.all(np.isfinite(cb))) and _well_conditioned(cb[0])
-        except np.linalg.LinAlgError:
-            ok = False
-        if not ok:
-            self._tie_up(cols)
+        cb = self._band_cholesky(cols, ii, jj, a[ii, jj])
         cj, rj = np.nonzero(G.T)  # column-major: pointers, rows, coefficients
         ptr = np.searchsorted(cj, np.arange(k + 1)).astype(np.int64)
         return Factor(
@@ -220,7 +201,24 @@ class Model:
             _dense=G,
         )
 
-    def _tie_up(self, cols: IntArray) -> None:
+    def _band_cholesky(
+        self, cols: IntArray, rows: IntArray, cs: IntArray, values: FloatArray
+    ) -> FloatArray:
+        """Lower band Cholesky factor of a from its lower-triangle entries (row, col, value);
+        a tiny pivot means the locked devices are dependent: an error naming them."""
+        bw = int(np.max(rows - cs, initial=0))
+        ab = np.zeros((bw + 1, cols.size))
+        ab[rows - cs, cs] = values
+        try:
+            cb: FloatArray = scipy.linalg.cholesky_banded(ab, lower=True)
+            ok = bool(np.all(np.isfinite(cb))) and _well_conditioned(cb[0])
+        except np.linalg.LinAlgError:
+            ok = False
+        if not ok:
+            self._tie_up(cols)
+        return cb
+
+    def _tie_up(self, cols: IntArray) -> NoReturn:
         groups = dependent_columns(self.A[:, cols])
         names = sorted({self.srm.devices[int(cols[c])] for g in groups for c in g})
         raise SimulationError(
