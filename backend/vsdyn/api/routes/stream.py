@@ -39,6 +39,11 @@ router = APIRouter()
 
 Message = dict[str, Any]
 FIRST_CHUNK_ROWS = 20
+MAX_ROWS = 2000
+# messages that may wait for the client; the solver thread waits when the queue is full
+QUEUE_MESSAGES = 8
+# kinds of message dropped once the client has cancelled: it waits only for the summary
+DROPPED_AFTER_CANCEL = ("rows", "progress", "event")
 
 
 class _BadRequest(Exception):
@@ -70,8 +75,10 @@ class _Batcher:
         self.broken = False
 
     def _push(self, msg: Message) -> None:
+        # blocks while the queue to the client is full: the solver runs no further ahead
+        # of the client than QUEUE_MESSAGES, so a cancel takes effect at once
         try:
-            anyio.from_thread.run_sync(self.out.send_nowait, msg)
+            anyio.from_thread.run(self.out.send, msg)
         except (anyio.BrokenResourceError, anyio.ClosedResourceError):
             self.broken = True
 
@@ -81,9 +88,11 @@ class _Batcher:
             t = np.concatenate(self.times)
             r = np.vstack(self.rows) if len(self.rows) > 1 else self.rows[0]
             self.times, self.rows = [], []
-            # the very first message is kept small, so that it is encoded and sent at once
-            cut = FIRST_CHUNK_ROWS if self.last_send is None and len(t) > FIRST_CHUNK_ROWS else 0
-            for a, b in ((0, cut), (cut, len(t))) if cut else ((0, len(t)),):
+            # the very first message is kept small, so that it is encoded and sent at once;
+            # the others hold at most MAX_ROWS rows, so a backlog stays small
+            first = FIRST_CHUNK_ROWS if self.last_send is None else MAX_ROWS
+            cuts = [0, *range(min(first, len(t)), len(t), MAX_ROWS), len(t)]
+            for a, b in zip(cuts, cuts[1:], strict=False):
                 msgs.append(
                     {
                         "type": "rows",
@@ -103,6 +112,7 @@ class _Batcher:
             self.rows.append(np.asarray(info.rows, dtype=float).reshape(len(info.time), -1))
         now = time.monotonic()
         due = self.last_send is None or now - self.last_send >= self.interval
+        due = due or sum(len(x) for x in self.times) >= MAX_ROWS
         if info.events or (due and (self.times or self.last_send is not None)):
             for msg in self.pending_messages():
                 self._push(msg)
@@ -190,7 +200,7 @@ async def simulate_ws(ws: WebSocket) -> None:
 
     out: MemoryObjectSendStream[Message]
     inbox: MemoryObjectReceiveStream[Message]
-    out, inbox = anyio.create_memory_object_stream[Message](math.inf)
+    out, inbox = anyio.create_memory_object_stream[Message](QUEUE_MESSAGES)
     stop = threading.Event()
     batcher = _Batcher(out, settings.stream_interval)
     recv_scope = anyio.CancelScope()
@@ -238,7 +248,7 @@ async def simulate_ws(ws: WebSocket) -> None:
             ]
         try:
             for m in msgs:
-                out.send_nowait(m)
+                await out.send(m)
         except (anyio.BrokenResourceError, anyio.ClosedResourceError):
             pass
         finally:
@@ -250,6 +260,8 @@ async def simulate_ws(ws: WebSocket) -> None:
         tg.start_soon(producer)
         async with inbox:
             async for msg in inbox:
+                if stop.is_set() and msg["type"] in DROPPED_AFTER_CANCEL:
+                    continue
                 if not await send(msg):
                     ok = False
                     stop.set()
