@@ -15,6 +15,7 @@ import numpy as np
 from vsdyn.scheme import LINK_COUNT, Scheme, SchemeError
 from vsdyn.signals import signal_values
 from vsdyn.structure import (
+    SRM,
     build_srm,
     dependent_columns,
     immobilised_masses,
@@ -237,9 +238,8 @@ def _links(scheme: Scheme) -> Iterator[Diagnostic]:
             )
 
 
-def _rigid_structure(scheme: Scheme) -> Iterator[Diagnostic]:
+def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
     """Redundant or contradictory constant-structure rigid devices (shaft, gear, differential)."""
-    srm_ = build_srm(scheme)
     rigid = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
     if not rigid:
         return
@@ -266,9 +266,8 @@ def _rigid_structure(scheme: Scheme) -> Iterator[Diagnostic]:
         )
 
 
-def _initial_speeds(scheme: Scheme) -> Iterator[Diagnostic]:
+def _initial_speeds(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
     """Warn when given initial speeds violate a rigid or initially locked device."""
-    srm_ = build_srm(scheme)
     cols = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
     cols += initially_locked(scheme, srm_)
     new, broken = initial_speeds(scheme, srm_, cols)
@@ -295,9 +294,10 @@ def validate(scheme: Any) -> list[Diagnostic]:
     s = load_scheme(scheme)
     diags = list(_links(s)) + list(_parameters(s))
     if not any(d.severity == "error" for d in diags):
-        diags += list(_rigid_structure(s))
-    if not any(d.severity == "error" for d in diags):
-        diags += list(_initial_speeds(s))
+        srm_ = build_srm(s)
+        diags += list(_rigid_structure(s, srm_))
+        if not any(d.severity == "error" for d in diags):
+            diags += list(_initial_speeds(s, srm_))
     diags.sort(key=lambda d: d.severity != "error")
     return diags
 
