@@ -339,11 +339,15 @@ class Model:
 
     @property
     def A_el(self) -> Any:
-        return self._columns(self.elastic)
+        if "el" not in self._sparse:
+            self._sparse["el"] = self._columns(self.elastic)
+        return self._sparse["el"]
 
     @property
     def A_fric(self) -> Any:
-        return self._columns(self.fric)
+        if "fric" not in self._sparse:
+            self._sparse["fric"] = self._columns(self.fric)
+        return self._sparse["fric"]
 
     @property
     def has_groups(self) -> bool:
