@@ -558,6 +558,11 @@ def _guard_values(
     for i in range(nf):
         if si[olam + i] == 0 and mi[orep + i] != i:
             g[i] = g[mi[orep + i]]
+    for i in range(nf):
+        # a locked device already past its limit without a crossing (it started at the
+        # limit, e.g. a one-way clutch locked with no moment): resolve now
+        if si[olam + i] == 0 and g[i] < 0.0:
+            resolve = True
     return resolve
 
 
@@ -752,7 +757,9 @@ def advance(
         resolve = _guard_values(ynew, mf, mi, sf, si, w, g1) if nf else False
         crossing = False
         for i in range(nf):
-            if g0[i] > 0.0 and g1[i] <= 0.0:
+            # a guard falls to zero, or leaves zero downwards (a structure that starts at
+            # its limit, e.g. a one-way clutch locked with no moment when a moment comes)
+            if (g0[i] > 0.0 and g1[i] <= 0.0) or (g0[i] >= 0.0 and g1[i] < 0.0):
                 crossing = True
         for q in range(size):
             y_old[q] = y[q]

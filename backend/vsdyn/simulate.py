@@ -412,7 +412,13 @@ class _Run:
         k = self.kernel
         g0 = k.guards(step.t0, step.y0, st) if k else self.guards(step.t0, step.y0, st)
         g1 = k.guards(step.t1, step.y1, st) if k else self.guards(step.t1, step.y1, st)
-        crossing = [i for i in range(m.n_fric) if g0[i] > 0 and g1[i] <= 0]
+        # a guard falls to zero, or leaves zero downwards (a structure that starts at its
+        # limit, e.g. a one-way clutch locked with no moment when a moment comes)
+        crossing = [
+            i
+            for i in range(m.n_fric)
+            if (g0[i] > 0 and g1[i] <= 0) or (g0[i] >= 0 and g1[i] < 0)
+        ]
         if crossing:
             locate = k.locate if k else self.locate
             times = {i: locate(step, st, i) for i in crossing}
@@ -438,13 +444,18 @@ class _Run:
 
     def needs_resolve(self, t: float, y: FloatArray, st: Structure) -> bool:
         """A slipping, engaged device with no slip (or slip against its direction): the
-        friction direction is undefined, so decide lock or slip now."""
+        friction direction is undefined; or a locked device past its limit that did not
+        cross it (it started there, e.g. a one-way clutch locked with no moment). Decide
+        lock or slip now."""
         m = self.m
-        if m.n_fric == 0 or all(lam == 0 for lam in st.lam):
+        if m.n_fric == 0:
             return False
+        g = self.guards(t, y, st)
         ms = m.static_capacity(t)
-        slip = m.slip(y)
-        return any(st.lam[i] == 1 and ms[i] > 0 and st.s[i] * slip[i] <= 0 for i in range(m.n_fric))
+        return any(
+            (st.lam[i] == 1 and ms[i] > 0 and g[i] <= 0) or (st.lam[i] == 0 and g[i] < 0)
+            for i in range(m.n_fric)
+        )
 
     def apply(
         self, t: float, y: FloatArray, st: Structure, devs: set[int]

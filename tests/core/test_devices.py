@@ -153,3 +153,18 @@ def test_speed_curve_is_piecewise_linear_and_held() -> None:
     )
     r = vsdyn.simulate(s)
     np.testing.assert_allclose(r["omega.A"], 10 * (1 - np.exp(-r.time)), atol=1e-8)
+
+
+def test_one_way_clutch_locked_with_no_moment_releases_when_a_overruns() -> None:
+    # both at rest, locked with M = 0; from t = 0.5 a moment ramps on A (0 -> 10 over 1 s):
+    # A overruns at once, B stays at rest; w_A(2) = 10 * 1^2 / 2 + 10 * 0.5 = 10
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 0.0}, {"id": "B", "inertia": 1.0, "omega0": 0.0}],
+        [{"id": "W", "kind": "one_way_clutch", "links": ["A", "B"]}],
+        [torque("T", "A", {"table": [[0.5, 0], [1.5, 10]]})],
+        t_end=2.0,
+    )
+    r = vsdyn.simulate(s)
+    assert [(e.device, e.event) for e in r.events] == [("W", "unlock")]
+    assert r.events[0].time == pytest.approx(0.5, abs=1e-6)
+    assert abs(r["omega.B"][-1]) < 1e-9 and r["omega.A"][-1] == pytest.approx(10.0, rel=1e-9)
