@@ -44,10 +44,10 @@ scheme = {
   {"id": "J2", "inertia": 1.0, "omega0": W4, "label": "converter pump", "x": 150, "y": 0},
   {"id": "J3", "inertia": 0.6, "omega0": W4, "label": "turbine", "x": 300, "y": 0},
   {"id": "J4", "inertia": 0.08, "omega0": W4, "label": "gearbox input", "x": 450, "y": 0},
-  {"id": "J5", "inertia": 0.10, "label": "D1 sun 2 / F1 drum", "x": 600, "y": -200},
+  {"id": "J5", "inertia": 0.10, "omega0": 0.0, "label": "D1 sun 2 / F1 drum", "x": 600, "y": -200},
   {"id": "J6", "inertia": 0.12, "label": "D2 ring / F3 drum", "x": 750, "y": -200},
   {"id": "J7", "inertia": 0.25, "label": "carrier D1, D2 / D3 sun", "x": 700, "y": 0},
-  {"id": "J8", "inertia": 0.15, "label": "D3 ring / F4 drum", "x": 850, "y": 200},
+  {"id": "J8", "inertia": 0.15, "omega0": 0.0, "label": "D3 ring / F4 drum", "x": 850, "y": 200},
   {"id": "J9", "inertia": 0.20, "label": "D3 carrier (output)", "x": 950, "y": 0},
   {"id": "J10", "inertia": 2.0, "omega0": w9, "label": "reducer output", "x": 1100, "y": 0},
   {"id": "J11", "inertia": 256.0, "omega0": w9, "label": "vehicle (reduced)", "x": 1300, "y": 0}
@@ -124,13 +124,14 @@ brake["description"] = ("The MZKT-7922 machine unit of the example mzkt7922 driv
  "resistance ROLL are two brakes on the same mass: when the vehicle stops they lock together as one group and share the "
  "holding moment in proportion to their capacities (a statically indeterminate split).")
 w11 = 6.2 / 0.08
-w4b = w11 * 3.4615
+w4b = w11 * (1 - u3)  # second gear, exactly
 for m in brake["masses"]:
     m.pop("omega0", None)
 for mid in ("J1", "J2", "J3", "J4"):
     next(m for m in brake["masses"] if m["id"] == mid)["omega0"] = w4b
 for mid in ("J10", "J11"):
     next(m for m in brake["masses"] if m["id"] == mid)["omega0"] = w11
+next(m for m in brake["masses"] if m["id"] == "J8")["omega0"] = 0.0  # F4 holds the D3 ring
 for x in brake["devices"]:
     if x["kind"] == "spring_damper":
         x["torque0"] = 0.0

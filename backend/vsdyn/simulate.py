@@ -22,7 +22,7 @@ from vsdyn.equations import (
 )
 from vsdyn.result import Event, Result, StepInfo
 from vsdyn.scheme import Scheme, load_scheme
-from vsdyn.structure import initial_speeds, initially_locked, kinetic_energy
+from vsdyn.structure import initial_state, kinetic_energy
 from vsdyn.validate import SchemeInvalid, require_valid
 
 __all__ = ["SchemeInvalid", "SimulationError", "series_names", "simulate"]
@@ -333,8 +333,8 @@ class _Run:
         m = self.m
         scheme = m.scheme
         nf = m.n_fric
-        cols = list(m.rigid) + initially_locked(scheme, m.srm)
-        omega, _ = initial_speeds(scheme, m.srm, cols)
+        omega, locked_cols, _ = initial_state(scheme, m.srm)
+        cols = list(m.rigid) + locked_cols
         y = np.zeros(m.size)
         y[: m.n] = omega
         y[m.n : m.n + m.n_elastic] = m.torque0

@@ -233,49 +233,63 @@ def kinetic_energy(omega: FloatArray, J: FloatArray) -> float:
 FOLLOW_WEIGHT = 1e-10
 
 
-def initially_locked(scheme: Scheme, srm_: SRM) -> list[int]:
-    """SRM columns of friction devices that start locked: engaged at t = 0 and with no slip
-    between the given speeds (a mass without omega0 takes its speed from the clutch)."""
+def _follow(
+    omega0: FloatArray, given: NDArray[np.bool_], J: FloatArray, G: FloatArray
+) -> FloatArray:
+    """Speeds of the masses without omega0 from the given ones through G^T omega = 0:
+    the solution with the least kinetic energy sum J_u w_u^2 (0 where nothing fixes them).
+    Exact for the given speeds; if they contradict G the residual shows it."""
+    u = ~given
+    omega = omega0.copy()
+    if not u.any():
+        return omega
+    rhs = -(G[given].T @ omega0[given])
+    scaled = G[u].T / np.sqrt(J[u])[None, :]
+    v = np.linalg.lstsq(scaled, rhs, rcond=None)[0]
+    omega[u] = v / np.sqrt(J[u])
+    return omega
+
+
+def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], list[str]]:
+    """Initial speeds, the friction devices that start locked, and the devices whose
+    constraints the given speeds broke.
+
+    1. Given speeds are projected onto the rigid constraints, keeping the momentum of each
+       rigid fragment; a mass without ``omega0`` follows its rigid neighbours (0 if its
+       fragment has no given speed, the format's default).
+    2. A clutch or brake engaged at t = 0 starts locked if it has no slip then; a one-way
+       clutch starts locked if ``ω_a <= ω_b``.
+    3. The speeds are projected once more onto the rigid and locked constraints (this only
+       moves them where a one-way clutch was driven backwards).
+    """
     from vsdyn.signals import pack, value
 
+    J = srm_.inertia
+    given = np.array([m.omega0 is not None for m in scheme.masses])
+    omega0 = np.array([m.omega0 or 0.0 for m in scheme.masses], dtype=float)
+    weight = np.where(given, J, J * FOLLOW_WEIGHT)
+    rigid = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
+    omega = _follow(omega0, given, J, srm_.A[:, rigid]) if rigid else omega0.copy()
+    if rigid and np.max(np.abs(srm_.A[:, rigid].T @ omega), initial=0.0) > 1e-12 * (
+        1.0 + float(np.max(np.abs(omega0), initial=0.0))
+    ):  # the given speeds contradict the rigid devices: project them (with a warning)
+        omega = project_speeds(omega0, weight, srm_.A[:, rigid])
     dev = {d.id: d for d in scheme.devices}
-    given = {m.id: m.omega0 for m in scheme.masses}
-    out = []
+    scale = 1.0 + float(np.max(np.abs(omega), initial=0.0))
+    locked = []
     for k, (d_id, g) in enumerate(zip(srm_.devices, srm_.groups, strict=True)):
         if g != "friction":
             continue
         d: Any = dev[d_id]
-        if d.kind != "one_way_clutch" and d.capacity * value(pack(d.engagement), 0.0) <= 0:
-            continue
-        given_speeds = [given[m] for m in d.links]
-        speeds = [w for w in given_speeds if w is not None]
-        if len(speeds) < len(given_speeds):
-            out.append(k)
-            continue
-        slip = sum(c * w for c, w in zip(coefficients(d), speeds, strict=True))
-        if abs(slip) <= 1e-12 * (1.0 + sum(abs(w) for w in speeds)):
-            out.append(k)
-    return out
-
-
-def initial_speeds(scheme: Scheme, srm_: SRM, cols: list[int]) -> tuple[FloatArray, list[str]]:
-    """Initial speeds projected onto the constraints of SRM columns ``cols``.
-
-    Given speeds keep the momentum of each rigid fragment; masses without ``omega0``
-    follow. Returns the speeds and the devices whose constraints the given speeds broke.
-    """
-    J = srm_.inertia
-    given = np.array([m.omega0 is not None for m in scheme.masses])
-    omega = np.array([m.omega0 or 0.0 for m in scheme.masses], dtype=float)
-    if not cols:
-        return omega, []
-    G = srm_.A[:, cols]
-    weight = np.where(given, J, J * FOLLOW_WEIGHT)
-    new = project_speeds(omega, weight, G)
-    scale = 1.0 + float(np.max(np.abs(omega)))
-    # constraints broken by the given speeds alone: those whose masses all have speeds
-    viol = np.abs(G.T @ omega) > 1e-12 * scale
-    # a constraint counts as broken only if all its masses have given speeds
-    all_given = (np.abs(G).T @ (~given).astype(float)) == 0
-    broken = [srm_.devices[k] for c, k in enumerate(cols) if viol[c] and all_given[c]]
-    return new, broken
+        slip = float(srm_.A[:, k] @ omega)
+        if d.kind == "one_way_clutch":
+            if slip <= 1e-9 * scale:
+                locked.append(k)
+        elif d.capacity * value(pack(d.engagement), 0.0) > 0 and abs(slip) <= 1e-9 * scale:
+            locked.append(k)
+    cols = rigid + locked
+    if len(cols) > len(rigid):
+        omega = project_speeds(omega, weight, srm_.A[:, cols])
+    moved = given & (np.abs(omega - omega0) > 1e-9 * (1.0 + np.abs(omega0)))
+    broken = [srm_.devices[k] for k in cols if np.any(moved & (srm_.A[:, k] != 0))]
+    return omega, locked, broken

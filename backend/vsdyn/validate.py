@@ -19,8 +19,7 @@ from vsdyn.structure import (
     build_srm,
     dependent_columns,
     immobilised_masses,
-    initial_speeds,
-    initially_locked,
+    initial_state,
 )
 
 
@@ -268,15 +267,13 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
 
 def _initial_speeds(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
     """Warn when given initial speeds violate a rigid or initially locked device."""
-    cols = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
-    cols += initially_locked(scheme, srm_)
-    new, broken = initial_speeds(scheme, srm_, cols)
+    new, _, broken = initial_state(scheme, srm_)
     if broken:
-        given = [m.omega0 or 0.0 for m in scheme.masses]
+        given = [m.omega0 for m in scheme.masses]
         changed = [
             f"{srm_.masses[j]}={new[j]:.6g}"
-            for j in range(len(new))
-            if abs(new[j] - given[j]) > 1e-9 * (1.0 + abs(given[j]))
+            for j, w in enumerate(given)
+            if w is not None and abs(new[j] - w) > 1e-9 * (1.0 + abs(w))
         ]
         yield Diagnostic(
             "masses",

@@ -173,3 +173,33 @@ def test_wrong_shape_names_the_field() -> None:
     s2["devices"][0]["capcity"] = 3
     with pytest.raises(vsdyn.SchemeError, match=r"devices\[0\]\.capcity"):
         vsdyn.load_scheme(s2)
+
+
+def test_given_speed_is_kept_when_a_brake_is_engaged_on_a_follower() -> None:
+    # J1 = 100 given, J2 follows through the shaft, so the engaged brake on J2 slips from
+    # the start: w' = (50 - 10)/(J1 + J2) = 40/2.5 = 16
+    s = scheme(
+        [{"id": "J1", "inertia": 0.5, "omega0": 100.0}, {"id": "J2", "inertia": 2.0}],
+        [
+            {"id": "S", "kind": "shaft", "links": ["J1", "J2"]},
+            {"id": "B", "kind": "brake", "links": ["J2"], "capacity": 10.0},
+        ],
+        [torque("T", "J1", 50.0)],
+        rtol=1e-10,
+        atol=1e-10,
+    )
+    assert vsdyn.validate(s) == []
+    r = vsdyn.simulate(s)
+    assert r["omega.J1"][0] == 100.0 and r["omega.J2"][0] == pytest.approx(100.0)
+    assert r["omega.J1"][-1] == pytest.approx(100.0 + 16.0, rel=1e-9)
+    assert r.events == [] and r["lambda.B"][0] == 1.0
+
+
+def test_a_mass_without_omega0_behind_a_clutch_is_at_rest_as_the_format_says() -> None:
+    # only rigid devices make a mass follow: behind a clutch it takes the default 0
+    s = scheme(
+        [{"id": "J1", "inertia": 0.5, "omega0": 100.0}, {"id": "J2", "inertia": 2.0}],
+        [{"id": "F1", "kind": "clutch", "links": ["J1", "J2"], "capacity": 150.0}],
+    )
+    r = vsdyn.simulate(s)
+    assert r["omega.J2"][0] == 0.0 and r["lambda.F1"][0] == 1.0
