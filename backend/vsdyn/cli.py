@@ -82,6 +82,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         for k in ("t_end", "output_interval", "rtol", "atol", "max_step")
         if getattr(args, k) is not None
     }
+    out = Path(args.output) if args.output else Path(f"{args.scheme_stem}.csv")
+    if out.suffix.lower() not in (".csv", ".json"):
+        raise SchemeError(f"-o {out}: the output file must end in .csv or .json")
     progress = _Progress()
     try:
         result = simulate(scheme, step_callback=progress, **options)
@@ -89,13 +92,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         progress.close()
     for w in result.summary.get("warnings", []):
         print(f"warning: {w}", file=sys.stderr)
-    out = Path(args.output) if args.output else Path(f"{args.scheme_stem}.csv")
     if out.suffix.lower() == ".json":
         result.to_json(out)
-    elif out.suffix.lower() == ".csv":
-        result.to_csv(out)
     else:
-        raise SchemeError(f"-o {out}: the output file must end in .csv or .json")
+        result.to_csv(out)
     print("\n".join(_summary_lines(result)))
     print(f"results written to {out}")
     return 0

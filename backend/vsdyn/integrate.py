@@ -83,7 +83,7 @@ def initial_step(
     d0 = float(np.sqrt(np.mean((y / scale) ** 2)))
     d1 = float(np.sqrt(np.mean((f / scale) ** 2)))
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-    h0 = min(h0, max_step)
+    h0 = max(min(h0, max_step), 1e-14 * max(1.0, abs(t)))
     f1 = fun(t + h0, y + h0 * f)
     d2 = float(np.sqrt(np.mean(((f1 - f) / scale) ** 2))) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:

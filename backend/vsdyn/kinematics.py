@@ -9,6 +9,7 @@ from the null space of the constraints.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from itertools import combinations
 from typing import Any, Literal
@@ -19,6 +20,8 @@ from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import SRM, _null_space, build_srm
 from vsdyn.validate import require_valid
 
+# most combinations of shift elements a gear table tries
+MAX_COMBINATIONS = 20_000
 # a speed below this fraction of the largest one in a mode counts as standing still
 ZERO_SPEED = 1e-9
 
@@ -118,6 +121,12 @@ def gear_table(scheme: Any, input: str, output: str) -> GearTable:
         input, output, [srm.masses[j] for j in box], [srm.devices[k] for k in shift], dof
     )
     bi, bo = box.index(jin), box.index(jout)
+    count = math.comb(len(shift), max(dof - 1, 0))
+    if count > MAX_COMBINATIONS:
+        raise SchemeError(
+            f"input {input}: the box has {dof} degrees of freedom and {len(shift)} shift "
+            f"elements, {count} combinations to try (more than {MAX_COMBINATIONS})"
+        )
     for combo in combinations(shift, max(dof - 1, 0)):
         names = [srm.devices[k] for k in combo]
         G = np.hstack([G0, A[:, list(combo)]])

@@ -8,6 +8,7 @@ checked by :mod:`vsdyn.validate`, which names the device and the rule broken.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, TypeAlias
 
@@ -215,6 +216,22 @@ class Simulation(_Model):
     rtol: float | None = _f("Relative tolerance (default 1e-6)", default=None)
     atol: float | None = _f("Absolute tolerance (default 1e-6)", default=None)
     max_step: float | None = _f("Largest step", "s", default=None)
+
+    def interval(self) -> float:
+        """The output interval (default t_end / 1000)."""
+        return self.output_interval if self.output_interval is not None else self.t_end / 1000
+
+    def output_points(self) -> int | None:
+        """Points of the output grid (0, dt, 2 dt, ... and t_end last), or None when t_end
+        and the interval are not usable positive numbers."""
+        dt = self.interval()
+        if not (math.isfinite(self.t_end) and self.t_end > 0 and math.isfinite(dt) and dt > 0):
+            return None
+        q = self.t_end / dt
+        if q > 1e15:
+            return int(q)
+        n = int(math.floor(q + 1e-9)) + 1
+        return n + 1 if self.t_end - (n - 1) * dt > 1e-9 * dt else n
 
 
 class Scheme(_Model):

@@ -21,7 +21,7 @@ from vsdyn.equations import (
     converter_moments,
 )
 from vsdyn.result import Event, Result, StepInfo
-from vsdyn.scheme import Scheme, load_scheme
+from vsdyn.scheme import Scheme, Simulation, load_scheme
 from vsdyn.structure import initial_state, kinetic_energy
 from vsdyn.validate import SchemeInvalid, require_valid
 
@@ -29,7 +29,6 @@ __all__ = ["SchemeInvalid", "SimulationError", "series_names", "simulate"]
 
 DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-6
-DEFAULT_POINTS = 1000
 # a locked moment may exceed the static capacity by this fraction before it slips
 CAPACITY_TOL = 1e-12
 # event times are located to this fraction of the step (plus an absolute floor)
@@ -40,6 +39,16 @@ BATCH_STEPS = 256
 FIRST_BATCH = 8  # the first rows reach a streaming client at once
 
 StepCallback = Callable[[StepInfo], bool | None]
+
+
+def output_grid(sim: Simulation) -> FloatArray:
+    """The output times: 0, dt, 2 dt, ... and t_end itself last."""
+    n = sim.output_points()
+    if n is None:
+        raise ValueError("simulation: t_end and output_interval give no output grid")
+    grid = np.arange(n, dtype=np.float64) * sim.interval()
+    grid[-1] = sim.t_end
+    return grid
 
 
 def series_names(scheme: Scheme | Model) -> list[str]:
@@ -93,7 +102,8 @@ def simulate(
     if engine not in ("fast", "plain"):
         raise ValueError(f"engine must be 'fast' or 'plain', not {engine!r}")
     run = _Run(compile_model(s), step_callback, engine)
-    result = run.execute()
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        result = run.execute()  # overflow shows as a rejected step or a clear error
     result.summary["warnings"] = [w.message for w in warnings]
     return result
 
@@ -106,12 +116,7 @@ class _Run:
         self.rtol = sim.rtol or DEFAULT_RTOL
         self.atol = sim.atol or DEFAULT_ATOL
         self.max_step = sim.max_step or math.inf
-        dt = sim.output_interval or self.t_end / DEFAULT_POINTS
-        npts = int(math.floor(self.t_end / dt + 1e-9))
-        grid = np.arange(npts + 1) * dt
-        if self.t_end - grid[-1] > 1e-9 * dt:
-            grid = np.append(grid, self.t_end)
-        self.grid: FloatArray = np.asarray(grid, dtype=np.float64)
+        self.grid: FloatArray = output_grid(sim)
         self.next_out = 0
         self.names = series_names(model)
         self.engine = engine
@@ -348,6 +353,7 @@ class _Run:
         st = m.structure(lam, s)
         y, st = self.resolve(0.0, y, st, set())
         self.events.clear()  # the starting state is not an event
+        self.w_lock = 0.0  # nor is its projection a loss of the run: y_start is after it
         return y, st
 
     def execute(self) -> Result:
@@ -357,6 +363,12 @@ class _Run:
         y_start = y.copy()
         fun = self.fun(st)
         f = fun(t, y)
+        bad = [self.m.srm.masses[j] for j in np.flatnonzero(~np.isfinite(f[: self.m.n]))]
+        if bad or not np.all(np.isfinite(f)):
+            raise SimulationError(
+                f"the accelerations at t = 0 are not finite (masses {', '.join(bad) or '-'}): "
+                "an inertia too small or a moment too large for floating point"
+            )
         self.out[0] = self.row(t, y, st)
         self.next_out = 1
         h = rk.initial_step(fun, t, y, f, self.rtol, self.atol, self.max_step)
@@ -415,9 +427,7 @@ class _Run:
         # a guard falls to zero, or leaves zero downwards (a structure that starts at its
         # limit, e.g. a one-way clutch locked with no moment when a moment comes)
         crossing = [
-            i
-            for i in range(m.n_fric)
-            if (g0[i] > 0 and g1[i] <= 0) or (g0[i] >= 0 and g1[i] < 0)
+            i for i in range(m.n_fric) if (g0[i] > 0 and g1[i] <= 0) or (g0[i] >= 0 and g1[i] < 0)
         ]
         if crossing:
             locate = k.locate if k else self.locate
@@ -515,7 +525,9 @@ class _Run:
         dke = kinetic_energy(y[:n], m.J) - kinetic_energy(y0[:n], m.J)
         dpe = pe(y) - pe(y0)
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + self.w_lock)
-        scale = max(abs(w_ext), abs(dke), abs(dpe), w_diss, abs(w_conv), w_fric, 1e-300)
+        scale = max(
+            abs(w_ext), abs(dke), abs(dpe), w_diss, abs(w_conv), w_fric, abs(self.w_lock), 1e-300
+        )
         fric_ids = [m.srm.devices[c] for c in m.fric]
         summary: dict[str, Any] = {
             "t_end": self.t_end,

@@ -265,7 +265,7 @@ def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], lis
     from vsdyn.signals import pack, value
 
     J = srm_.inertia
-    given = np.array([m.omega0 is not None for m in scheme.masses])
+    given = np.array([m.omega0 is not None for m in scheme.masses], dtype=bool)
     omega0 = np.array([m.omega0 or 0.0 for m in scheme.masses], dtype=float)
     weight = np.where(given, J, J * FOLLOW_WEIGHT)
     rigid = [k for k, g in enumerate(srm_.groups) if g == "rigid"]

@@ -42,6 +42,10 @@ class Diagnostic:
         return f"{self.path}: {self.message}"
 
 
+# most output points of a run (the API's limit, VSDYN_MAX_OUTPUT_POINTS, is usually lower)
+MAX_OUTPUT_POINTS = 10_000_001
+
+
 class SchemeInvalid(SchemeError):
     """The scheme breaks a rule; ``diagnostics`` lists every error."""
 
@@ -163,6 +167,16 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
     yield from _num("simulation", None, "output_interval", s.output_interval, ">0")
     yield from _num("simulation", None, "atol", s.atol, ">0")
     yield from _num("simulation", None, "max_step", s.max_step, ">0")
+    points = s.output_points()
+    if points is None and _finite(s.t_end) and s.t_end > 0 and s.output_interval is None:
+        yield Diagnostic("simulation.t_end", None, f"t_end {s.t_end} is too small to be divided")
+    elif points is not None and points > MAX_OUTPUT_POINTS:
+        yield Diagnostic(
+            "simulation.output_interval",
+            None,
+            f"t_end / output_interval gives {points} output points, more than "
+            f"{MAX_OUTPUT_POINTS}: make output_interval larger",
+        )
     if s.rtol is not None and not (_finite(s.rtol) and 0 < s.rtol < 1):
         yield Diagnostic("simulation.rtol", None, f"rtol must be in (0, 1) (got {s.rtol})")
     if (
@@ -252,6 +266,23 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
             f"rigid devices {', '.join(names)} are redundant: their constraints are linearly "
             "dependent (e.g. two shafts between the same masses, or a loop of gears) — remove one",
         )
+    rank = int(np.linalg.matrix_rank(G))
+    for k, g in enumerate(srm_.groups):
+        if g == "friction":
+            col = srm_.A[:, [k]]
+            if np.any(col) and int(np.linalg.matrix_rank(np.hstack([G, col]))) == rank:
+                on = sorted(
+                    srm_.devices[rigid[c]]
+                    for c in range(len(rigid))
+                    if np.any((G[:, c] != 0) & (col[:, 0] != 0))
+                )
+                yield Diagnostic(
+                    path_of[srm_.devices[k]],
+                    srm_.devices[k],
+                    f"{srm_.kinds[k]} {srm_.devices[k]} can never slip: the rigid devices "
+                    f"{', '.join(on) or '(of its masses)'} already fix its slip speed to zero "
+                    "(locked, it would over-constrain them)",
+                )
     stuck = immobilised_masses(G)
     if stuck:
         cols = {srm_.devices[rigid[c]] for c in range(len(rigid)) for j in stuck if G[j, c] != 0}

@@ -50,3 +50,20 @@ def test_gear_table_errors_name_the_mass() -> None:
         gear_table("mzkt7922", "J99", "J9")
     with pytest.raises(SchemeError, match="J11: not joined"):
         gear_table("mzkt7922", "J4", "J11")
+
+
+def test_gear_table_refuses_too_many_combinations() -> None:
+    # 20 differentials in a chain and a brake on each of the 41 masses: C(41, 20) tries
+    masses = [{"id": f"M{i}", "inertia": 1.0} for i in range(41)]
+    devices: list[dict[str, object]] = [
+        {
+            "id": f"D{i}",
+            "kind": "differential",
+            "links": [f"M{2 * i}", f"M{2 * i + 1}", f"M{2 * i + 2}"],
+            "ratio": -2.0,
+        }
+        for i in range(20)
+    ] + [{"id": f"B{i}", "kind": "brake", "links": [f"M{i}"], "capacity": 1.0} for i in range(41)]
+    s = {"masses": masses, "devices": devices, "simulation": {"t_end": 1.0}}
+    with pytest.raises(SchemeError, match="combinations"):
+        gear_table(s, "M0", "M40")

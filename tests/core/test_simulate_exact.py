@@ -141,3 +141,15 @@ def test_open_clutch_lets_the_masses_pass_each_other() -> None:
     assert r.events == []
     np.testing.assert_allclose(r["omega.J1"], r.time, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(r["omega.J2"], 1.0, rtol=1e-12)
+
+
+def test_energy_balance_when_a_one_way_clutch_locks_at_the_start() -> None:
+    # a slower than b: the clutch locks at t = 0 (a projection before the run, not a loss)
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 0.0}, {"id": "B", "inertia": 1.0, "omega0": 10.0}],
+        [{"id": "W", "kind": "one_way_clutch", "links": ["A", "B"]}],
+    )
+    r = vsdyn.simulate(s)
+    np.testing.assert_allclose(r["omega.A"], 5.0)
+    assert r.summary["energy"]["locking_loss"] == 0.0
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-12

@@ -203,3 +203,35 @@ def test_a_mass_without_omega0_behind_a_clutch_is_at_rest_as_the_format_says() -
     )
     r = vsdyn.simulate(s)
     assert r["omega.J2"][0] == 0.0 and r["lambda.F1"][0] == 1.0
+
+
+def test_a_clutch_beside_a_shaft_can_never_slip() -> None:
+    s = scheme(
+        [{"id": "J1", "inertia": 1.0}, {"id": "J2", "inertia": 1.0}],
+        [
+            {"id": "S", "kind": "shaft", "links": ["J1", "J2"]},
+            {"id": "F1", "kind": "clutch", "links": ["J1", "J2"], "capacity": 5.0},
+        ],
+    )
+    (d,) = errors(s)
+    assert d.device == "F1" and "can never slip" in d.message and "S" in d.message
+
+
+@pytest.mark.parametrize(
+    ("sim", "path", "words"),
+    [
+        ({"t_end": 5e-324}, "simulation.t_end", "too small"),
+        ({"t_end": 1.0, "output_interval": 1e-13}, "simulation.output_interval", "output points"),
+    ],
+)
+def test_output_grids_that_cannot_be_made(sim: dict[str, Any], path: str, words: str) -> None:
+    s = two_masses()
+    s["simulation"] = sim
+    (d,) = errors(s)
+    assert d.path == path and words in d.message
+
+
+def test_non_finite_accelerations_are_a_clear_error() -> None:
+    s = scheme([{"id": "J1", "inertia": 1e-310, "omega0": 0.0}], [], [torque("T", "J1", 1.0)])
+    with pytest.raises(vsdyn.SimulationError, match="J1"):
+        vsdyn.simulate(s)

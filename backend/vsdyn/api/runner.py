@@ -34,13 +34,9 @@ class LimitExceeded(ValueError):
         self.message = message
 
 
-def output_points(scheme: Scheme) -> float | None:
+def output_points(scheme: Scheme) -> int | None:
     """Number of output points a run makes, or None if the interval is not usable."""
-    sim = scheme.simulation
-    interval = sim.output_interval if sim.output_interval is not None else sim.t_end / 1000
-    if not (sim.t_end > 0 and interval > 0):
-        return None  # the validator reports these
-    return math.floor(sim.t_end / interval * (1 + 1e-12)) + 1
+    return scheme.simulation.output_points()  # the validator reports unusable ones
 
 
 def check_limits(scheme: Scheme, settings: Settings) -> None:

@@ -86,6 +86,10 @@ async def simulate(
 
     data = result_data(result)
     if scheme_id is not None:
-        run = await run_in_threadpool(storage.add_run, scheme_id, data)
-        data = {**data, "run_id": run.id}
+        try:
+            run = await run_in_threadpool(storage.add_run, scheme_id, data)
+            data = {**data, "run_id": run.id}
+        except LookupError:  # the scheme was deleted while the run went on: keep the result
+            note = f"not stored: scheme {scheme_id} was deleted"
+            data = {**data, "message": f"{data['message']}; {note}" if data["message"] else note}
     return JSONResponse(data)
