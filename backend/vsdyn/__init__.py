@@ -9,14 +9,16 @@ The public surface is small::
 """
 
 from vsdyn.kinematics import GearTable, gear_table
-from vsdyn.result import Event, Result, StepInfo
+from vsdyn.result import Event, Result, StepInfo, Summary
 from vsdyn.scheme import Scheme, SchemeError, json_schema, load_scheme
-from vsdyn.simulate import SchemeInvalid, SimulationError, series_names, simulate
-from vsdyn.structure import SRM, srm
-from vsdyn.validate import Diagnostic, validate
+from vsdyn.simulate import Cancel, SchemeInvalid, SimulationError, series_names, simulate
+from vsdyn.structure import SRM
+from vsdyn.validate import Diagnostic, srm, validate
 
 __all__ = [
     "SRM",
+    "Cancel",
+    "Summary",
     "Diagnostic",
     "Event",
     "GearTable",

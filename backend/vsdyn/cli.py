@@ -14,13 +14,11 @@ from pathlib import Path
 from typing import Any
 
 from vsdyn import examples
-from vsdyn.equations import SimulationError
 from vsdyn.kinematics import gear_table
 from vsdyn.result import Result, StepInfo
 from vsdyn.scheme import Scheme, SchemeError, json_schema, load_scheme
-from vsdyn.simulate import simulate
-from vsdyn.structure import srm
-from vsdyn.validate import SchemeInvalid, validate
+from vsdyn.simulate import SimulationError, simulate
+from vsdyn.validate import SchemeInvalid, srm, validate
 
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 1

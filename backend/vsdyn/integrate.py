@@ -1,99 +1,419 @@
-"""Embedded Runge–Kutta pair with dense output: Dormand–Prince 5(4).
+"""The stepper: Dormand–Prince 8(5,3) with its 7th-order dense output, step control, guard
+crossings located on the dense output, and output rows on the grid — compiled.
 
-The method is data: its Butcher tableau, error weights and the Shampine dense-output
-matrix are taken from :class:`scipy.integrate.RK45` (the same pair), so nothing here is
-a hand-typed constant. The stepping loop and the event location live in
-:mod:`vsdyn.simulate`; this module only steps and interpolates.
+The method is data: its tableau, error weights and dense-output matrix are those of
+:class:`scipy.integrate.DOP853`. Only masses' speeds and elastic moments enter the error
+norm; the energy and friction-work accumulators are quadratures that follow.
+Guards (21)–(22) are looked at on every step end and at GUARD_SAMPLES points inside it,
+so a locked device under a varying load breaks away even while the state stands still.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import math
 
 import numpy as np
-from numpy.typing import NDArray
-from scipy.integrate import RK45
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _dop
 
-FloatArray = NDArray[np.float64]
-Rhs = Callable[[float, FloatArray], FloatArray]
+from vsdyn.equations import guards, rhs, row
+from vsdyn.layout import (
+    AT_STOP,
+    BATCH,
+    CANCELLED,
+    CROSSING,
+    H_NERR,
+    H_NF,
+    RESOLVE,
+    UNDERFLOW,
+    W_LEN,
+    FloatArray,
+    IntArray,
+)
 
-C: FloatArray = np.asarray(RK45.C, dtype=float)
-A: FloatArray = np.asarray(RK45.A, dtype=float)
-B: FloatArray = np.asarray(RK45.B, dtype=float)
-E: FloatArray = np.asarray(RK45.E, dtype=float)
-P: FloatArray = np.asarray(RK45.P, dtype=float)
-N_STAGES = 6
-ERROR_EXPONENT = -1.0 / 5.0  # 1 / (error estimator order + 1)
+N_STAGES = _dop.N_STAGES  # 12
+N_EXTENDED = _dop.N_STAGES_EXTENDED  # 16: three more stages for the dense output
+RK_A = np.ascontiguousarray(_dop.A, dtype=np.float64)
+RK_B = np.ascontiguousarray(_dop.B, dtype=np.float64)
+RK_C = np.ascontiguousarray(_dop.C, dtype=np.float64)
+RK_E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
+RK_E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+RK_D = np.ascontiguousarray(_dop.D, dtype=np.float64)
+N_DENSE = _dop.INTERPOLATOR_POWER  # 7
+ERROR_EXPONENT = -1.0 / 8.0  # 1 / (error estimator order + 1)
 SAFETY = 0.9  # step-size safety factor
 MIN_FACTOR = 0.2  # largest step decrease per try
 MAX_FACTOR = 10.0  # largest step increase per step
+STIFF_LIMIT = 3.0  # largest h |lambda| aimed at (the stability boundary is near 6) ...
+STIFF_REJECT = 5.0  # ... and above which a step is rejected
+STIFF_FLOOR = 1e-20  # (dy / tolerance)^2 below which the estimate is rounding noise
+GUARD_SAMPLES = 3  # guards looked at inside each step (at 1/4, 1/2, 3/4)
+H_FLOOR = 64.0 * 2.220446049250313e-16  # smallest step, relative to |t| (or 1 s)
+EVENT_XTOL = 1e-12  # event times to this fraction of the step (and a few ulps of t)
 
 
-@dataclass
-class Step:
-    """One accepted step from t0 to t1 with its stages (for dense output)."""
-
-    t0: float
-    t1: float
-    y0: FloatArray
-    y1: FloatArray
-    f1: FloatArray
-    K: FloatArray  # (N_STAGES + 1, size)
-
-    def __call__(self, t: float) -> FloatArray:
-        """Dense output: 4th-order interpolant (Shampine) at t in [t0, t1]."""
-        h = self.t1 - self.t0
-        if h == 0.0:
-            return self.y1.copy()
-        x = (t - self.t0) / h
-        Qc = self.K.T @ P  # (size, 4)
-        out: FloatArray = self.y0 + h * (Qc @ np.array([x, x * x, x**3, x**4]))
-        return out
-
-
-def rk_step(
-    fun: Rhs, t: float, y: FloatArray, f: FloatArray, h: float
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """One Dormand–Prince step: (y_new, f_new, K)."""
-    K = np.empty((N_STAGES + 1, y.size))
-    K[0] = f
-    for s in range(1, N_STAGES):
-        dy = K[:s].T @ A[s, :s] * h
-        K[s] = fun(t + C[s] * h, y + dy)
-    y_new = y + h * (K[:-1].T @ B)
-    f_new = fun(t + h, y_new)
-    K[-1] = f_new
-    return y_new, f_new, K
-
-
-def error_norm(
-    K: FloatArray, h: float, y0: FloatArray, y1: FloatArray, rtol: float, atol: float
-) -> float:
-    scale = atol + rtol * np.maximum(np.abs(y0), np.abs(y1))
-    err = h * (K.T @ E) / scale
-    return float(np.sqrt(np.mean(err * err))) if err.size else 0.0
-
-
+@njit(cache=True)
 def initial_step(
-    fun: Rhs, t: float, y: FloatArray, f: FloatArray, rtol: float, atol: float, max_step: float
+    t: float,
+    y: FloatArray,
+    f: FloatArray,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
 ) -> float:
-    """Hairer, Nørsett & Wanner's starting step for an order-5 method."""
-    scale = atol + np.abs(y) * rtol
-    d0 = float(np.sqrt(np.mean((y / scale) ** 2)))
-    d1 = float(np.sqrt(np.mean((f / scale) ** 2)))
+    """Hairer, Nørsett & Wanner's starting step, for order 8."""
+    ne = mi[H_NERR]
+    d0 = 0.0
+    d1 = 0.0
+    for q in range(ne):
+        sc = atol + abs(y[q]) * rtol
+        d0 += (y[q] / sc) ** 2
+        d1 += (f[q] / sc) ** 2
+    d0 = math.sqrt(d0 / max(ne, 1))
+    d1 = math.sqrt(d1 / max(ne, 1))
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-    h0 = max(min(h0, max_step), 1e-14 * max(1.0, abs(t)))
-    f1 = fun(t + h0, y + h0 * f)
-    d2 = float(np.sqrt(np.mean(((f1 - f) / scale) ** 2))) / h0
+    h0 = max(min(h0, max_step), H_FLOOR * max(1.0, abs(t)))
+    y1 = y + h0 * f
+    f1 = np.empty(y.size)
+    rhs(t + h0, y1, mf, mi, sf, si, np.empty(si[W_LEN]), f1)
+    d2 = 0.0
+    for q in range(ne):
+        sc = atol + abs(y[q]) * rtol
+        d2 += ((f1[q] - f[q]) / sc) ** 2
+    d2 = math.sqrt(d2 / max(ne, 1)) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    return min(100 * h0, h1, max_step)
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, max_step)
 
 
-def step_factor(err: float) -> float:
+@njit(cache=True, inline="always")
+def _factor(err: float) -> float:
     if err == 0.0:
         return MAX_FACTOR
-    return float(min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)))
+    return min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT))
+
+
+@njit(cache=True)
+def _dense_coefficients(
+    t: float,
+    h: float,
+    y_old: FloatArray,
+    y: FloatArray,
+    K: FloatArray,
+    Fd: FloatArray,
+    ytmp: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+) -> None:
+    """The three extra stages and the 7 coefficient rows of the dense output (scipy's
+    DOP853 layout) to Fd."""
+    size = y.size
+    for s in range(N_STAGES + 1, N_EXTENDED):
+        for q in range(size):
+            ytmp[q] = 0.0
+        for r in range(s):
+            a = RK_A[s, r]
+            if a != 0.0:
+                for q in range(size):
+                    ytmp[q] += a * K[r, q]
+        for q in range(size):
+            ytmp[q] = y_old[q] + h * ytmp[q]
+        rhs(t + RK_C[s] * h, ytmp, mf, mi, sf, si, w, K[s])
+    for q in range(size):
+        dy = y[q] - y_old[q]
+        Fd[0, q] = dy
+        Fd[1, q] = h * K[0, q] - dy
+        Fd[2, q] = 2.0 * dy - h * (K[N_STAGES, q] + K[0, q])
+    for p in range(4):
+        for q in range(size):
+            acc = 0.0
+            for r in range(N_EXTENDED):
+                acc += RK_D[p, r] * K[r, q]
+            Fd[3 + p, q] = h * acc
+
+
+@njit(cache=True, inline="always")
+def _dense(x: float, y_old: FloatArray, Fd: FloatArray, out: FloatArray) -> None:
+    """The dense output at the fraction x of the step."""
+    for q in range(out.size):
+        v = 0.0
+        for i in range(N_DENSE):
+            v += Fd[N_DENSE - 1 - i, q]
+            v *= x if i % 2 == 0 else 1.0 - x
+        out[q] = v + y_old[q]
+
+
+@njit(cache=True, inline="always")
+def _crosses(a: float, b: float) -> bool:
+    """A guard falls to zero, or leaves zero downwards (a state that starts at its limit,
+    e.g. a one-way clutch locked with no moment when a moment comes)."""
+    return (a > 0.0 and b <= 0.0) or (a >= 0.0 and b < 0.0)
+
+
+@njit(cache=True)
+def _locate(
+    i: int,
+    ta: float,
+    tb: float,
+    ga: float,
+    gb: float,
+    t0: float,
+    h: float,
+    y_old: FloatArray,
+    Fd: FloatArray,
+    yt: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    g: FloatArray,
+    xtol: float,
+) -> float:
+    """Earliest time in [ta, tb] where guard i falls to <= 0, on the dense output:
+    bracketing regula falsi (Illinois); returns the right end, where the guard is <= 0."""
+    a, b = ta, tb
+    side = 0
+    for _ in range(200):
+        if b - a <= xtol:
+            break
+        c = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+        c = min(max(c, a + 0.01 * (b - a)), b - 0.01 * (b - a))
+        _dense((c - t0) / h, y_old, Fd, yt)
+        guards(c, yt, mf, mi, sf, si, w, g)
+        gc = g[i]
+        if gc > 0.0:
+            a, ga = c, gc
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            b, gb = c, gc
+            if side == 1:
+                ga *= 0.5
+            side = 1
+    return b
+
+
+@njit(cache=True, nogil=True)
+def advance(
+    t: float,
+    y: FloatArray,
+    f: FloatArray,
+    h: float,
+    t_stop: float,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    grid: FloatArray,
+    next_out: int,
+    out: FloatArray,
+    max_attempts: int,
+    crossed: IntArray,
+    counters: IntArray,
+    cancel: IntArray,
+) -> tuple[int, float, float, int]:
+    """Step from t towards t_stop until a guard crosses zero (the run stops at the
+    crossing, y = y(t_event), crossed[i] = 1 for the devices that cross then), t_stop is
+    reached, the state must be resolved, max_attempts tries are done or cancel[0] is set.
+    y and f are updated in place; rows of the grid up to the new t are written to out.
+    counters += [steps, rejected, nfev, worst state at underflow].
+    Returns (status, t, h, next_out)."""
+    size = y.size
+    nf = mi[H_NF]
+    ne = mi[H_NERR]
+    w = np.empty(si[W_LEN])
+    K = np.empty((N_EXTENDED, size))
+    Fd = np.empty((N_DENSE, size))
+    g0 = np.empty(nf)
+    g1 = np.empty(nf)
+    gs = np.empty((GUARD_SAMPLES + 2, nf))
+    ts = np.empty(GUARD_SAMPLES + 2)
+    ynew = np.empty(size)
+    y_old = np.empty(size)
+    ytmp = np.empty(size)
+    guards(t, y, mf, mi, sf, si, w, g0)
+    for i in range(nf):
+        crossed[i] = 0
+    for _attempt in range(max_attempts):
+        if cancel[0] != 0:
+            return CANCELLED, t, h, next_out
+        remaining = t_stop - t
+        if remaining <= H_FLOOR * max(1.0, abs(t_stop)):
+            t = t_stop  # nothing left to integrate at this time's resolution
+            return AT_STOP, t, h, next_out
+        h = min(h, max_step)
+        at_stop = h >= remaining
+        if at_stop:
+            h = remaining
+        if h < H_FLOOR * max(1.0, abs(t)):
+            return UNDERFLOW, t, h, next_out
+        # one Dormand–Prince 8(5,3) step
+        for q in range(size):
+            K[0, q] = f[q]
+        for s in range(1, N_STAGES):
+            for q in range(size):
+                ytmp[q] = 0.0
+            for r in range(s):
+                a = RK_A[s, r]
+                if a != 0.0:
+                    for q in range(size):
+                        ytmp[q] += a * K[r, q]
+            for q in range(size):
+                ytmp[q] = y[q] + h * ytmp[q]
+            rhs(t + RK_C[s] * h, ytmp, mf, mi, sf, si, w, K[s])
+        for q in range(size):
+            acc = 0.0
+            for r in range(N_STAGES):
+                acc += RK_B[r] * K[r, q]
+            ynew[q] = y[q] + h * acc
+        t1 = t_stop if at_stop else t + h
+        rhs(t1, ynew, mf, mi, sf, si, w, K[N_STAGES])
+        counters[2] += N_STAGES
+        # stiffness (Hairer): the last stage is at t + h too, so h |lambda| ~ h |df|/|dy|;
+        # trusted only where dy is above rounding (relative to the tolerance)
+        num = 0.0
+        den = 0.0
+        for q in range(ne):
+            sc = atol + rtol * abs(ynew[q])
+            num += ((K[N_STAGES, q] - K[N_STAGES - 1, q]) / sc) ** 2
+            den += ((ynew[q] - ytmp[q]) / sc) ** 2
+        h_lambda = h * math.sqrt(num / den) if den > STIFF_FLOOR else 0.0
+        e5 = 0.0
+        e3 = 0.0
+        worst = 0.0
+        for q in range(ne):
+            sc = atol + rtol * max(abs(y[q]), abs(ynew[q]))
+            a5 = 0.0
+            a3 = 0.0
+            for r in range(N_STAGES + 1):
+                a5 += RK_E5[r] * K[r, q]
+                a3 += RK_E3[r] * K[r, q]
+            a5 /= sc
+            a3 /= sc
+            e5 += a5 * a5
+            e3 += a3 * a3
+            if a5 * a5 > worst:
+                worst = a5 * a5
+                counters[3] = q
+        if e5 == 0.0 and e3 == 0.0:
+            err = 0.0
+        else:
+            err = h * e5 / math.sqrt((e5 + 0.01 * e3) * max(ne, 1))
+        if not math.isfinite(err) or err > 1.0 or h_lambda > STIFF_REJECT:
+            counters[1] += 1
+            if not math.isfinite(err):
+                h *= MIN_FACTOR
+            elif err > 1.0:
+                h *= _factor(err)
+            else:  # outside the stability region: the error estimate cannot be trusted
+                h *= max(MIN_FACTOR, STIFF_LIMIT / h_lambda)
+            continue
+        counters[0] += 1
+        h_next = h * _factor(err)
+        if h_lambda > STIFF_LIMIT:  # keep the stages (and the dense output) stable
+            h_next = min(h_next, h * STIFF_LIMIT / h_lambda)
+        resolve = guards(t1, ynew, mf, mi, sf, si, w, g1) if nf else False
+        for q in range(size):
+            y_old[q] = y[q]
+        dense_ready = False
+        first = -1
+        if nf:
+            _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w)
+            counters[2] += N_EXTENDED - N_STAGES - 1
+            dense_ready = True
+            ts[0] = t
+            ts[GUARD_SAMPLES + 1] = t1
+            for i in range(nf):
+                gs[0, i] = g0[i]
+                gs[GUARD_SAMPLES + 1, i] = g1[i]
+            for p in range(1, GUARD_SAMPLES + 1):
+                x = p / (GUARD_SAMPLES + 1.0)
+                ts[p] = t + x * h
+                _dense(x, y_old, Fd, ytmp)
+                guards(ts[p], ytmp, mf, mi, sf, si, w, gs[p])
+            for p in range(GUARD_SAMPLES + 1):
+                for i in range(nf):
+                    if _crosses(gs[p, i], gs[p + 1, i]):
+                        first = p
+                        break
+                if first >= 0:
+                    break
+        t_new = t1
+        if first >= 0:
+            xtol = EVENT_XTOL * h + 4.0 * 2.220446049250313e-16 * abs(t1)
+            t_ev = ts[first + 1]
+            times = np.full(nf, np.inf)
+            for i in range(nf):
+                if _crosses(gs[first, i], gs[first + 1, i]):
+                    times[i] = _locate(
+                        i,
+                        ts[first],
+                        ts[first + 1],
+                        gs[first, i],
+                        gs[first + 1, i],
+                        t,
+                        h,
+                        y_old,
+                        Fd,
+                        ytmp,
+                        mf,
+                        mi,
+                        sf,
+                        si,
+                        w,
+                        g1,
+                        xtol,
+                    )
+                    t_ev = min(t_ev, times[i])
+            for i in range(nf):
+                crossed[i] = 1 if times[i] <= t_ev + xtol else 0
+            t_new = t_ev
+        # output rows on the grid inside (t, t_new]
+        while next_out < grid.size and grid[next_out] <= t_new * (1.0 + 1e-15) + 1e-300:
+            tg = grid[next_out]
+            if tg >= t1:
+                row(tg, ynew, mf, mi, sf, si, w, out, next_out)
+            else:
+                if not dense_ready:
+                    _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w)
+                    counters[2] += N_EXTENDED - N_STAGES - 1
+                    dense_ready = True
+                _dense((tg - t) / h, y_old, Fd, ytmp)
+                row(tg, ytmp, mf, mi, sf, si, w, out, next_out)
+            next_out += 1
+        if first >= 0:
+            if t_new >= t1:
+                for q in range(size):
+                    y[q] = ynew[q]
+            else:
+                _dense((t_new - t) / h, y_old, Fd, y)
+            rhs(t_new, y, mf, mi, sf, si, w, f)
+            return CROSSING, t_new, h_next, next_out
+        for q in range(size):
+            y[q] = ynew[q]
+            f[q] = K[N_STAGES, q]
+        for i in range(nf):
+            g0[i] = g1[i]
+        t = t1
+        h = h_next
+        if at_stop:
+            return AT_STOP, t, h, next_out
+        if resolve:
+            return RESOLVE, t, h, next_out
+    return BATCH, t, h, next_out

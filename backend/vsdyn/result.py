@@ -7,7 +7,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,44 @@ class StepInfo:
     time: FloatArray
     rows: FloatArray
     events: list[Event]
+
+
+class Energy(TypedDict):
+    """Energy balance of a run (J): work_external = the rest, up to the residual."""
+
+    work_external: float
+    kinetic_change: float
+    elastic_change: float
+    damping_loss: float
+    converter_loss: float
+    friction_loss: float
+    locking_loss: float
+    residual: float
+    relative_residual: float
+
+
+class FrictionSummary(TypedDict):
+    work: float
+    peak_power: float
+    peak_specific_work: float
+    per_area: bool
+
+
+class Summary(TypedDict):
+    """``Result.summary``: counts of the run, its energy balance and friction loads."""
+
+    t_end: float
+    t_reached: float
+    steps: int
+    rejected_steps: int
+    rhs_evaluations: int
+    events: int
+    structures: int
+    wall_time: float
+    energy: Energy
+    friction: dict[str, FrictionSummary]
+    final: dict[str, float]
+    warnings: list[str]
 
 
 def _clean(x: float) -> float | None:

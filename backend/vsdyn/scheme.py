@@ -10,212 +10,62 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeAlias
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
+
+from vsdyn.devices import (
+    ELASTIC_KINDS,
+    FRICTION_KINDS,
+    LINK_COUNT,
+    RIGID_KINDS,
+    Device,
+    Load,
+)
+from vsdyn.params import Id, Model, Num, Placed, Signal, param
 
 FORMAT = "vsdyn.scheme/1"
-ID_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
+EXAMPLES_DIR = Path(__file__).parent / "examples"
+
+__all__ = [
+    "ELASTIC_KINDS",
+    "FORMAT",
+    "FRICTION_KINDS",
+    "LINK_COUNT",
+    "RIGID_KINDS",
+    "Device",
+    "Load",
+    "Mass",
+    "Scheme",
+    "SchemeError",
+    "Signal",
+    "Simulation",
+    "json_schema",
+    "load_scheme",
+]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
-
-
-def _f(description: str, unit: str | None = None, **kw: Any) -> Any:
-    extra: dict[str, Any] = {}
-    if unit:
-        extra["x-unit"] = unit
-    return Field(description=description, json_schema_extra=extra or None, **kw)
-
-
-# --- signals -------------------------------------------------------------------
-
-
-class TableSignal(_Model):
-    table: list[tuple[float, float]] = _f(
-        "Points [t, value], piecewise linear in time, held constant outside", min_length=1
-    )
-
-
-class StepSpec(_Model):
-    time: float = _f("Switching time", "s")
-    before: float = _f("Value before the step", default=0.0)
-    after: float = _f("Value from the step on", default=1.0)
-
-
-class StepSignal(_Model):
-    step: StepSpec
-
-
-class SineSpec(_Model):
-    amplitude: float = _f("Amplitude A", default=1.0)
-    frequency: float = _f("Frequency f", "Hz", default=1.0)
-    phase: float = _f("Phase", "rad", default=0.0)
-    offset: float = _f("Offset c: value = c + A sin(2 pi f t + phase)", default=0.0)
-
-
-class SineSignal(_Model):
-    sine: SineSpec
-
-
-Signal: TypeAlias = float | TableSignal | StepSignal | SineSignal
-
-
-# --- masses ----------------------------------------------------------------------
-
-Id = Annotated[str, Field(pattern=ID_PATTERN, description="Unique id")]
-
-
-class Mass(_Model):
+class Mass(Placed):
     id: Id
-    inertia: float = _f("Moment of inertia J (> 0)", "kg·m²")
-    omega0: float | None = _f(
+    inertia: Num = param("Moment of inertia J", "kg·m²", gt=0.0)
+    omega0: Num | None = param(
         "Initial angular speed; leave it out to let the mass follow its rigid neighbours",
         "rad/s",
         default=None,
     )
-    label: str | None = None
-    x: float | None = None
-    y: float | None = None
-
-
-# --- devices ---------------------------------------------------------------------
-
-
-class _Device(_Model):
-    id: Id
-    links: list[str] = _f("Mass ids in the order that fixes the signs (METHOD §2)")
-    label: str | None = None
-    x: float | None = None
-    y: float | None = None
-
-
-class Shaft(_Device):
-    kind: Literal["shaft"]
-
-
-class Gear(_Device):
-    kind: Literal["gear"]
-    ratio: float = _f("Ratio u: omega_a = u omega_b")
-
-
-class Differential(_Device):
-    kind: Literal["differential"]
-    ratio: float = _f(
-        "Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)"
-    )
-
-
-class _Friction(_Device):
-    capacity: float = _f("Kinetic friction moment at engagement 1 (>= 0)", "N·m")
-    engagement: Signal = _f("Engagement 0..1 over time (values below 0 mean 0)", default=1.0)
-    static_factor: float = _f("Static / kinetic capacity (>= 1)", default=1.0)
-    friction_area: float | None = _f(
-        "Friction area; enables specific friction power and work", "m²", default=None
-    )
-
-
-class Clutch(_Friction):
-    kind: Literal["clutch"]
-
-
-class Brake(_Friction):
-    kind: Literal["brake"]
-
-
-class OneWayClutch(_Device):
-    kind: Literal["one_way_clutch"]
-
-
-class SpringDamper(_Device):
-    kind: Literal["spring_damper"]
-    stiffness: float = _f("Torsional stiffness c (> 0)", "N·m/rad")
-    damping: float = _f("Damping d (>= 0)", "N·m·s/rad", default=0.0)
-    ratio: float = _f("Ratio u: relative speed omega_a - u omega_b", default=1.0)
-    torque0: float = _f("Initial elastic moment", "N·m", default=0.0)
-
-
-class Damper(_Device):
-    kind: Literal["damper"]
-    damping: float = _f("Damping d (>= 0): moment -d omega_a to the ground", "N·m·s/rad")
-
-
-class TorqueConverter(_Device):
-    kind: Literal["torque_converter"]
-    speed_ratio: list[float] = _f("Speed ratios i = omega_turbine/omega_pump, increasing")
-    pump_coefficient: list[float] = _f(
-        "Pump coefficient lambda(i): pump load lambda omega_p |omega_p|", "N·m·s²"
-    )
-    torque_ratio: list[float] = _f("Torque ratio K(i): turbine moment / pump moment")
-
-
-Device = Annotated[
-    Shaft
-    | Gear
-    | Differential
-    | Clutch
-    | Brake
-    | OneWayClutch
-    | SpringDamper
-    | Damper
-    | TorqueConverter,
-    Field(discriminator="kind"),
-]
-
-RIGID_KINDS = ("shaft", "gear", "differential")
-FRICTION_KINDS = ("clutch", "brake", "one_way_clutch")
-ELASTIC_KINDS = ("spring_damper",)
-LINK_COUNT = {
-    "shaft": 2,
-    "gear": 2,
-    "differential": 3,
-    "clutch": 2,
-    "brake": 1,
-    "one_way_clutch": 2,
-    "spring_damper": 2,
-    "damper": 1,
-    "torque_converter": 2,
-}
-
-
-# --- loads -----------------------------------------------------------------------
-
-
-class TorqueLoad(_Model):
-    id: Id
-    kind: Literal["torque"]
-    mass: str = _f("Mass the moment acts on")
-    torque: Signal = _f("External moment M_B over time", "N·m")
-    label: str | None = None
-    x: float | None = None
-    y: float | None = None
-
-
-class SpeedCurveLoad(_Model):
-    id: Id
-    kind: Literal["speed_curve"]
-    mass: str = _f("Mass the moment acts on")
-    speed: list[float] = _f("Speeds, increasing", "rad/s")
-    torque: list[float] = _f("Moments at those speeds (piecewise linear, held at the ends)", "N·m")
-    scale: Signal = _f("Scale over time (e.g. throttle)", default=1.0)
-    label: str | None = None
-    x: float | None = None
-    y: float | None = None
-
-
-Load = Annotated[TorqueLoad | SpeedCurveLoad, Field(discriminator="kind")]
 
 
 # --- simulation and scheme ---------------------------------------------------------
 
 
-class Simulation(_Model):
-    t_end: float = _f("End time (> 0)", "s")
-    output_interval: float | None = _f("Output grid step (default t_end/1000)", "s", default=None)
-    rtol: float | None = _f("Relative tolerance (default 1e-6)", default=None)
-    atol: float | None = _f("Absolute tolerance (default 1e-6)", default=None)
-    max_step: float | None = _f("Largest step", "s", default=None)
+class Simulation(Model):
+    t_end: Num = param("End time", "s", gt=0.0)
+    output_interval: Num | None = param(
+        "Output grid step (default t_end/1000)", "s", gt=0.0, default=None
+    )
+    rtol: Num | None = param("Relative tolerance (default 1e-8)", gt=0.0, lt=1.0, default=None)
+    atol: Num | None = param("Absolute tolerance (default 1e-8)", gt=0.0, default=None)
+    max_step: Num | None = param("Largest step", "s", gt=0.0, default=None)
 
     def interval(self) -> float:
         """The output interval (default t_end / 1000)."""
@@ -228,13 +78,13 @@ class Simulation(_Model):
         if not (math.isfinite(self.t_end) and self.t_end > 0 and math.isfinite(dt) and dt > 0):
             return None
         q = self.t_end / dt
-        if q > 1e15:
-            return int(q)
+        if not q <= 1e15:  # also inf, when dt underflows
+            return 10**15
         n = int(math.floor(q + 1e-9)) + 1
         return n + 1 if self.t_end - (n - 1) * dt > 1e-9 * dt else n
 
 
-class Scheme(_Model):
+class Scheme(Model):
     format: Literal["vsdyn.scheme/1"] = "vsdyn.scheme/1"
     name: str = "Untitled"
     description: str | None = None
@@ -307,14 +157,13 @@ def load_scheme(source: str | Path | dict[str, Any] | Scheme) -> Scheme:
         else:
             path = Path(text)
             if not path.exists():
-                from vsdyn.examples import example_names, example_path
-
-                if text in example_names():
-                    path = example_path(text)
+                shipped = sorted(p.stem for p in EXAMPLES_DIR.glob("*.json"))
+                if text in shipped:
+                    path = EXAMPLES_DIR / f"{text}.json"
                 else:
                     raise SchemeError(
                         f"{text}: no such file, and no shipped example of that name "
-                        f"(examples: {', '.join(example_names())})"
+                        f"(examples: {', '.join(shipped)})"
                     )
             try:
                 raw = path.read_text(encoding="utf-8")

@@ -1,7 +1,9 @@
 """Signals of time: a number, a table (piecewise linear, held outside), a step, a sine.
 
-A compiled signal is a small packed array so the solver can evaluate it fast; the
-breakpoints (table corners, step times) are where the integrator must not step across.
+A signal is packed as ``[kind, ...parameters]`` and evaluated by one compiled function,
+:func:`at`, that the kernel calls on its buffer and Python calls through :func:`value`.
+Breakpoints (table corners, step times, and for engagements the instants where the value
+crosses 0, since the capacity is cut there) are where the integrator must not step across.
 """
 
 from __future__ import annotations
@@ -9,14 +11,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
-from vsdyn.scheme import Signal, SineSignal, StepSignal, TableSignal
+from vsdyn.params import Signal, SineSignal, StepSignal, TableSignal
 
 FloatArray = NDArray[np.float64]
 
 # kind codes of a packed signal: [kind, ...parameters]
 CONST, TABLE, STEP, SINE = 0, 1, 2, 3
+# a step never spans more than this fraction of a sine's period (guards are sampled inside)
+SINE_STEP_FRACTION = 1.0 / 8.0
+# zero crossings of a sine engagement become breakpoints up to this many
+MAX_SINE_BREAKPOINTS = 10_000
 
 
 def pack(sig: Signal) -> FloatArray:
@@ -33,37 +40,78 @@ def pack(sig: Signal) -> FloatArray:
     return np.array([CONST, float(sig)])
 
 
-def value(p: FloatArray, t: float) -> float:
-    """Evaluate a packed signal at time t."""
-    kind = int(p[0])
+@njit(cache=True, inline="always")
+def interp(x: float, buf: FloatArray, ox: int, of: int, n: int) -> float:
+    """Piecewise linear in buf[ox:ox+n] -> buf[of:of+n], held at the ends (as np.interp)."""
+    if x <= buf[ox]:
+        return float(buf[of])
+    if x >= buf[ox + n - 1]:
+        return float(buf[of + n - 1])
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if buf[ox + mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    x0, x1 = buf[ox + lo], buf[ox + hi]
+    return float(buf[of + lo] + (buf[of + hi] - buf[of + lo]) * (x - x0) / (x1 - x0))
+
+
+@njit(cache=True, inline="always")
+def at(kind: int, buf: FloatArray, o: int, n: int, t: float) -> float:
+    """A signal's value at t; its parameters at buf[o:] (n table points for a table)."""
     if kind == CONST:
-        return float(p[1])
+        return float(buf[o])
     if kind == TABLE:
-        n = int(p[1])
-        return float(np.interp(t, p[2 : 2 + n], p[2 + n : 2 + 2 * n]))
+        return interp(t, buf, o, o + n, n)
     if kind == STEP:
-        return float(p[3] if t >= p[1] else p[2])
-    return float(p[4] + p[1] * math.sin(2.0 * math.pi * p[2] * t + p[3]))
+        return float(buf[o + 2] if t >= buf[o] else buf[o + 1])
+    return float(buf[o + 3] + buf[o] * math.sin(2.0 * math.pi * buf[o + 1] * t + buf[o + 2]))
 
 
-def breakpoints(p: FloatArray) -> list[float]:
-    """Times where the signal or its slope jumps."""
+@njit(cache=True)
+def _value(p: FloatArray, t: float) -> float:
     kind = int(p[0])
+    return at(kind, p, 2 if kind == TABLE else 1, int(p[1]) if kind == TABLE else 0, t)
+
+
+def value(p: FloatArray, t: float) -> float:
+    """A packed signal at time t (the kernel's own evaluation)."""
+    return float(_value(p, float(t)))
+
+
+def breakpoints(p: FloatArray, t_end: float, engagement: bool = False) -> list[float]:
+    """Times in (0, t_end) where the signal or its slope jumps; for an engagement also
+    where it crosses 0 (the capacity is max(0, engagement))."""
+    kind = int(p[0])
+    out: list[float] = []
     if kind == TABLE:
         n = int(p[1])
-        return [float(x) for x in p[2 : 2 + n]]
-    if kind == STEP:
-        return [float(p[1])]
-    return []
+        ts, vs = p[2 : 2 + n], p[2 + n : 2 + 2 * n]
+        out += [float(x) for x in ts]
+        if engagement:
+            for a in range(n - 1):
+                v0, v1 = vs[a], vs[a + 1]
+                if (v0 < 0 < v1) or (v1 < 0 < v0):
+                    out.append(float(ts[a] + (0.0 - v0) * (ts[a + 1] - ts[a]) / (v1 - v0)))
+    elif kind == STEP:
+        out.append(float(p[1]))
+    elif kind == SINE and engagement:
+        amp, f, phi, c = (float(v) for v in p[1:5])
+        if f > 0 and abs(c) < abs(amp) and 2 * f * t_end <= MAX_SINE_BREAKPOINTS:
+            # c + A sin(2 pi f t + phi) = 0 at 2 pi f t + phi = theta0 + 2 pi k, pi - theta0 + ...
+            th = math.asin(-c / amp)
+            w = 2 * math.pi * f
+            for base in (th, math.pi - th):
+                k0 = math.ceil((phi - base) / (2 * math.pi))
+                for k in range(k0, k0 + int(f * t_end) + 2):
+                    out.append((base + 2 * math.pi * k - phi) / w)
+    return sorted(x for x in set(out) if 0.0 < x < t_end)
 
 
-def signal_values(sig: Signal) -> list[float]:
-    """Every number a signal holds (for finiteness checks)."""
-    if isinstance(sig, TableSignal):
-        return [v for pt in sig.table for v in pt]
-    if isinstance(sig, StepSignal):
-        return [sig.step.time, sig.step.before, sig.step.after]
-    if isinstance(sig, SineSignal):
-        w = sig.sine
-        return [w.amplitude, w.frequency, w.phase, w.offset]
-    return [float(sig)]
+def time_scale(p: FloatArray) -> float:
+    """The largest step that samples the signal well enough for the guards (inf if any)."""
+    if int(p[0]) == SINE and p[2] > 0 and p[1] != 0:
+        return SINE_STEP_FRACTION / float(p[2])
+    return math.inf

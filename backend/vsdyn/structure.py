@@ -13,15 +13,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vsdyn.scheme import (
-    ELASTIC_KINDS,
-    FRICTION_KINDS,
-    RIGID_KINDS,
-    Differential,
-    Gear,
-    Scheme,
-    SpringDamper,
-)
+from vsdyn.devices import GROUP_OF as _GROUP_OF
+from vsdyn.scheme import Scheme
+from vsdyn.signals import pack, value
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -29,21 +23,14 @@ IntArray = NDArray[np.int64]
 # relative tolerance of rank decisions on (scaled) constraint matrices
 RANK_TOL = 1e-9
 
-GROUP_OF = {k: "friction" for k in FRICTION_KINDS} | {k: "rigid" for k in RIGID_KINDS}
-GROUP_OF |= {k: "elastic" for k in ELASTIC_KINDS}
+# kinds with an SRM column, by group (dampers, converters act on masses directly)
+GROUP_OF = {k: g for k, g in _GROUP_OF.items() if g != "other"}
 
 
 def coefficients(device: Any) -> list[float]:
-    """SRM coefficients of a device's links (METHOD §2 table)."""
-    if isinstance(device, Gear):
-        return [1.0, -device.ratio]
-    if isinstance(device, Differential):
-        return [1.0, -device.ratio, -(1.0 - device.ratio)]
-    if isinstance(device, SpringDamper):
-        return [1.0, -device.ratio]
-    if device.kind == "brake":
-        return [1.0]
-    return [1.0, -1.0]
+    """SRM coefficients of a device's links (METHOD §2 table), from the device module."""
+    out: list[float] = device.coefficients()
+    return out
 
 
 @dataclass
@@ -130,16 +117,6 @@ def build_srm(scheme: Scheme) -> SRM:
         A=A,
         inertia=inertia,
     )
-
-
-def srm(scheme: Any) -> SRM:
-    """The SRM of a scheme (path, dict, model or example name); raises if the scheme is invalid."""
-    from vsdyn.scheme import load_scheme
-    from vsdyn.validate import require_valid
-
-    s = load_scheme(scheme)
-    require_valid(s)
-    return build_srm(s)
 
 
 # --- rigid constraints ---------------------------------------------------------------
@@ -262,8 +239,6 @@ def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], lis
     3. The speeds are projected once more onto the rigid and locked constraints (this only
        moves them where a one-way clutch was driven backwards).
     """
-    from vsdyn.signals import pack, value
-
     J = srm_.inertia
     given = np.array([m.omega0 is not None for m in scheme.masses], dtype=bool)
     omega0 = np.array([m.omega0 or 0.0 for m in scheme.masses], dtype=float)
@@ -293,3 +268,162 @@ def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], lis
     moved = given & (np.abs(omega - omega0) > 1e-9 * (1.0 + np.abs(omega0)))
     broken = [srm_.devices[k] for k in cols if np.any(moved & (srm_.A[:, k] != 0))]
     return omega, locked, broken
+
+
+# --- factorisation of (17) per structural state ("SIMQB") ----------------------------------
+
+# a set of at most SMALL_K constraints on n * k <= SMALL_SIZE is factorised densely
+SMALL_K = 64
+SMALL_SIZE = 40_000
+# a Cholesky pivot below this fraction of the largest marks dependent constraints
+PIVOT_TOL = 1e-6  # (a pivot is the root of a Schur complement: rounding leaves ~1e-8)
+
+
+@dataclass
+class Factor:
+    """The factorised matrix a (16) of one set of rigid and locked devices.
+
+    ``basis`` are the SRM columns of an independent subset (rigid devices first), ordered
+    by reverse Cuthill–McKee so that a is banded; ``cb`` is the lower band Cholesky factor
+    of a on them (scipy's layout) and ``g_*`` their sparse columns. ``dependent`` are the
+    locked columns that the basis already implies (a statically indeterminate set), with
+    G_dependent = G_basis C; only the rows ``involved`` of C are kept (others are 0).
+    """
+
+    basis: IntArray
+    cb: FloatArray
+    g_ptr: IntArray
+    g_idx: IntArray
+    g_coef: FloatArray
+    dependent: IntArray
+    involved: IntArray  # positions in basis
+    C: FloatArray  # len(involved) x len(dependent)
+    G: Any = None  # the basis columns, dense for a small set, else sparse
+    _inv: FloatArray | None = None
+
+    @property
+    def active(self) -> IntArray:
+        out: IntArray = np.concatenate((self.basis, self.dependent))
+        return out
+
+    def solve(self, rhs: FloatArray) -> FloatArray:
+        """a^-1 rhs on the basis."""
+        import scipy.linalg
+
+        k = self.basis.size
+        if k == 0:
+            return np.zeros(0)
+        if k <= SMALL_K:
+            if self._inv is None:
+                self._inv = scipy.linalg.cho_solve_banded((self.cb, True), np.eye(k))
+            small: FloatArray = self._inv @ rhs
+            return small
+        out: FloatArray = scipy.linalg.cho_solve_banded((self.cb, True), rhs)
+        return out
+
+
+def _band_cholesky(
+    k: int, rows: IntArray, cs: IntArray, values: FloatArray, check: bool = True
+) -> FloatArray | None:
+    """Lower band Cholesky factor of a from its lower-triangle entries, or None if a pivot
+    is tiny (dependent constraints)."""
+    import scipy.linalg
+
+    bw = int(np.max(rows - cs, initial=0))
+    ab = np.zeros((bw + 1, k))
+    ab[rows - cs, cs] = values
+    try:
+        cb: FloatArray = scipy.linalg.cholesky_banded(ab, lower=True)
+    except np.linalg.LinAlgError:
+        return None
+    d = np.abs(cb[0])
+    if not np.all(np.isfinite(cb)) or (check and d.size and d.min() <= PIVOT_TOL * d.max()):
+        return None
+    return cb
+
+
+def _banded(
+    A: Any, J: FloatArray, cols: IntArray, check: bool = True
+) -> tuple[IntArray, Any, FloatArray | None]:
+    """(cols in band order, their G, band factor of a or None if dependent)."""
+    import scipy.sparse
+    import scipy.sparse.csgraph
+
+    n = J.size
+    if cols.size <= SMALL_K and n * cols.size <= SMALL_SIZE:
+        G = np.asarray(A[:, cols].toarray() if hasattr(A, "toarray") else A[:, cols])
+        a = G.T @ (G / J[:, None])  # a_ik (16)
+        ii, jj = np.nonzero(np.tril(a))
+        return cols, G, _band_cholesky(cols.size, ii, jj, a[ii, jj], check)
+    Gs = scipy.sparse.csc_array(A[:, cols])
+    a = (Gs.T @ scipy.sparse.diags_array(1.0 / J) @ Gs).tocsr()
+    order = scipy.sparse.csgraph.reverse_cuthill_mckee(a, symmetric_mode=True)
+    cols, Gs = cols[order], scipy.sparse.csc_array(Gs[:, order])
+    a = a[order][:, order].tocoo()
+    low = a.row >= a.col
+    return cols, Gs, _band_cholesky(cols.size, a.row[low], a.col[low], a.data[low], check)
+
+
+def _independent(G: FloatArray) -> NDArray[np.bool_]:
+    """Columns of G independent of the columns before them (Gram–Schmidt, twice)."""
+    keep = np.zeros(G.shape[1], dtype=bool)
+    Q = np.zeros((G.shape[0], 0))
+    for c in range(G.shape[1]):
+        col = G[:, c] / max(float(np.linalg.norm(G[:, c])), 1e-300)
+        v = col - Q @ (Q.T @ col)
+        v -= Q @ (Q.T @ v)
+        nv = float(np.linalg.norm(v))
+        if nv > 1e-9:
+            keep[c] = True
+            Q = np.column_stack((Q, v / nv))
+    return keep
+
+
+def factorize(A: Any, J: FloatArray, cols: IntArray) -> Factor:
+    """Factor a (16) for the constraint columns ``cols`` of the SRM A (dense or sparse),
+    rigid columns first. Dependent columns (a statically indeterminate locked set) are
+    split off: found by a QR factorisation in the order given, so rigid ones stay."""
+    import scipy.sparse
+
+    cols = np.asarray(cols, dtype=np.int64)
+    dependent = np.zeros(0, dtype=np.int64)
+    C = np.zeros((0, 0))
+    if cols.size == 0:
+        return Factor(
+            basis=cols,
+            cb=np.zeros((1, 0)),
+            g_ptr=np.zeros(1, dtype=np.int64),
+            g_idx=np.zeros(0, dtype=np.int64),
+            g_coef=np.zeros(0),
+            dependent=dependent,
+            involved=np.zeros(0, dtype=np.int64),
+            C=C,
+            G=np.zeros((J.size, 0)),
+        )
+    basis, G, cb = _banded(A, J, cols)
+    if cb is None:  # dependent constraints: keep an independent basis, in the given order
+        Gd = np.asarray(A[:, cols].toarray() if hasattr(A, "toarray") else A[:, cols])
+        keep = _independent(Gd / np.sqrt(J)[:, None])
+        indep, dependent = cols[keep], cols[~keep]
+        basis, G, cb = _banded(A, J, indep, check=False)  # ill-conditioned, not dependent
+        assert cb is not None, "an independent basis factorises"
+        Gb = np.asarray(G.toarray() if hasattr(G, "toarray") else G)
+        Cfull = np.linalg.lstsq(Gb, Gd[:, ~keep], rcond=None)[0]
+        Cfull[np.abs(Cfull) < 1e-12 * max(1.0, float(np.abs(Cfull).max(initial=0.0)))] = 0.0
+        involved = np.flatnonzero(np.any(Cfull != 0.0, axis=1)).astype(np.int64)
+        C = np.ascontiguousarray(Cfull[involved])
+    else:
+        involved = np.zeros(0, dtype=np.int64)
+    Gs = scipy.sparse.csc_array(G)
+    Gs.sort_indices()
+    return Factor(
+        basis=np.asarray(basis, dtype=np.int64),
+        cb=cb,
+        g_ptr=Gs.indptr.astype(np.int64),
+        g_idx=Gs.indices.astype(np.int64),
+        g_coef=Gs.data.astype(np.float64),
+        dependent=dependent,
+        involved=involved,
+        C=C,
+        G=G,
+    )

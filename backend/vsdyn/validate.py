@@ -11,9 +11,18 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
+from pydantic import BaseModel
 
-from vsdyn.scheme import LINK_COUNT, Scheme, SchemeError
-from vsdyn.signals import signal_values
+from vsdyn.devices import (
+    LINK_COUNT,
+    Brake,
+    Clutch,
+    Differential,
+    TorqueConverter,
+    TorqueLoad,
+)
+from vsdyn.params import bounds
+from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import (
     SRM,
     build_srm,
@@ -60,37 +69,39 @@ def _finite(x: float) -> bool:
     return math.isfinite(x)
 
 
-def _num(path: str, dev: str | None, name: str, x: float | None, rule: str) -> Iterator[Diagnostic]:
-    """Range rules: 'finite', '>0', '>=0', '>=1', '!=0'."""
-    if x is None:
-        return
-    ok = (
-        _finite(x)
-        and {
-            "finite": True,
-            ">0": x > 0,
-            ">=0": x >= 0,
-            ">=1": x >= 1,
-            "!=0": x != 0,
-        }[rule]
-    )
-    if not ok:
-        what = {"finite": "a finite number", ">0": "> 0", ">=0": ">= 0", ">=1": ">= 1"}.get(
-            rule, "finite and non-zero"
-        )
-        yield Diagnostic(f"{path}.{name}", dev, f"{name} must be {what} (got {x})")
+_RULE = {
+    "exclusiveMinimum": ("> {v:g}", lambda x, v: x > v),
+    "minimum": (">= {v:g}", lambda x, v: x >= v),
+    "maximum": ("<= {v:g}", lambda x, v: x <= v),
+    "exclusiveMaximum": ("< {v:g}", lambda x, v: x < v),
+    "x-not": ("!= {v:g}", lambda x, v: x != v),
+}
+
+
+def _bounds(
+    path: str, dev: str | None, obj: BaseModel, skip: tuple[str, ...] = ()
+) -> Iterator[Diagnostic]:
+    """The bounds each field declares (:func:`vsdyn.params.param`), on obj and the signal
+    models it holds."""
+    for name, fld in type(obj).model_fields.items():
+        x = getattr(obj, name)
+        if isinstance(x, BaseModel):
+            yield from _bounds(f"{path}.{name}", dev, x)
+            continue
+        if name in skip or not isinstance(x, int | float) or isinstance(x, bool):
+            continue
+        rules = bounds(fld)
+        broken = [_RULE[k][0].format(v=v) for k, v in rules.items() if not _RULE[k][1](float(x), v)]
+        if broken:
+            yield Diagnostic(
+                f"{path}.{name}", dev, f"{name} must be {' and '.join(broken)} (got {x:g})"
+            )
 
 
 def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
-    if not all(_finite(v) for v in signal_values(sig)):
-        yield Diagnostic(path, dev, "signal values must be finite numbers")
-        return
     table = getattr(sig, "table", None)
     if table is not None and any(b[0] < a[0] for a, b in zip(table, table[1:], strict=False)):
         yield Diagnostic(path, dev, "table times must not decrease")
-    sine = getattr(sig, "sine", None)
-    if sine is not None and sine.frequency < 0:
-        yield Diagnostic(f"{path}.sine.frequency", dev, "frequency must be >= 0")
 
 
 def _increasing(values: list[float]) -> bool:
@@ -98,34 +109,17 @@ def _increasing(values: list[float]) -> bool:
 
 
 def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
-    for i, m in enumerate(scheme.masses):
-        yield from _num(f"masses[{i}]", m.id, "omega0", m.omega0, "finite")
     for i, d in enumerate(scheme.devices):
         p = f"devices[{i}]"
-        k = d.kind
-        if k in ("gear",):
-            yield from _num(p, d.id, "ratio", d.ratio, "!=0")  # type: ignore[union-attr]
-        if k == "differential":
-            u = d.ratio  # type: ignore[union-attr]
-            yield from _num(p, d.id, "ratio", u, "!=0")
-            if u == 1.0:
-                yield Diagnostic(
-                    f"{p}.ratio", d.id, "ratio 1 leaves the carrier (link 3) out of the constraint"
-                )
-        if k in ("clutch", "brake"):
-            yield from _num(p, d.id, "capacity", d.capacity, ">=0")  # type: ignore[union-attr]
-            yield from _num(p, d.id, "static_factor", d.static_factor, ">=1")  # type: ignore[union-attr]
-            yield from _num(p, d.id, "friction_area", d.friction_area, ">0")  # type: ignore[union-attr]
-            yield from _signal(f"{p}.engagement", d.id, d.engagement)  # type: ignore[union-attr]
-        if k == "spring_damper":
-            yield from _num(p, d.id, "stiffness", d.stiffness, ">0")  # type: ignore[union-attr]
-            yield from _num(p, d.id, "damping", d.damping, ">=0")  # type: ignore[union-attr]
-            yield from _num(p, d.id, "ratio", d.ratio, "!=0")  # type: ignore[union-attr]
-            yield from _num(p, d.id, "torque0", d.torque0, "finite")  # type: ignore[union-attr]
-        if k == "damper":
-            yield from _num(p, d.id, "damping", d.damping, ">=0")  # type: ignore[union-attr]
-        if k == "torque_converter":
-            tc: Any = d
+        yield from _bounds(p, d.id, d)
+        if isinstance(d, Differential) and d.ratio == 1.0:
+            yield Diagnostic(
+                f"{p}.ratio", d.id, "ratio 1 leaves the carrier (link 3) out of the constraint"
+            )
+        if isinstance(d, Clutch | Brake):
+            yield from _signal(f"{p}.engagement", d.id, d.engagement)
+        if isinstance(d, TorqueConverter):
+            tc = d
             n = len(tc.speed_ratio)
             if n < 2 or len(tc.pump_coefficient) != n or len(tc.torque_ratio) != n:
                 yield Diagnostic(
@@ -133,8 +127,6 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
                     d.id,
                     "speed_ratio, pump_coefficient and torque_ratio need equal lengths >= 2",
                 )
-            elif not all(map(_finite, tc.speed_ratio + tc.pump_coefficient + tc.torque_ratio)):
-                yield Diagnostic(f"{p}.speed_ratio", d.id, "table values must be finite")
             elif not _increasing(tc.speed_ratio):
                 yield Diagnostic(f"{p}.speed_ratio", d.id, "speed_ratio must increase")
             elif min(tc.pump_coefficient) < 0:
@@ -151,24 +143,20 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
                     )
     for i, ld in enumerate(scheme.loads):
         p = f"loads[{i}]"
-        if ld.kind == "torque":
+        yield from _bounds(p, ld.id, ld)
+        if isinstance(ld, TorqueLoad):
             yield from _signal(f"{p}.torque", ld.id, ld.torque)
         else:
             n = len(ld.speed)
             if n < 1 or len(ld.torque) != n:
                 yield Diagnostic(f"{p}.speed", ld.id, "speed and torque need equal lengths >= 1")
-            elif not all(map(_finite, ld.speed + ld.torque)):
-                yield Diagnostic(f"{p}.speed", ld.id, "curve values must be finite")
             elif not _increasing(ld.speed):
                 yield Diagnostic(f"{p}.speed", ld.id, "speed must increase")
             yield from _signal(f"{p}.scale", ld.id, ld.scale)
     s = scheme.simulation
-    yield from _num("simulation", None, "t_end", s.t_end, ">0")
-    yield from _num("simulation", None, "output_interval", s.output_interval, ">0")
-    yield from _num("simulation", None, "atol", s.atol, ">0")
-    yield from _num("simulation", None, "max_step", s.max_step, ">0")
+    yield from _bounds("simulation", None, s)
     points = s.output_points()
-    if points is None and _finite(s.t_end) and s.t_end > 0 and s.output_interval is None:
+    if points is None and s.t_end > 0 and s.output_interval is None:
         yield Diagnostic("simulation.t_end", None, f"t_end {s.t_end} is too small to be divided")
     elif points is not None and points > MAX_OUTPUT_POINTS:
         yield Diagnostic(
@@ -177,14 +165,7 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
             f"t_end / output_interval gives {points} output points, more than "
             f"{MAX_OUTPUT_POINTS}: make output_interval larger",
         )
-    if s.rtol is not None and not (_finite(s.rtol) and 0 < s.rtol < 1):
-        yield Diagnostic("simulation.rtol", None, f"rtol must be in (0, 1) (got {s.rtol})")
-    if (
-        s.output_interval is not None
-        and _finite(s.t_end)
-        and _finite(s.output_interval)
-        and s.output_interval > s.t_end > 0
-    ):
+    if s.output_interval is not None and s.output_interval > s.t_end > 0:
         yield Diagnostic(
             "simulation.output_interval", None, "output_interval must not exceed t_end"
         )
@@ -239,7 +220,7 @@ def _links(scheme: Scheme) -> Iterator[Diagnostic]:
                 f"loads[{i}].mass", ld.id, f"load {ld.id} acts on unknown mass '{ld.mass}'"
             )
     for i, m in enumerate(scheme.masses):
-        if not (_finite(m.inertia) and m.inertia > 0):
+        if not m.inertia > 0:
             devs = attached[m.id]
             on = f"; it carries {', '.join(devs)}" if devs else ""
             yield Diagnostic(
@@ -317,8 +298,6 @@ def _initial_speeds(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
 
 def validate(scheme: Any) -> list[Diagnostic]:
     """Every diagnostic of a scheme: errors first, then warnings. Raises only for a wrong shape."""
-    from vsdyn.scheme import load_scheme
-
     s = load_scheme(scheme)
     diags = list(_links(s)) + list(_parameters(s))
     if not any(d.severity == "error" for d in diags):
@@ -337,3 +316,10 @@ def require_valid(scheme: Scheme) -> list[Diagnostic]:
     if errors:
         raise SchemeInvalid(errors)
     return diags
+
+
+def srm(scheme: Any) -> SRM:
+    """The SRM of a scheme (path, dict, model or example name); raises if it is invalid."""
+    s = load_scheme(scheme)
+    require_valid(s)
+    return build_srm(s)

@@ -56,8 +56,11 @@ def test_projection_preserves_momentum_and_satisfies_constraint() -> None:
     assert w[2] == 5.0
 
 
-def test_a_tie_up_of_locked_devices_is_a_clear_error() -> None:
-    # brakes on A and on B and a clutch A-B, all engaged: three constraints on two masses
+def test_three_locked_devices_on_two_masses_are_statically_indeterminate() -> None:
+    # brakes on A and on B and a clutch A-B, all engaged, at rest, 1 N·m on A: the speeds
+    # are unique (0), the split is not; least squares weighted by capacity (10 : 10 : 10):
+    # minimise (BA^2 + BB^2 + C^2)/10 with BA + C = 1 (mass A: J dw = T - BA - C) and
+    # BB = C (mass B: J dw = -BB + C): C = BB = 1/3, BA = 2/3. Nothing slips, no error.
     s = scheme(
         [{"id": "A", "inertia": 1.0, "omega0": 0.0}, {"id": "B", "inertia": 1.0, "omega0": 0.0}],
         [
@@ -67,5 +70,9 @@ def test_a_tie_up_of_locked_devices_is_a_clear_error() -> None:
         ],
         [torque("T", "A", 1.0)],
     )
-    with pytest.raises(vsdyn.SimulationError, match="BA, BB, C over-constrain"):
-        vsdyn.simulate(s)
+    r = vsdyn.simulate(s)
+    assert r.events == []
+    np.testing.assert_allclose(r["omega.A"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(r["torque.BA"], 2.0 / 3.0, rtol=1e-12)
+    np.testing.assert_allclose(r["torque.C"], 1.0 / 3.0, rtol=1e-12)
+    np.testing.assert_allclose(r["torque.BB"], 1.0 / 3.0, rtol=1e-12)

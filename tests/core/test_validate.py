@@ -45,17 +45,32 @@ def test_massless_clutch_end_is_irregular_and_names_the_clutch() -> None:
         ({"links": ["J1", "J9"]}, "devices[0].links[1]", "unknown mass 'J9'"),
         ({"links": ["J1", "J1"]}, "devices[0].links", "twice"),
         ({"capacity": -1.0}, "devices[0].capacity", ">= 0"),
-        ({"capacity": float("nan")}, "devices[0].capacity", ">= 0"),
         ({"static_factor": 0.5}, "devices[0].static_factor", ">= 1"),
         ({"friction_area": 0.0}, "devices[0].friction_area", "> 0"),
         ({"engagement": {"table": [[1, 0], [0, 1]]}}, "devices[0].engagement", "not decrease"),
-        ({"engagement": float("inf")}, "devices[0].engagement", "finite"),
     ],
 )
 def test_device_rules(change: dict[str, Any], path: str, words: str) -> None:
     errs = errors(two_masses(**change))
     assert errs, change
     assert errs[0].path == path and errs[0].device == "F1" and words in errs[0].message
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"capacity": float("nan")},
+        {"engagement": float("inf")},
+        {"capacity": "1"},
+        {"capacity": True},
+    ],
+)
+def test_non_finite_or_non_numeric_numbers_are_refused_by_the_model(
+    change: dict[str, Any],
+) -> None:
+    # strict, finite numbers: no NaN or Infinity (not JSON), no "1" or true for a number
+    with pytest.raises(vsdyn.SchemeError, match=r"devices\[0\]\.(capacity|engagement)"):
+        vsdyn.load_scheme(two_masses(**change))
 
 
 def test_duplicate_and_unknown_ids() -> None:

@@ -1,0 +1,87 @@
+"""The device library: one module per family, each declaring its parameters (units,
+bounds, help), its SRM column (``coefficients``), its links and its law in the kernel.
+
+* :mod:`.rigid` — shaft, gear, differential (constraints only)
+* :mod:`.friction` — clutch, brake, one-way clutch (laws and guards of (20)–(22))
+* :mod:`.elastic` — spring-damper (18), damper
+* :mod:`.converter` — torque converter
+* :mod:`.loads` — external moments
+
+Adding a kind: a model here with ``kind``, ``GROUP``, ``LINKS`` (and ``coefficients`` if it
+has an SRM column), its law in the kernel's moment sum, its tests and its editor symbol.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import Field
+
+from vsdyn.devices.converter import TorqueConverter
+from vsdyn.devices.elastic import Damper, SpringDamper
+from vsdyn.devices.friction import Brake, Clutch, OneWayClutch
+from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
+from vsdyn.devices.rigid import Differential, Gear, Shaft
+
+DEVICE_TYPES: tuple[Any, ...] = (
+    Shaft,
+    Gear,
+    Differential,
+    Clutch,
+    Brake,
+    OneWayClutch,
+    SpringDamper,
+    Damper,
+    TorqueConverter,
+)
+LOAD_TYPES: tuple[Any, ...] = (TorqueLoad, SpeedCurveLoad)
+
+
+def _kind(t: Any) -> str:
+    return str(t.model_fields["kind"].annotation.__args__[0])
+
+
+KINDS: dict[str, Any] = {_kind(t): t for t in DEVICE_TYPES}
+LOAD_KINDS: dict[str, Any] = {_kind(t): t for t in LOAD_TYPES}
+LINK_COUNT = {k: len(t.LINKS) for k, t in KINDS.items()}
+GROUP_OF = {k: t.GROUP for k, t in KINDS.items()}
+RIGID_KINDS = tuple(k for k, g in GROUP_OF.items() if g == "rigid")
+FRICTION_KINDS = tuple(k for k, g in GROUP_OF.items() if g == "friction")
+ELASTIC_KINDS = tuple(k for k, g in GROUP_OF.items() if g == "elastic")
+
+Device = Annotated[
+    Shaft
+    | Gear
+    | Differential
+    | Clutch
+    | Brake
+    | OneWayClutch
+    | SpringDamper
+    | Damper
+    | TorqueConverter,
+    Field(discriminator="kind"),
+]
+Load = Annotated[TorqueLoad | SpeedCurveLoad, Field(discriminator="kind")]
+
+__all__ = [
+    "ELASTIC_KINDS",
+    "FRICTION_KINDS",
+    "GROUP_OF",
+    "KINDS",
+    "LINK_COUNT",
+    "LOAD_KINDS",
+    "RIGID_KINDS",
+    "Brake",
+    "Clutch",
+    "Damper",
+    "Device",
+    "Differential",
+    "Gear",
+    "Load",
+    "OneWayClutch",
+    "Shaft",
+    "SpeedCurveLoad",
+    "SpringDamper",
+    "TorqueConverter",
+    "TorqueLoad",
+]

@@ -1,0 +1,161 @@
+"""Layout of the kernel's flat buffers.
+
+A compiled model is two flat arrays, ``mf`` (float64) and ``mi`` (int64); a structural
+state (one vector λ) likewise ``sf`` and ``si``. The int arrays start with a header of
+sizes and offsets at the slots below, which the kernel reads as compile-time constants.
+Passing two arrays instead of a tuple of many keeps a compiled call cheap.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+# --- model header (mi[0:MODEL_HEADER]) ----------------------------------------------------
+(
+    H_N,  # masses
+    H_E,  # elastic links (spring-dampers)
+    H_NF,  # friction devices
+    H_NTL,  # torque loads
+    H_NCV,  # speed-curve loads
+    H_NDM,  # dampers to the ground
+    H_NTC,  # torque converters
+    H_NCOLS,  # SRM columns (device moments in the output)
+    H_NERR,  # states in the error norm (masses and elastic moments)
+    F_J,  # offsets in mf: inertias
+    F_ELC,  # elastic columns' coefficients
+    F_STIFF,
+    F_DAMP,
+    F_DMD,  # damper coefficients
+    F_FRC,  # friction columns' coefficients
+    F_CAP,
+    F_SF,  # static factor
+    F_AREA,
+    I_SK,  # offsets in mi: signal kind, offset in mf, length
+    I_SO,
+    I_SL,
+    I_TLM,  # torque loads: mass, signal
+    I_TLS,
+    I_CVM,  # curve loads: mass, table offset in mf, table length, scale signal
+    I_CVO,
+    I_CVL,
+    I_CVS,
+    I_ELP,  # elastic columns: pointers, mass indices
+    I_ELI,
+    I_DMM,  # dampers: mass
+    I_TCP,  # converters: pump, turbine, table offset in mf, table length
+    I_TCT,
+    I_TCO,
+    I_TCL,
+    I_FRP,  # friction columns: pointers, mass indices
+    I_FRI,
+    I_FRS,  # friction: engagement signal, one-way clutch flag
+    I_OWC,
+    MODEL_HEADER,
+) = range(39)
+
+# --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
+(
+    S_K,  # independent active constraints (size of the band system)
+    S_BW,  # band width
+    S_ND,  # locked friction devices dependent on the others (statically indeterminate)
+    S_NI,  # rows of the basis involved in those dependencies
+    S_LAM,  # offsets in si: λ, G pointers, G rows, active columns, position of a friction
+    S_GP,  # device in the basis (-1 if not there), dependent devices, involved rows and
+    S_GI,  # their friction device (-1 for a rigid device)
+    S_ACT,
+    S_POS,
+    S_DEP,
+    S_INV,
+    S_INVF,
+    S_S,  # offsets in sf: slip direction, G coefficients, band factor, dependency matrix C
+    S_GC,
+    S_CB,
+    S_C,
+    W_F,  # offsets in the float workspace w: M_(j), internal moments (17), friction
+    W_M,  # moments of slipping devices, elastic relative speeds, kinetic capacities,
+    W_MF,  # right-hand side of (17), static capacities, moments of locked friction
+    W_REL,  # devices, moments of the dependent devices, scratch of the split
+    W_KIN,
+    W_B,
+    W_MS,
+    W_ML,
+    W_MB,  # final moments of the basis columns (after the split)
+    W_MD,
+    W_SPL,
+    W_LEN,
+    STRUCT_HEADER,
+) = range(29)
+
+# status codes of kernel.advance()
+AT_STOP, CROSSING, BATCH, UNDERFLOW, RESOLVE, CANCELLED = range(6)
+
+
+class Buffers:
+    """Segments of a float and an int buffer; the int buffer starts with a header."""
+
+    def __init__(self, header: int) -> None:
+        self.head = [0] * header
+        self.f: list[FloatArray] = []
+        self.i: list[IntArray] = []
+        self.nf = 0
+        self.ni = header
+
+    def floats(self, slot: int, values: Any) -> int:
+        a = np.asarray(values, dtype=np.float64).ravel()
+        off = self.nf
+        if slot >= 0:
+            self.head[slot] = off
+        self.f.append(a)
+        self.nf += a.size
+        return off
+
+    def ints(self, slot: int, values: Any) -> int:
+        a = np.asarray(values, dtype=np.int64).ravel()
+        off = self.ni
+        self.head[slot] = off
+        self.i.append(a)
+        self.ni += a.size
+        return off
+
+    def arrays(self) -> tuple[FloatArray, IntArray]:
+        f = np.concatenate(self.f + [np.zeros(1)])
+        i = np.concatenate([np.array(self.head, dtype=np.int64)] + self.i)
+        return f, i
+
+
+# --- the compiled functions' disk cache -------------------------------------------------
+# numba keys each cached function by its own file only: after an edit of a device law, a
+# caller cached from another file would keep the old law inlined. So the cache of all the
+# kernel's files is dropped together whenever any of them changes.
+_KERNEL_FILES = ("layout", "signals", "equations", "integrate")
+
+
+def _refresh_cache() -> None:
+    import hashlib
+    from pathlib import Path
+
+    root = Path(__file__).parent
+    files = [root / f"{name}.py" for name in _KERNEL_FILES]
+    files += sorted((root / "devices").glob("*.py"))
+    digest = hashlib.sha256(b"".join(f.read_bytes() for f in files if f.exists())).hexdigest()
+    caches = [root / "__pycache__", root / "devices" / "__pycache__"]
+    stamp = caches[0] / "kernel.sha256"
+    try:
+        if stamp.exists() and stamp.read_text() == digest:
+            return
+        for d in caches:
+            for f in list(d.glob("*.nbi")) + list(d.glob("*.nbc")):
+                f.unlink(missing_ok=True)
+        caches[0].mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # a read-only install: numba then compiles in memory
+        pass
+
+
+_refresh_cache()

@@ -1,0 +1,363 @@
+"""A valid scheme compiled for the kernel: the SRM, the packed buffers of every device
+law (:mod:`vsdyn.layout`), and the factorised structures, one per vector λ."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse
+
+from vsdyn import signals
+from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad
+from vsdyn.layout import (
+    F_AREA,
+    F_CAP,
+    F_DAMP,
+    F_DMD,
+    F_ELC,
+    F_FRC,
+    F_J,
+    F_SF,
+    F_STIFF,
+    H_E,
+    H_N,
+    H_NCOLS,
+    H_NCV,
+    H_NDM,
+    H_NERR,
+    H_NF,
+    H_NTC,
+    H_NTL,
+    I_CVL,
+    I_CVM,
+    I_CVO,
+    I_CVS,
+    I_DMM,
+    I_ELI,
+    I_ELP,
+    I_FRI,
+    I_FRP,
+    I_FRS,
+    I_OWC,
+    I_SK,
+    I_SL,
+    I_SO,
+    I_TCL,
+    I_TCO,
+    I_TCP,
+    I_TCT,
+    I_TLM,
+    I_TLS,
+    MODEL_HEADER,
+    S_ACT,
+    S_BW,
+    S_C,
+    S_CB,
+    S_DEP,
+    S_GC,
+    S_GI,
+    S_GP,
+    S_INV,
+    S_INVF,
+    S_K,
+    S_LAM,
+    S_ND,
+    S_NI,
+    S_POS,
+    S_S,
+    STRUCT_HEADER,
+    W_B,
+    W_F,
+    W_KIN,
+    W_LEN,
+    W_M,
+    W_MB,
+    W_MD,
+    W_MF,
+    W_ML,
+    W_MS,
+    W_REL,
+    W_SPL,
+    Buffers,
+    FloatArray,
+    IntArray,
+)
+from vsdyn.scheme import Scheme
+from vsdyn.structure import SRM, Factor, build_srm, factorize
+
+
+@dataclass
+class Structure:
+    """One structural state: λ per friction device (0 locked, 1 slipping), slip directions
+    s (±1), its factor of (17) and its packed buffers (sf, si)."""
+
+    lam: tuple[int, ...]
+    s: tuple[int, ...]
+    factor: Factor
+    sf: FloatArray
+    si: IntArray
+
+
+@dataclass
+class Model:
+    scheme: Scheme
+    srm: SRM
+    J: FloatArray
+    fric: list[int]  # SRM columns of friction devices (they come first)
+    fric_kind: list[str]
+    rigid: IntArray
+    elastic: IntArray
+    stiffness: FloatArray
+    torque0: FloatArray
+    area: FloatArray
+    tc_ids: list[str]
+    breakpoints: list[float]
+    time_scale: float  # the largest step the signals allow (inf if any)
+    mf: FloatArray
+    mi: IntArray
+    A_sparse: Any
+    _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
+    _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return len(self.J)
+
+    @property
+    def n_elastic(self) -> int:
+        return len(self.elastic)
+
+    @property
+    def n_fric(self) -> int:
+        return len(self.fric)
+
+    @property
+    def size(self) -> int:
+        return self.n + self.n_elastic + self.n_fric + 3
+
+    @property
+    def structures(self) -> int:
+        return len(self._factors)
+
+    def device_name(self, i: int) -> str:
+        return self.srm.devices[self.fric[i]]
+
+    def slip(self, y: FloatArray) -> FloatArray:
+        """Slip speed Δω = Σ A_jk ω_j of each friction device."""
+        out: FloatArray = self.A_sparse[:, : self.n_fric].T @ y[: self.n]
+        return np.asarray(out, dtype=np.float64)
+
+    def structure(self, lam: tuple[int, ...], s: tuple[int, ...]) -> Structure:
+        """The factorised equations (17) for states lam, packed; cached."""
+        key = (lam, s)
+        st = self._packed.get(key)
+        if st is None:
+            f = self._factors.get(lam)
+            if f is None:
+                locked = [c for i, c in enumerate(self.fric) if lam[i] == 0]
+                cols = np.array(list(self.rigid) + locked, dtype=np.int64)
+                f = self._factors[lam] = factorize(self.A_sparse, self.J, cols)
+            sf, si = _pack_structure(self, f, lam, s)
+            st = self._packed[key] = Structure(lam, s, f, sf, si)
+        return st
+
+
+def series_names(model: Model) -> list[str]:
+    """Result series in their order (SCHEME-FORMAT "Results")."""
+    srm = model.srm
+    fric = [srm.devices[c] for c in model.fric]
+    return (
+        [f"omega.{m}" for m in srm.masses]
+        + [f"torque.{d}" for d in srm.devices]
+        + [f"torque.{d}" for d in model.tc_ids]
+        + [f"torque.{d}.turbine" for d in model.tc_ids]
+        + [f"lambda.{d}" for d in fric]
+        + [f"power.{d}" for d in fric]
+        + [f"work.{d}" for d in fric]
+    )
+
+
+# --- packing --------------------------------------------------------------------------------
+
+
+def _csc(A: Any, cols: list[int] | IntArray) -> tuple[IntArray, IntArray, FloatArray]:
+    """SRM columns as sparse (pointers, row indices, coefficients)."""
+    if len(cols) == 0:
+        return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
+    G = scipy.sparse.csc_array(A[:, [int(c) for c in cols]])
+    G.sort_indices()
+    return G.indptr.astype(np.int64), G.indices.astype(np.int64), G.data.astype(np.float64)
+
+
+def _signal(b: Buffers, p: FloatArray) -> tuple[int, int, int]:
+    """A packed signal's parameters into the float buffer: (kind, offset, table length)."""
+    kind = int(p[0])
+    if kind == signals.TABLE:
+        n = int(p[1])
+        return kind, b.floats(-1, p[2 : 2 + 2 * n]), n
+    return kind, b.floats(-1, p[1:]), 0
+
+
+def _tables(b: Buffers, tabs: list[list[list[float]]]) -> tuple[list[int], list[int]]:
+    """Tables (abscissae, then values of the same length) into the float buffer."""
+    off: list[int] = []
+    lens: list[int] = []
+    for group in tabs:
+        off.append(b.nf)
+        lens.append(len(group[0]))
+        for arr in group:
+            b.floats(-1, arr)
+    return off, lens
+
+
+def compile_model(scheme: Scheme) -> Model:
+    """The kernel's model of a valid scheme (validate it first)."""
+    srm = build_srm(scheme)
+    index = {m: j for j, m in enumerate(srm.masses)}
+    dev = {d.id: d for d in scheme.devices}
+    cols = range(len(srm.devices))
+    fric = [c for c in cols if srm.groups[c] == "friction"]
+    rigid = [c for c in cols if srm.groups[c] == "rigid"]
+    elastic = [c for c in cols if srm.groups[c] == "elastic"]
+    fd: list[Any] = [dev[srm.devices[c]] for c in fric]
+    ed: list[Any] = [dev[srm.devices[c]] for c in elastic]
+    dampers = [d for d in scheme.devices if isinstance(d, Damper)]
+    tcs = [d for d in scheme.devices if isinstance(d, TorqueConverter)]
+    tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
+    cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
+    A = scipy.sparse.csc_array(srm.A)
+    t_end = float(scheme.simulation.t_end)
+
+    load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
+    eng = [signals.pack(getattr(d, "engagement", 1.0)) for d in fd]
+    bps: set[float] = set()
+    for p in load_sigs:
+        bps.update(signals.breakpoints(p, t_end))
+    for p in eng:
+        bps.update(signals.breakpoints(p, t_end, engagement=True))
+    scale = min((signals.time_scale(p) for p in load_sigs + eng), default=math.inf)
+
+    b = Buffers(MODEL_HEADER)
+    sigs = [_signal(b, p) for p in load_sigs + eng]
+    cv_off, cv_len = _tables(b, [[ld.speed, ld.torque] for ld in cl])
+    tc_off, tc_len = _tables(b, [[d.speed_ratio, d.pump_coefficient, d.torque_ratio] for d in tcs])
+    el_ptr, el_idx, el_coef = _csc(A, elastic)
+    fr_ptr, fr_idx, fr_coef = _csc(A, fric)
+    J = srm.inertia.copy()
+    area = np.array([getattr(d, "friction_area", None) or np.nan for d in fd], dtype=float)
+    stiffness = np.array([d.stiffness for d in ed], dtype=float)
+    b.floats(F_J, J)
+    b.floats(F_ELC, el_coef)
+    b.floats(F_STIFF, stiffness)
+    b.floats(F_DAMP, [d.damping for d in ed])
+    b.floats(F_DMD, [d.damping for d in dampers])
+    b.floats(F_FRC, fr_coef)
+    b.floats(F_CAP, [getattr(d, "capacity", 0.0) for d in fd])
+    b.floats(F_SF, [getattr(d, "static_factor", 1.0) for d in fd])
+    b.floats(F_AREA, area)
+    b.ints(I_SK, [s[0] for s in sigs])
+    b.ints(I_SO, [s[1] for s in sigs])
+    b.ints(I_SL, [s[2] for s in sigs])
+    b.ints(I_TLM, [index[ld.mass] for ld in tl])
+    b.ints(I_TLS, np.arange(len(tl)))
+    b.ints(I_CVM, [index[ld.mass] for ld in cl])
+    b.ints(I_CVO, cv_off)
+    b.ints(I_CVL, cv_len)
+    b.ints(I_CVS, len(tl) + np.arange(len(cl)))
+    b.ints(I_ELP, el_ptr)
+    b.ints(I_ELI, el_idx)
+    b.ints(I_DMM, [index[d.links[0]] for d in dampers])
+    b.ints(I_TCP, [index[d.links[0]] for d in tcs])
+    b.ints(I_TCT, [index[d.links[1]] for d in tcs])
+    b.ints(I_TCO, tc_off)
+    b.ints(I_TCL, tc_len)
+    b.ints(I_FRP, fr_ptr)
+    b.ints(I_FRI, fr_idx)
+    b.ints(I_FRS, len(tl) + len(cl) + np.arange(len(fd)))
+    b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
+    h = b.head
+    h[H_N] = len(J)
+    h[H_E] = len(elastic)
+    h[H_NF] = len(fric)
+    h[H_NTL] = len(tl)
+    h[H_NCV] = len(cl)
+    h[H_NDM] = len(dampers)
+    h[H_NTC] = len(tcs)
+    h[H_NCOLS] = len(srm.devices)
+    h[H_NERR] = len(J) + len(elastic)
+    mf, mi = b.arrays()
+    return Model(
+        scheme=scheme,
+        srm=srm,
+        J=J,
+        fric=fric,
+        fric_kind=[d.kind for d in fd],
+        rigid=np.array(rigid, dtype=np.int64),
+        elastic=np.array(elastic, dtype=np.int64),
+        stiffness=stiffness,
+        torque0=np.array([d.torque0 for d in ed], dtype=float),
+        area=area,
+        tc_ids=[d.id for d in tcs],
+        breakpoints=sorted(bps),
+        time_scale=scale,
+        mf=mf,
+        mi=mi,
+        A_sparse=A,
+    )
+
+
+def _pack_structure(
+    m: Model, f: Factor, lam: tuple[int, ...], s: tuple[int, ...]
+) -> tuple[FloatArray, IntArray]:
+    """A structure as (sf, si); si's header also lays out the kernel's workspace."""
+    nfr = m.n_fric
+    pos = np.full(nfr, -1, dtype=np.int64)
+    for c, col in enumerate(f.basis):
+        if col < nfr:
+            pos[int(col)] = c
+    for d, col in enumerate(f.dependent):
+        pos[int(col)] = -2 - d
+    inv_f = [int(f.basis[r]) if f.basis[r] < nfr else -1 for r in f.involved]
+    cb = np.ascontiguousarray(f.cb, dtype=np.float64)
+    k, nd, ni = int(f.basis.size), int(f.dependent.size), int(f.involved.size)
+    b = Buffers(STRUCT_HEADER)
+    b.ints(S_LAM, lam)
+    b.ints(S_GP, f.g_ptr)
+    b.ints(S_GI, f.g_idx)
+    b.ints(S_ACT, f.basis)
+    b.ints(S_POS, pos)
+    b.ints(S_DEP, f.dependent)
+    b.ints(S_INV, f.involved)
+    b.ints(S_INVF, inv_f)
+    b.floats(S_S, s)
+    b.floats(S_GC, f.g_coef)
+    b.floats(S_CB, cb)
+    b.floats(S_C, f.C)
+    n, e = m.n, m.n_elastic
+    h = b.head
+    h[S_K] = k
+    h[S_BW] = cb.shape[0] - 1 if k else 0
+    h[S_ND] = nd
+    h[S_NI] = ni
+    sizes = [
+        (W_F, n),
+        (W_M, k),
+        (W_MF, nfr),
+        (W_REL, e),
+        (W_KIN, nfr),
+        (W_B, k),
+        (W_MS, nfr),
+        (W_ML, nfr),
+        (W_MB, k),
+        (W_MD, nd),
+        (W_SPL, ni * ni + ni),
+    ]
+    off = 0
+    for slot, size in sizes:
+        h[slot] = off
+        off += size
+    h[W_LEN] = off + 1
+    return b.arrays()

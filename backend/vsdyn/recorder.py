@@ -1,0 +1,65 @@
+"""The recorder: the output grid, the rows the kernel writes on it, the events, and the
+step callback that sees them as the run goes on (the seam for streaming)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from vsdyn.layout import FloatArray
+from vsdyn.result import Event, StepInfo
+from vsdyn.scheme import Simulation
+
+StepCallback = Callable[[StepInfo], bool | None]
+
+
+def output_grid(sim: Simulation) -> FloatArray:
+    """The output times: 0, dt, 2 dt, ... and t_end itself last."""
+    n = sim.output_points()
+    if n is None:
+        raise ValueError("simulation: t_end and output_interval give no output grid")
+    grid = np.arange(n, dtype=np.float64) * sim.interval()
+    grid[-1] = sim.t_end
+    return grid
+
+
+class Recorder:
+    def __init__(
+        self,
+        sim: Simulation,
+        names: list[str],
+        events: list[Event],
+        callback: StepCallback | None,
+    ) -> None:
+        self.t_end = float(sim.t_end)
+        self.grid = output_grid(sim)
+        self.names = names
+        self.out = np.zeros((len(self.grid), len(names)))
+        self.next_out = 0
+        self.events = events
+        self.callback = callback
+        self.sent_rows = 0
+        self.sent_events = 0
+
+    def notify(self, t: float) -> bool:
+        """Hand the new rows and events to the callback; False if it asks to stop."""
+        if self.callback is None:
+            return True
+        info = StepInfo(
+            t=t,
+            t_end=self.t_end,
+            series_names=self.names,
+            time=self.grid[self.sent_rows : self.next_out].copy(),
+            rows=self.out[self.sent_rows : self.next_out].copy(),
+            events=self.events[self.sent_events :],
+        )
+        self.sent_rows = self.next_out
+        self.sent_events = len(self.events)
+        return self.callback(info) is not False
+
+    def series(self) -> tuple[FloatArray, dict[str, FloatArray]]:
+        rows = self.out[: self.next_out]
+        return self.grid[: self.next_out].copy(), {
+            name: rows[:, k].copy() for k, name in enumerate(self.names)
+        }

@@ -1,0 +1,175 @@
+"""The logical equations (21)–(22) as transitions between structural states (METHOD §4).
+
+Guards are evaluated by the kernel (:func:`vsdyn.equations.eval_guards`); this module only
+decides: which devices lock or slip at an instant, and the momentum-preserving projection
+of the speeds onto the new constraints. No chatter: a device that would need more than its
+static capacity right after locking keeps slipping, in the direction of that moment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vsdyn.equations import eval_capacities, eval_guards, eval_moments
+from vsdyn.layout import FloatArray
+from vsdyn.model import Model, Structure
+from vsdyn.result import Event
+from vsdyn.structure import initial_state, kinetic_energy
+
+
+# a slip speed below this fraction of the speeds is none: an engaged device there locks
+SLIP_TOL = 1e-12
+
+
+class SimulationError(RuntimeError):
+    """A run cannot go on; the message names the time and the devices."""
+
+
+@dataclass
+class Switching:
+    m: Model
+    events: list[Event] = field(default_factory=list)
+    w_lock: float = 0.0  # kinetic energy removed by projections at locking
+
+    def capacities(self, t: float, st: Structure) -> FloatArray:
+        out: FloatArray = eval_capacities(t, self.m.mf, self.m.mi, st.si)
+        return out
+
+    def guards(self, t: float, y: FloatArray, st: Structure) -> tuple[FloatArray, bool]:
+        g, resolve = eval_guards(t, y, self.m.mf, self.m.mi, st.sf, st.si)
+        return g, bool(resolve)
+
+    def moments(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
+        out: FloatArray = eval_moments(t, y, self.m.mf, self.m.mi, st.sf, st.si)
+        return out
+
+    def project(self, y: FloatArray, st: Structure) -> tuple[FloatArray, float]:
+        """Speeds projected onto the rigid and locked constraints (METHOD §4):
+        omega+ = omega - J^-1 G a^-1 G^T omega; and the kinetic energy it removes."""
+        m = self.m
+        f = st.factor
+        if f.basis.size == 0:
+            return y, 0.0
+        omega = y[: m.n]
+        viol = np.asarray(f.G.T @ omega, dtype=np.float64)
+        if np.max(np.abs(viol), initial=0.0) == 0.0:
+            return y, 0.0
+        new = omega - np.asarray(f.G @ f.solve(viol), dtype=np.float64) / m.J
+        loss = kinetic_energy(omega, m.J) - kinetic_energy(new, m.J)
+        y = y.copy()
+        y[: m.n] = new
+        return y, loss
+
+    def _direction(self, i: int, moment: float) -> int:
+        return 1 if self.m.fric_kind[i] == "one_way_clutch" or moment >= 0 else -1
+
+    def resolve(
+        self,
+        t: float,
+        y: FloatArray,
+        st: Structure,
+        try_lock: set[int],
+        no_lock: frozenset[int] = frozenset(),
+    ) -> tuple[FloatArray, Structure]:
+        """The consistent state at (t, y): lock the candidates (and every engaged device
+        that has no slip), then release the locked device most over its static capacity,
+        one at a time, until every locked one holds (21); project the speeds."""
+        m = self.m
+        ms = self.capacities(t, st)
+        slip = m.slip(y)
+        still = SLIP_TOL * (1.0 + float(np.max(np.abs(y[: m.n]), initial=0.0)))
+        lam = list(st.lam)
+        s = list(st.s)
+        for i in range(m.n_fric):
+            if i in no_lock or lam[i] == 0 or ms[i] <= 0:
+                continue
+            if i in try_lock or s[i] * slip[i] <= 0 or abs(slip[i]) <= still:
+                lam[i] = 0
+        released: set[int] = set(no_lock)
+        y_in = y
+        loss = 0.0
+        for _ in range(2 * m.n_fric + 2):
+            new = m.structure(tuple(lam), tuple(s))
+            # speeds equalised by the locked constraints, from the speeds before any trial
+            y, loss = self.project(y_in, new)
+            g, _ = self.guards(t, y, new)
+            over = [i for i in range(m.n_fric) if lam[i] == 0 and g[i] < 0]
+            if not over:
+                break
+            moments = self.moments(t, y, new)
+            caps = self.capacities(t, new)
+            # the least margin: the largest moment relative to the capacity
+            ratio = {
+                i: (np.inf if not np.isfinite(caps[i]) or caps[i] <= 0 else -g[i] / caps[i])
+                for i in over
+            }
+            worst = max(over, key=lambda i: ratio[i])
+            lam[worst] = 1
+            released.add(worst)
+            s[worst] = self._direction(worst, float(moments[worst]))
+        else:  # pragma: no cover - each pass releases one device
+            raise SimulationError(
+                f"no consistent clutch state found at t = {t:.9g} s for "
+                + ", ".join(m.device_name(i) for i in range(m.n_fric) if lam[i] == 0)
+            )
+        self.w_lock += loss
+        # a slipping device keeps or takes the direction of its slip
+        slip = m.slip(y)
+        for i in range(m.n_fric):
+            if lam[i] == 1 and i not in released and slip[i] != 0:
+                s[i] = 1 if slip[i] > 0 else -1
+        new = m.structure(tuple(lam), tuple(s))
+        for i in range(m.n_fric):
+            if lam[i] != st.lam[i]:
+                kind = "lock" if lam[i] == 0 else "unlock"
+                self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
+        return y, new
+
+    def apply(
+        self, t: float, y: FloatArray, st: Structure, crossed: list[int]
+    ) -> tuple[FloatArray, Structure]:
+        """Guard crossings at t: a slipping device tries to lock (22), a locked one is
+        released (21) in the direction of its moment; an open clutch's slip reverses."""
+        m = self.m
+        lam = list(st.lam)
+        s = list(st.s)
+        ms = self.capacities(t, st)
+        try_lock: set[int] = set()
+        release = [i for i in crossed if lam[i] == 0]
+        for i in crossed:
+            if lam[i] == 1:
+                if ms[i] > 0:
+                    try_lock.add(i)
+                else:
+                    s[i] = -s[i]
+        if release:
+            moments = self.moments(t, y, st)
+            for i in release:
+                lam[i] = 1
+                s[i] = self._direction(i, float(moments[i]))
+                self.events.append(Event(t, m.device_name(i), "unlock"))
+            st = m.structure(tuple(lam), tuple(s))
+            return self.resolve(t, y, st, try_lock, frozenset(release))
+        st = m.structure(tuple(lam), tuple(s))
+        return self.resolve(t, y, st, try_lock)
+
+    def initial(self) -> tuple[FloatArray, Structure]:
+        """Speeds and state at t = 0 (see :func:`vsdyn.structure.initial_state`)."""
+        m = self.m
+        omega, locked_cols, _ = initial_state(m.scheme, m.srm)
+        y = np.zeros(m.size)
+        y[: m.n] = omega
+        y[m.n : m.n + m.n_elastic] = m.torque0
+        locked = set(locked_cols)
+        lam = tuple(0 if c in locked else 1 for c in m.fric)
+        slip = m.slip(y)
+        s = tuple(
+            1 if (m.fric_kind[i] == "one_way_clutch" or slip[i] >= 0) else -1
+            for i in range(m.n_fric)
+        )
+        y, st = self.resolve(0.0, y, m.structure(lam, s), set())
+        self.events.clear()  # the starting state is not an event
+        self.w_lock = 0.0  # nor is its projection a loss of the run
+        return y, st

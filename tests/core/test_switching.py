@@ -1,0 +1,249 @@
+"""The logical equations (21)–(22) on the hard cases, each against a closed form:
+a locked brake under a pulsating load, a huge brake switched on by a step at tight
+tolerances, statically indeterminate locked sets, a brake engaging on a gearbox at rest,
+and an engagement that crosses zero inside a table segment."""
+
+from __future__ import annotations
+
+import math
+import threading
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import vsdyn
+from tests.core.conftest import scheme, torque
+from vsdyn import signals
+
+
+def _pulsating_brake_events(cap: float, amp: float, t_end: float) -> list[tuple[float, str]]:
+    """J = 1 at rest, brake `cap`, moment amp sin(2 pi t). Locked: it breaks away when
+    amp |sin| = cap (21), slipping in the direction of the moment s; then
+    w(t) = amp/(2 pi) (cos 2 pi t_u - cos 2 pi t) - cap s (t - t_u) until w = 0 (22)."""
+    w = 2 * math.pi
+    t1 = math.asin(cap / amp) / w
+    out: list[tuple[float, str]] = []
+    t = 0.0
+    while True:
+        # next breakaway after t: amp |sin(w t)| = cap, at k/2 + t1 (k = 0, 1, ...)
+        k = math.floor((t - t1) * 2) + 1
+        tu = k / 2 + t1
+        if tu <= t + 1e-12:
+            tu += 0.5
+        if tu >= t_end:
+            return out
+        out.append((tu, "unlock"))
+        s = 1.0 if math.sin(w * tu) > 0 else -1.0
+
+        def omega(x: float, tu: float = tu, s: float = s) -> float:
+            return amp / w * (math.cos(w * tu) - math.cos(w * x)) - cap * s * (x - tu)
+
+        grid = np.linspace(tu + 1e-4, tu + 2.0, 20001)  # past the rounding of w ~ (t-tu)^2
+        vals = np.array([omega(x) for x in grid])
+        z = int(np.flatnonzero(np.sign(vals) == -s)[0])
+        tl = brentq(omega, grid[z - 1], grid[z], xtol=1e-15)
+        if tl >= t_end:
+            return out
+        assert abs(amp * math.sin(w * tl)) < cap  # it holds once stopped: locked
+        out.append((tl, "lock"))
+        t = tl
+
+
+def test_a_locked_brake_under_a_pulsating_load_breaks_away_every_half_period() -> None:
+    # finding 1: the state stands still while locked, so only the guard sees the load
+    s = scheme(
+        [{"id": "J", "inertia": 1.0, "omega0": 0.0}],
+        [{"id": "B", "kind": "brake", "links": ["J"], "capacity": 10.0}],
+        [torque("M", "J", {"sine": {"amplitude": 15.0, "frequency": 1.0}})],
+        t_end=3.0,
+    )
+    r = vsdyn.simulate(s)  # default settings
+    want = _pulsating_brake_events(10.0, 15.0, 3.0)
+    assert want[0][0] == pytest.approx(math.asin(10 / 15) / (2 * math.pi))  # 0.1161 s
+    assert len(want) >= 10
+    got = [(e.time, e.event) for e in r.events]
+    assert [g[1] for g in got] == [w[1] for w in want]
+    np.testing.assert_allclose([g[0] for g in got], [w[0] for w in want], atol=1e-7, rtol=0)
+
+
+def test_a_huge_brake_switched_on_by_a_step_at_tight_tolerances_ends() -> None:
+    # finding 2: a rejected step next to a breakpoint used to restore h for ever. J = 1
+    # at 10 rad/s; brake 5000 N·m from t = 0.5: stops at 0.5 + 10/5000 = 0.502 s
+    for cap, tol in ((5000.0, 1e-10), (5e7, None)):
+        s = scheme(
+            [{"id": "J", "inertia": 1.0, "omega0": 10.0}],
+            [
+                {
+                    "id": "B",
+                    "kind": "brake",
+                    "links": ["J"],
+                    "capacity": cap,
+                    "engagement": {"step": {"time": 0.5}},
+                }
+            ],
+            t_end=1.0,
+        )
+        cancel = vsdyn.Cancel()
+        timer = threading.Timer(60.0, cancel.set)  # a hang shows as "stopped", not for ever
+        timer.start()
+        try:
+            r = vsdyn.simulate(s, rtol=tol, atol=tol, cancel=cancel)
+        finally:
+            timer.cancel()
+        assert r.status == "finished"
+        assert [(e.device, e.event) for e in r.events] == [("B", "lock")]
+        assert r.events[0].time == pytest.approx(0.5 + 10.0 / cap, abs=1e-9)
+        assert r.final("omega.J") == 0.0
+
+
+def test_the_cancel_flag_stops_the_compiled_stepper() -> None:
+    cancel = vsdyn.Cancel()
+    cancel.set()
+    r = vsdyn.simulate("mzkt7922", cancel=cancel)
+    assert r.status == "stopped" and r.summary["t_reached"] == 0.0
+
+
+def test_two_brakes_on_masses_joined_by_a_shaft_stop_together_and_share_by_capacity() -> None:
+    # finding 3a: J1 = J2 = 1 at 10 rad/s joined by a shaft; brakes 30 on J1 and 10 on J2
+    # stop them at t = 2 * 10 / 40 = 0.5. Held, the moment 200 (t - 0.5) on J1 is shared
+    # 3 : 1 (least squares by capacity) until it reaches 30 + 10 = 40 at t = 0.7; then
+    # 2 w' = 200 (t - 0.5) - 40, w = 50 (t - 0.7)^2.
+    s = scheme(
+        [
+            {"id": "J1", "inertia": 1.0, "omega0": 10.0},
+            {"id": "J2", "inertia": 1.0, "omega0": 10.0},
+        ],
+        [
+            {"id": "S", "kind": "shaft", "links": ["J1", "J2"]},
+            {"id": "B1", "kind": "brake", "links": ["J1"], "capacity": 30.0},
+            {"id": "B2", "kind": "brake", "links": ["J2"], "capacity": 10.0},
+        ],
+        [torque("T", "J1", {"table": [[0, 0], [0.5, 0], [1, 100]]})],
+        output_interval=0.01,
+    )
+    assert not [d for d in vsdyn.validate(s) if d.severity == "error"]
+    r = vsdyn.simulate(s)
+    ev = sorted((e.time, e.device, e.event) for e in r.events)
+    assert [(d, k) for _, d, k in ev] == [
+        ("B1", "lock"),
+        ("B2", "lock"),
+        ("B1", "unlock"),
+        ("B2", "unlock"),
+    ]
+    np.testing.assert_allclose([t for t, _, _ in ev], [0.5, 0.5, 0.7, 0.7], atol=1e-7)
+    i = int(np.searchsorted(r.time, 0.6))  # T = 20: 15 + 5, the shaft carries B2's 5
+    assert r["torque.B1"][i] == pytest.approx(15.0, rel=1e-9)
+    assert r["torque.B2"][i] == pytest.approx(5.0, rel=1e-9)
+    assert r["torque.S"][i] == pytest.approx(5.0, rel=1e-9)
+    i = int(np.searchsorted(r.time, 0.9))
+    assert r["omega.J1"][i] == pytest.approx(50.0 * (r.time[i] - 0.7) ** 2, rel=1e-8)
+
+
+def test_a_one_way_clutch_beside_a_friction_clutch_locks_with_it() -> None:
+    # finding 3b: A (J 1, 10 rad/s), B (J 2, at rest, 20 N·m on it), a one-way clutch W
+    # and a clutch C of 5 N·m, both A-B. C slips: w_A = 10 - 5 t, w_B = 12.5 t, equal at
+    # t = 4/7; both lock. Then w' = 20/3 for both, and A needs -M = 20/3 from the pair:
+    # the one-way clutch can push (M <= 0), so it carries it; C carries ~0 (<= 5).
+    s = scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 10.0}, {"id": "B", "inertia": 2.0, "omega0": 0.0}],
+        [
+            {"id": "W", "kind": "one_way_clutch", "links": ["A", "B"]},
+            {"id": "C", "kind": "clutch", "links": ["A", "B"], "capacity": 5.0},
+        ],
+        [torque("TB", "B", 20.0)],
+        t_end=2.0,
+    )
+    r = vsdyn.simulate(s)
+    assert sorted((e.device, e.event) for e in r.events) == [("C", "lock"), ("W", "lock")]
+    for e in r.events:
+        assert e.time == pytest.approx(4.0 / 7.0, abs=1e-7)
+    i = int(np.searchsorted(r.time, 1.5))
+    w = 10.0 - 5.0 * 4.0 / 7.0 + 20.0 / 3.0 * (r.time[i] - 4.0 / 7.0)
+    assert r["omega.A"][i] == pytest.approx(w, rel=1e-9)
+    assert r["omega.B"][i] == pytest.approx(w, rel=1e-9)
+    total = r["torque.W"][i] + r["torque.C"][i]
+    assert total == pytest.approx(-20.0 / 3.0, rel=1e-9)
+    assert r["torque.W"][i] <= 0 and abs(r["torque.C"][i]) <= 5.0
+
+
+def _static_residual(r: vsdyn.Result, s: dict[str, Any], i: int) -> float:
+    """Largest |M_B - sum_k A_jk M_k| over the masses at row i: (19) with w' = 0."""
+    srm = vsdyn.srm(s)
+    moments = np.array([r[f"torque.{d}"][i] for d in srm.devices])
+    ext = np.zeros(len(srm.masses))
+    for ld in s["loads"]:
+        ext[srm.masses.index(ld["mass"])] += ld["torque"]
+    return float(np.max(np.abs(ext - srm.A @ moments)))
+
+
+def test_a_third_brake_engaging_on_a_gearbox_at_rest_locks_and_shares() -> None:
+    # finding 4: a 2-DOF differential (u = -1: w1 + w2 - 2 w3 = 0) held at rest by brakes
+    # F1 on J1 and F2 on J2 under 5 N·m on J3; F3 on J3 engages at 0.5 s: it locks with no
+    # slip and takes a share; nothing unlocks, nothing moves, every mass stays in balance.
+    s = scheme(
+        [{"id": f"J{k}", "inertia": 1.0, "omega0": 0.0} for k in (1, 2, 3)],
+        [
+            {"id": "D", "kind": "differential", "links": ["J1", "J2", "J3"], "ratio": -1.0},
+            {"id": "F1", "kind": "brake", "links": ["J1"], "capacity": 200.0},
+            {"id": "F2", "kind": "brake", "links": ["J2"], "capacity": 200.0},
+            {
+                "id": "F3",
+                "kind": "brake",
+                "links": ["J3"],
+                "capacity": 200.0,
+                "engagement": {"step": {"time": 0.5}},
+            },
+        ],
+        [torque("T", "J3", 5.0)],
+        output_interval=0.01,
+    )
+    r = vsdyn.simulate(s)
+    assert [(e.device, e.event) for e in r.events] == [("F3", "lock")]
+    assert r.events[0].time == pytest.approx(0.5, abs=1e-12)
+    after = r.time > 0.5
+    assert np.all(r["lambda.F3"][after] == 0.0)
+    for k in (1, 2, 3):
+        np.testing.assert_allclose(r[f"omega.J{k}"], 0.0, atol=1e-12)
+    for i in (10, 60, 99):
+        assert _static_residual(r, s, i) < 1e-12
+    # before: the differential splits 5 N·m on the carrier into 2.5 + 2.5 on the brakes;
+    # after: least squares by capacity (200 each) over F1, F2, F3
+    assert r["torque.F1"][10] == pytest.approx(2.5, rel=1e-12)
+    assert abs(r["torque.F3"][60]) < 5.0
+    assert r["torque.F1"][60] == pytest.approx(r["torque.F2"][60], rel=1e-12)
+
+
+def test_an_engagement_that_crosses_zero_inside_a_table_segment_is_a_breakpoint() -> None:
+    # finding 5: engagement -1 -> 1 over 0..2 s crosses 0 at t = 1 (the capacity's kink)
+    assert signals.breakpoints(
+        signals.pack(vsdyn.load_scheme(_zero_crossing()).devices[0].engagement),
+        10.0,
+        engagement=True,
+    ) == [1.0, 2.0]  # type: ignore[union-attr]  # noqa: E501
+    # J1 = J2 = 1, w1(0) = 10; capacity 80 max(0, t - 1): w1 = 10 - 40 (t - 1)^2,
+    # w2 = 40 (t - 1)^2, equal (5) at t = 1 + sqrt(1/8)
+    r = vsdyn.simulate(_zero_crossing())
+    tl = 1.0 + math.sqrt(1.0 / 8.0)
+    assert [(e.device, e.event) for e in r.events] == [("C", "lock")]
+    assert r.events[0].time == pytest.approx(tl, abs=1e-7)
+    t = r.time
+    w1 = np.where(t < 1, 10.0, np.where(t < tl, 10.0 - 40.0 * (t - 1) ** 2, 5.0))
+    np.testing.assert_allclose(r["omega.J1"], w1, atol=1e-6 * 10.0)
+
+
+def _zero_crossing() -> dict[str, Any]:
+    return scheme(
+        [{"id": "J1", "inertia": 1.0, "omega0": 10.0}, {"id": "J2", "inertia": 1.0, "omega0": 0.0}],
+        [
+            {
+                "id": "C",
+                "kind": "clutch",
+                "links": ["J1", "J2"],
+                "capacity": 80.0,
+                "engagement": {"table": [[0.0, -1.0], [2.0, 1.0]]},
+            }
+        ],
+        t_end=3.0,
+    )
