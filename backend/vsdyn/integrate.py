@@ -96,7 +96,7 @@ def initial_step(
 def _factor(err: float) -> float:
     if err == 0.0:
         return MAX_FACTOR
-    return min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT))
+    return float(min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)))
 
 
 @njit(cache=True)

@@ -63,8 +63,8 @@ class Simulation(Model):
     output_interval: Num | None = param(
         "Output grid step (default t_end/1000)", "s", gt=0.0, default=None
     )
-    rtol: Num | None = param("Relative tolerance (default 1e-8)", gt=0.0, lt=1.0, default=None)
-    atol: Num | None = param("Absolute tolerance (default 1e-8)", gt=0.0, default=None)
+    rtol: Num | None = param("Relative tolerance (default 1e-9)", gt=0.0, lt=1.0, default=None)
+    atol: Num | None = param("Absolute tolerance (default 1e-9)", gt=0.0, default=None)
     max_step: Num | None = param("Largest step", "s", gt=0.0, default=None)
 
     def interval(self) -> float:

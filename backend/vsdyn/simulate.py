@@ -31,8 +31,8 @@ from vsdyn.validate import SchemeInvalid, require_valid
 
 __all__ = ["Cancel", "SchemeInvalid", "SimulationError", "series_names", "simulate"]
 
-DEFAULT_RTOL = 1e-8
-DEFAULT_ATOL = 1e-8
+DEFAULT_RTOL = 1e-9
+DEFAULT_ATOL = 1e-9
 MAX_STEPS = 20_000_000
 # the compiled stepper returns to Python (callback, progress) after this many tries
 BATCH_TRIES = 256
@@ -99,8 +99,9 @@ def simulate(
         "atol": atol,
         "max_step": max_step,
     }
+    warnings: list[str] = []
     if validated and isinstance(scheme, Scheme) and all(v is None for v in opts.values()):
-        s, warnings = scheme, []
+        s = scheme
     else:
         s, warnings = prepare(scheme, **opts)
     run = _Run(compile_model(s), step_callback, cancel or Cancel())
@@ -227,7 +228,11 @@ class _Run:
         dke = kinetic_energy(y[:n], m.J) - kinetic_energy(y0[:n], m.J)
         dpe = pe(y) - pe(y0)
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + w_lock)
-        scale = max(abs(w_ext), abs(dke), abs(dpe), w_diss, abs(w_conv), w_fric, abs(w_lock))
+        # relative to the largest energy in play: a term, or the energy stored at either end
+        stored = [kinetic_energy(z[:n], m.J) + pe(z) for z in (y0, y)]
+        scale = max(
+            abs(w_ext), abs(dke), abs(dpe), w_diss, abs(w_conv), w_fric, abs(w_lock), *stored
+        )
         fric_ids = [m.device_name(i) for i in range(nf)]
         summary: Summary = {
             "t_end": self.t_end,

@@ -18,7 +18,6 @@ from vsdyn.model import Model, Structure
 from vsdyn.result import Event
 from vsdyn.structure import initial_state, kinetic_energy
 
-
 # a slip speed below this fraction of the speeds is none: an engaged device there locks
 SLIP_TOL = 1e-12
 

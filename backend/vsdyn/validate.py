@@ -6,7 +6,7 @@ Each rule yields a :class:`Diagnostic` that names the path, the device and the r
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -69,7 +69,7 @@ def _finite(x: float) -> bool:
     return math.isfinite(x)
 
 
-_RULE = {
+_RULE: dict[str, tuple[str, Callable[[float, float], bool]]] = {
     "exclusiveMinimum": ("> {v:g}", lambda x, v: x > v),
     "minimum": (">= {v:g}", lambda x, v: x >= v),
     "maximum": ("<= {v:g}", lambda x, v: x <= v),

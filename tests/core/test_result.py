@@ -36,9 +36,9 @@ def test_callback_chunks_concatenate_to_the_result() -> None:
     r = vsdyn.simulate("case3", step_callback=lambda info: chunks.append(info) is None)
     time = np.concatenate([c.time for c in chunks])
     rows = np.concatenate([c.rows for c in chunks if len(c.rows)])
-    np.testing.assert_array_equal(time, r.time[1:] if len(time) < len(r.time) else r.time)
-    k = r.series_names.index("omega.J4")
-    np.testing.assert_array_equal(rows[:, k], r["omega.J4"][-len(rows) :])
+    np.testing.assert_array_equal(time, r.time)  # every row once, the first one too
+    for k, name in enumerate(r.series_names):
+        np.testing.assert_array_equal(rows[:, k], r[name], err_msg=name)
     assert [e for c in chunks for e in c.events] == r.events
 
 

@@ -1,13 +1,16 @@
-"""Conservation: energy balance of every example, power balance of rigid devices, convergence."""
+"""Conservation: energy balance of every example, Newton's balance of every mass, convergence."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import vsdyn
-from vsdyn.examples import example_names, load_example
-from vsdyn.structure import build_srm
+import vsdyn.examples
+from vsdyn.examples import example_names
 
 
 @pytest.mark.parametrize("name", example_names())
@@ -21,20 +24,75 @@ def test_energy_balance_of_every_example(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", example_names())
-def test_power_balance_of_every_rigid_device(name: str) -> None:
-    # sum_j A_jk w_j M_k = 0 for rigid and locked devices: no power is made or lost in them
-    scheme = load_example(name)
-    r = vsdyn.simulate(scheme, rtol=1e-10, atol=1e-10)
-    srm = build_srm(scheme)
+def _signal(sig: Any, t: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A signal of the format evaluated here, independently of the solver."""
+    if isinstance(sig, int | float):
+        return np.full_like(t, float(sig))
+    if "table" in sig:
+        pts = np.array(sig["table"], dtype=float)
+        return np.interp(t, pts[:, 0], pts[:, 1])
+    if "step" in sig:
+        st = sig["step"]
+        return np.where(t >= st["time"], st.get("after", 1.0), st.get("before", 0.0))
+    w = sig["sine"]
+    return w.get("offset", 0.0) + w.get("amplitude", 1.0) * np.sin(
+        2 * np.pi * w.get("frequency", 1.0) * t + w.get("phase", 0.0)
+    )
+
+
+@pytest.mark.parametrize("name", ["case1", "case2", "case3", "clutch_startoff", "oscillator"])
+def test_newton_balance_of_every_mass(name: str) -> None:
+    # (19) from the outputs: J_j w_j' = M_B,j - sum_k A_jk M_k (every device's moment,
+    # rigid, locked, slipping and elastic, as the result reports it), w' by central
+    # differences away from events. Doubling any internal moment breaks it.
+    data = vsdyn.examples.example_data(name)
+    t_end = float(data["simulation"]["t_end"])
+    r = vsdyn.simulate(data, rtol=1e-12, atol=1e-12, output_interval=t_end / 4000)
+    srm = vsdyn.srm(data)
+    t = r.time
+    dt = t[1] - t[0]
     omega = np.array([r[f"omega.{m}"] for m in srm.masses])
-    for k, dev in enumerate(srm.devices):
-        if srm.groups[k] == "elastic":
-            continue
-        power = (srm.A[:, k] @ omega) * r[f"torque.{dev}"]
-        if srm.groups[k] == "friction":
-            power = power[r[f"lambda.{dev}"] == 0]
-        scale = np.max(np.abs(r[f"torque.{dev}"])) * np.max(np.abs(omega)) + 1e-30
-        assert np.all(np.abs(power) <= 1e-7 * scale), dev
+    moments = np.array([r[f"torque.{d}"] for d in srm.devices])
+    rhs = -(srm.A @ moments)
+    for ld in data.get("loads", []):
+        j = srm.masses.index(ld["mass"])
+        if ld["kind"] == "torque":
+            rhs[j] += _signal(ld["torque"], t)
+        else:  # speed curve, scaled
+            rhs[j] += _signal(ld.get("scale", 1.0), t) * np.interp(
+                omega[j], ld["speed"], ld["torque"]
+            )
+    for d in data["devices"]:
+        assert d["kind"] != "damper"
+        if d["kind"] == "spring_damper":  # the damper part, d * relative speed
+            col = srm.A[:, srm.devices.index(d["id"])]
+            rhs -= np.outer(col, d.get("damping", 0.0) * (col @ omega))
+    acc = (8 * (omega[:, 3:-1] - omega[:, 1:-3]) - (omega[:, 4:] - omega[:, :-4])) / (12 * dt)
+    mid = t[2:-2]
+    far = np.ones(mid.size, dtype=bool)
+    for e in r.events:
+        far &= np.abs(mid - e.time) > 3 * dt
+    sigs = [ld.get("torque", ld.get("scale")) for ld in data.get("loads", [])]
+    sigs += [d["engagement"] for d in data["devices"] if "engagement" in d]
+    bps = [0.0, t_end] + [x for sig in sigs for x in _knots(sig)]
+    for x in bps:
+        far &= np.abs(mid - x) > 3 * dt
+    for ld in data.get("loads", []):  # a speed curve's knots are kinks of w' too
+        for v in ld.get("speed", []) if ld["kind"] == "speed_curve" else []:
+            w = omega[srm.masses.index(ld["mass"])] - v
+            for i in np.flatnonzero(np.sign(w[1:]) != np.sign(w[:-1])):
+                far &= np.abs(mid - t[i]) > 4 * dt
+    lhs = srm.inertia[:, None] * acc
+    scale = np.abs(rhs).max() + 1e-300
+    np.testing.assert_allclose(lhs[:, far], rhs[:, 2:-2][:, far], atol=1e-6 * scale)
+
+
+def _knots(sig: Any) -> list[float]:
+    if isinstance(sig, dict) and "table" in sig:
+        return [float(p[0]) for p in sig["table"]]
+    if isinstance(sig, dict) and "step" in sig:
+        return [float(sig["step"]["time"])]
+    return []
 
 
 def test_event_times_and_final_speeds_converge_with_rtol() -> None:
