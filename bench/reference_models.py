@@ -67,8 +67,11 @@ class HybridModel(Protocol):
     between breakpoints: a model evaluates its step signals there, so that no stage of the
     last step before a step time sees the value after it."""
 
-    masses: list[str]
-    t_end: float
+    @property
+    def masses(self) -> list[str]: ...
+
+    @property
+    def t_end(self) -> float: ...
 
     def breakpoints(self) -> list[float]: ...
 
@@ -253,20 +256,27 @@ class ClutchLine:
         out: list[tuple[int, Guard]] = []
         for k, lk in enumerate(locked):
             if lk:
-
-                def g(t: float, y: FloatArray, k: int = k) -> float:
-                    M = self.locked_moments(t, y, mode, t_mid)[k]
-                    return self.static_factor[k] * self.cap(k, t, t_mid) - abs(M)
-
+                out.append((k, self._holds(k, mode, t_mid)))
             elif self.cap(k, t_mid, t_mid) > 0:  # an open clutch has no direction to keep
-
-                def g(t: float, y: FloatArray, k: int = k) -> float:
-                    return float(s[k] * (y[k] - y[k + 1]))
-
-            else:
-                continue
-            out.append((k, g))
+                out.append((k, self._slips(k, s[k])))
         return out
+
+    def _holds(self, k: int, mode: Mode, t_mid: float) -> Guard:
+        """(21): static capacity minus the moment the locked clutch carries."""
+
+        def g(t: float, y: FloatArray) -> float:
+            M = float(self.locked_moments(t, y, mode, t_mid)[k])
+            return self.static_factor[k] * self.cap(k, t, t_mid) - abs(M)
+
+        return g
+
+    def _slips(self, k: int, s: int) -> Guard:
+        """(22): the slip speed in the direction of the slip."""
+
+        def g(t: float, y: FloatArray) -> float:
+            return float(s * (y[k] - y[k + 1]))
+
+        return g
 
     def equalise(self, y: FloatArray, locked: Sequence[bool]) -> FloatArray:
         """Momentum-preserving common speed of each cluster."""
@@ -323,9 +333,7 @@ class ClutchLine:
             M = self.locked_moments(t, y, mode, t_mid)[fired]
             locked[fired] = False
             s[fired] = sign(M)
-            released = {fired}
         else:
-            released = set()
             if fired is not None:
                 if self.cap(fired, t, t_mid) > 0:  # (22): the slip changed sign
                     locked[fired] = True
@@ -676,26 +684,36 @@ class MZKTShift:
 
     def guards(self, mode: Mode, t_mid: float) -> list[tuple[int, Guard]]:
         (l1, l2), (s1, s2) = mode
-        sf = {1: self.sf1, 2: self.sf2}
         out: list[tuple[int, Guard]] = []
         for k, lk, s in ((1, l1, s1), (2, l2, s2)):
             if lk:
-
-                def g(t: float, y: FloatArray, k: int = k) -> float:
-                    lam = self.solve(t, y, mode)[2][k]
-                    return sf[k] * self.cap(t)[k - 1] - abs(lam)
-
+                out.append((k - 1, self._holds(k, mode)))
             elif self.cap(t_mid)[k - 1] > 0:  # an open element has no direction to keep
-
-                def g(t: float, y: FloatArray, k: int = k, s: int = s) -> float:
-                    return float(s * (self.g[k] @ y[2:4]))
-
-            else:
-                continue
-            out.append((k - 1, g))
+                out.append((k - 1, self._slips(k, s)))
         for i in range(3):
-            out.append((2 + i, lambda t, y, i=i: float(self.assumptions(t, y, mode)[i])))
+            out.append((2 + i, self._assumed(i, mode)))
         return out
+
+    def _holds(self, k: int, mode: Mode) -> Guard:
+        sf = self.sf1 if k == 1 else self.sf2
+
+        def g(t: float, y: FloatArray) -> float:
+            lam = self.solve(t, y, mode)[2][k]
+            return sf * self.cap(t)[k - 1] - abs(lam)
+
+        return g
+
+    def _slips(self, k: int, s: int) -> Guard:
+        def g(t: float, y: FloatArray) -> float:
+            return float(s * (self.g[k] @ y[2:4]))
+
+        return g
+
+    def _assumed(self, i: int, mode: Mode) -> Guard:
+        def g(t: float, y: FloatArray) -> float:
+            return float(self.assumptions(t, y, mode)[i])
+
+        return g
 
     def project(self, y: FloatArray, locked: tuple[int, ...]) -> FloatArray:
         """Momentum-preserving projection of q onto the locked constraints."""
@@ -709,9 +727,9 @@ class MZKTShift:
         out[2:4] = q
         return out
 
-    def resolve(self, t: float, y_in: FloatArray, lk: list[bool], s: list[int]) -> tuple[
-        FloatArray, Mode
-    ]:
+    def resolve(
+        self, t: float, y_in: FloatArray, lk: list[bool], s: list[int]
+    ) -> tuple[FloatArray, Mode]:
         for _ in range(6):
             locked = tuple(k for k in (1, 2) if lk[k - 1])
             y = self.project(y_in, locked)
@@ -720,7 +738,8 @@ class MZKTShift:
             caps = self.cap(t)
             sf = (self.sf1, self.sf2)
             viol = [
-                abs(lam[k]) - sf[k - 1] * caps[k - 1] * (1 + CAPACITY_TOL)
+                abs(lam[k])
+                - sf[k - 1] * caps[k - 1] * (1 + CAPACITY_TOL)
                 + (1.0 if caps[k - 1] <= 0 else 0.0)
                 if k in lam
                 else -math.inf
@@ -771,12 +790,10 @@ class MZKTShift:
         lk, s = list(mode[0]), list(mode[1])
         before = tuple(lk)
         caps = self.cap(t)
-        released: set[int] = set()
         if fired is not None and lk[fired]:
             lam = self.solve(t, y, mode)[2][fired + 1]
             lk[fired] = False
             s[fired] = sign(lam)
-            released.add(fired)
         elif fired is not None:
             if caps[fired] > 0:
                 lk[fired] = True

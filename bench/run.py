@@ -1,156 +1,178 @@
-"""`make bench`: wall time, simulated seconds per wall second, steps, right-hand sides and
-events of the MZKT-7922 shift, a chain of three clutches and a scaled chain of N masses.
+"""`make bench`: vsdyn.simulate against hand-written scipy solve_ivp models.
 
-Each case runs once to compile (numba caches the kernel on disk), then REPEAT times warm;
-"wall ms" is the fastest warm run of the whole `vsdyn.simulate` call (validation,
-compilation of the scheme, integration, results), "loop ms" the solver loop alone
-(integration, events, output). One process, one core.
+For each case: the warm whole-call time of ``vsdyn.simulate`` at its default tolerances
+on a 1 ms output grid (validation, compilation of the scheme, integration, results;
+the scheme is loaded once beforehand), its error on the grid against a converged
+reference (the hand model at rtol = atol = 1e-12), then the hand-written model of
+``bench/reference_models.py`` at the loosest tolerance (rtol = atol, RK45 or DOP853,
+whichever is faster) whose error is no larger than vsdyn's, its warm time, the ratio
+vsdyn / hand and the simulated seconds per wall second of both.
+
+Error: the largest deviation of a speed on the grid, relative to that series' peak
+(series whose peak is below 1e-3 of the largest speed are measured against 1e-3 of it,
+so the still far end of a chain does not count as infinitely wrong).
+Times are the median of REPEAT warm runs (numba caches vsdyn's kernel on disk); one
+process, one core.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import platform
 import statistics
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
 from typing import Any
 
-import vsdyn
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import reference_models as ref  # noqa: E402
+
+import vsdyn  # noqa: E402
 
 REPEAT = int(os.environ.get("VSDYN_BENCH_REPEAT", "5"))
+DT = 1e-3
+LADDER = [10.0**-k for k in range(3, 12)]
+METHODS = ("RK45", "DOP853")
 
 
-def three_clutches() -> dict[str, Any]:
-    masses = [
-        {"id": f"J{i}", "inertia": j, "omega0": 0.0}
-        for i, j in enumerate([1.0, 0.5, 0.5, 2.0], start=1)
+@dataclass
+class Case:
+    name: str
+    model: ref.HybridModel
+    scheme: Any
+    max_step: float = math.inf  # the hand model's bound on the step (a sine's period / 8)
+
+
+def cases() -> list[Case]:
+    brake = ref.BrakedMass()
+    return [
+        Case("two-mass clutch engagement (1 s)", ref.two_mass_clutch(), ref.two_mass_scheme()),
+        Case(
+            "MSL CoupledClutches (1.5 s)",
+            ref.coupled_clutches(),
+            "coupled_clutches",
+            max_step=0.025,
+        ),
+        Case("locked brake, 15 sin(2 pi t) (3 s)", brake, ref.braked_mass_scheme(brake), 0.125),
+        Case("MZKT-7922 1->2 shift (3 s)", ref.mzkt7922(), "mzkt7922"),
+        Case("elastic chain N = 1000 (1 s)", ref.ElasticChain(1000), None),
+        Case("elastic chain N = 3000 (1 s)", ref.ElasticChain(3000), None),
     ]
-    devices = [
-        {"id": f"C{i}", "kind": "clutch", "links": [f"J{i}", f"J{i + 1}"], "capacity": cap}
-        for i, cap in zip((1, 2, 3), (60.0, 45.0, 35.0), strict=True)
-    ] + [{"id": "D", "kind": "damper", "links": ["J4"], "damping": 2.0}]
-    loads = [
-        {
-            "id": "M",
-            "kind": "torque",
-            "mass": "J1",
-            "torque": {"sine": {"amplitude": 120.0, "frequency": 2.0}},
-        }
-    ]
-    return {
-        "format": "vsdyn.scheme/1",
-        "name": "three clutches",
-        "masses": masses,
-        "devices": devices,
-        "loads": loads,
-        "simulation": {"t_end": 3.0, "output_interval": 0.003},
-    }
 
 
-def chain(n: int) -> dict[str, Any]:
-    """N masses; links alternate clutch (locked unless overloaded) and spring-damper."""
-    masses = [{"id": f"J{i}", "inertia": 1.0, "omega0": 0.0} for i in range(n)]
-    devices: list[dict[str, Any]] = []
-    for i in range(n - 1):
-        a, b = f"J{i}", f"J{i + 1}"
-        if i % 2 == 0:
-            devices.append(
-                {
-                    "id": f"C{i}",
-                    "kind": "clutch",
-                    "links": [a, b],
-                    "capacity": 40.0 if i == 0 else 400.0,
-                }
-            )
-        else:
-            devices.append(
-                {
-                    "id": f"E{i}",
-                    "kind": "spring_damper",
-                    "links": [a, b],
-                    "stiffness": 1.0e4,
-                    "damping": 5.0,
-                }
-            )
-    devices.append({"id": "D", "kind": "damper", "links": [f"J{n - 1}"], "damping": 10.0})
-    loads = [
-        {
-            "id": "M",
-            "kind": "torque",
-            "mass": "J0",
-            "torque": {"sine": {"amplitude": 150.0, "frequency": 1.0}},
-        }
-    ]
-    return {
-        "format": "vsdyn.scheme/1",
-        "name": f"chain {n}",
-        "masses": masses,
-        "devices": devices,
-        "loads": loads,
-        "simulation": {"t_end": 1.0, "output_interval": 0.01},
-    }
-
-
-def measure(scheme: Any, **options: Any) -> dict[str, Any]:
-    s = vsdyn.load_scheme(scheme)
-    r = vsdyn.simulate(s, **options)  # compile / warm
-    times, loops = [], []
-    for _ in range(REPEAT):
+def timed(fn: Callable[[], Any], repeat: int = REPEAT) -> tuple[float, Any]:
+    fn()  # warm: compilation, caches
+    times, out = [], None
+    for _ in range(repeat):
         t0 = time.perf_counter()
-        r = vsdyn.simulate(s, **options)
+        out = fn()
         times.append(time.perf_counter() - t0)
-        loops.append(r.summary["wall_time"])
-    best = min(times)
+    return statistics.median(times), out
+
+
+def error(omega: dict[str, np.ndarray], reference: dict[str, np.ndarray]) -> float:
+    top = max(float(np.max(np.abs(v))) for v in reference.values())
+    return max(
+        float(np.max(np.abs(omega[k] - v))) / max(float(np.max(np.abs(v))), 1e-3 * top)
+        for k, v in reference.items()
+    )
+
+
+def measure(case: Case) -> dict[str, Any]:
+    model = case.model
+    grid = ref.output_grid(model.t_end, DT)
+    scheme = case.scheme
+    if scheme is None:
+        assert isinstance(model, ref.ElasticChain)
+        scheme = ref.chain_scheme(model, DT)
+    s = vsdyn.load_scheme(scheme)
+    reference = ref.run(model, grid, rtol=1e-12, atol=1e-12, max_step=case.max_step)
+
+    t_vs, r = timed(lambda: vsdyn.simulate(s, output_interval=DT))
+    if r.time.size != grid.size:
+        raise RuntimeError(f"{case.name}: vsdyn's grid has {r.time.size} points, not {grid.size}")
+    err_vs = error({k: r.series[f"omega.{k}"] for k in model.masses}, reference.omega)
+
+    best: tuple[float, str, float, float, ref.HandResult] | None = None
+    for method in METHODS:
+        for tol in LADDER:  # loose to tight: the first that is as accurate as vsdyn
+            h = ref.run(model, grid, method=method, rtol=tol, atol=tol, max_step=case.max_step)
+            err_h = error(h.omega, reference.omega)
+            if err_h <= err_vs:
+                t_h, h = timed(
+                    partial(
+                        ref.run,
+                        model,
+                        grid,
+                        method=method,
+                        rtol=tol,
+                        atol=tol,
+                        max_step=case.max_step,
+                    )
+                )
+                if best is None or t_h < best[0]:
+                    best = (t_h, method, tol, err_h, h)
+                break
+    if best is None:
+        raise RuntimeError(f"{case.name}: no hand tolerance reaches vsdyn's error {err_vs:.1e}")
+    t_h, method, tol, err_h, h = best
     return {
-        "wall_ms": best * 1e3,
-        "median_ms": statistics.median(times) * 1e3,
-        "loop_ms": min(loops) * 1e3,
-        "speed": s.simulation.t_end / best,
-        "steps": r.summary["steps"],
-        "rhs": r.summary["rhs_evaluations"],
-        "events": len(r.events),
-        "t_end": s.simulation.t_end,
+        "vsdyn_ms": t_vs * 1e3,
+        "vsdyn_err": err_vs,
+        "vsdyn_events": len(r.events),
+        "vsdyn_steps": r.summary.get("steps", -1),
+        "hand_ms": t_h * 1e3,
+        "hand_method": method,
+        "hand_tol": tol,
+        "hand_err": err_h,
+        "hand_events": len(h.events),
+        "ref_events": len(reference.events),
+        "t_end": model.t_end,
     }
 
 
 def main() -> int:
+    wall0 = time.perf_counter()
     print(
         f"VSDyn {vsdyn.__version__} on {platform.processor() or platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}; best of {REPEAT} warm runs"
+        f"{os.cpu_count()} cores, Python {platform.python_version()}; "
+        f"median of {REPEAT} warm runs, output grid {DT * 1e3:g} ms"
     )
-    rows: list[tuple[str, dict[str, Any]]] = []
-    rows.append(("mzkt7922 1->2 shift (3 s)", measure("mzkt7922")))
-    plain = measure("mzkt7922", engine="plain")
-    rows.append(("mzkt7922, plain numpy path", plain))
-    rows.append(("three clutches, sine moment (3 s)", measure(three_clutches())))
-    for n in (10, 100, 1000):
-        rows.append((f"chain N = {n} (1 s)", measure(chain(n))))
+    print(
+        "vsdyn: default tolerances; hand: scipy solve_ivp model of bench/reference_models.py "
+        "at the loosest rtol = atol as accurate as vsdyn"
+    )
+    rows = [(c.name, measure(c)) for c in cases()]
     head = (
-        f"{'case':36s} {'wall ms':>9s} {'median':>8s} {'loop ms':>8s} {'sim-s/s':>9s} "
-        f"{'steps':>7s} {'rhs':>7s} {'events':>6s}"
+        f"{'case':36s} {'vsdyn ms':>9s} {'err':>8s} {'hand ms':>9s} {'method':>7s} "
+        f"{'tol':>6s} {'err':>8s} {'ratio':>6s} {'vsdyn sim-s/s':>13s} {'hand sim-s/s':>12s} "
+        f"{'events v/h/ref':>14s}"
     )
     print(head)
     print("-" * len(head))
     for name, m in rows:
+        ev = f"{m['vsdyn_events']}/{m['hand_events']}/{m['ref_events']}"
         print(
-            f"{name:36s} {m['wall_ms']:9.2f} {m['median_ms']:8.2f} {m['loop_ms']:8.2f} "
-            f"{m['speed']:9.1f} {m['steps']:7d} {m['rhs']:7d} {m['events']:6d}"
+            f"{name:36s} {m['vsdyn_ms']:9.2f} {m['vsdyn_err']:8.1e} {m['hand_ms']:9.2f} "
+            f"{m['hand_method']:>7s} {m['hand_tol']:6.0e} {m['hand_err']:8.1e} "
+            f"{m['vsdyn_ms'] / m['hand_ms']:6.2f} {m['t_end'] / m['vsdyn_ms'] * 1e3:13.1f} "
+            f"{m['t_end'] / m['hand_ms'] * 1e3:12.1f} {ev:>14s}"
         )
-    fast = rows[0][1]
+    c1, c3 = rows[-2][1], rows[-1][1]
     print(
-        f"\nmzkt7922: {fast['speed']:.0f}x real time; the compiled path is "
-        f"{plain['wall_ms'] / fast['wall_ms']:.0f}x faster than the plain numpy path"
+        f"\nratio = vsdyn / hand (below 1: vsdyn faster). chain 3000 / 1000: vsdyn "
+        f"{c3['vsdyn_ms'] / c1['vsdyn_ms']:.2f}x, hand {c3['hand_ms'] / c1['hand_ms']:.2f}x "
+        f"(linear: 3.0x). An event count that differs from the reference's means a missed "
+        f"or spurious switch. Bench took {time.perf_counter() - wall0:.0f} s."
     )
-    base = rows[3][1]
-    for name, m in rows[3:]:
-        n = int(name.split("=")[1].split()[0])
-        per_mass = m["loop_ms"] / m["t_end"] / n
-        print(
-            f"  {name}: solver loop {m['loop_ms'] / m['t_end']:.2f} ms per simulated second"
-            f" = {per_mass * 1e3:.1f} us per mass ({m['loop_ms'] / base['loop_ms']:.1f}x N = 10);"
-            f" whole call {m['wall_ms']:.1f} ms"
-        )
     return 0
 
 

@@ -1,0 +1,235 @@
+"""vsdyn.simulate against independent references: closed forms derived here, and the
+hand-written scipy solve_ivp models of bench/reference_models.py (no vsdyn code in them).
+
+Speeds on the output grid must agree to 1e-6 of each series' peak, event times to 1e-7 s,
+with vsdyn at rtol = atol = 1e-10 and the hand models at 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import vsdyn
+from vsdyn.examples import example_data
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+import reference_models as ref  # noqa: E402
+
+SPEED_TOL = 1e-6  # of the series' peak
+TIME_TOL = 1e-7  # s
+VSDYN_TOL = 1e-10  # rtol = atol of vsdyn.simulate
+HAND_TOL = 1e-12  # rtol = atol of the hand models
+
+
+def _kind(ev: Any) -> str:
+    return str(getattr(ev, "kind", None) or ev.event)
+
+
+def _events(r: vsdyn.Result) -> list[tuple[float, str, str]]:
+    return [(float(e.time), str(e.device), _kind(e)) for e in r.events]
+
+
+def assert_events(got: list[tuple[float, str, str]], want: list[tuple[float, str, str]]) -> None:
+    assert [(d, k) for _, d, k in got] == [(d, k) for _, d, k in want], (got, want)
+    for (tg, d, k), (tw, _, _) in zip(got, want, strict=True):
+        assert abs(tg - tw) <= TIME_TOL, f"{d} {k}: {tg!r} s, expected {tw!r} s"
+
+
+def assert_speeds(r: vsdyn.Result, want: dict[str, np.ndarray], grid: np.ndarray) -> None:
+    np.testing.assert_allclose(r.time, grid, rtol=0, atol=1e-12)
+    for name, w in want.items():
+        peak = float(np.max(np.abs(w)))
+        got = r.series[f"omega.{name}"]
+        dev = float(np.max(np.abs(got - w)))
+        assert dev <= SPEED_TOL * max(peak, 1e-300), (
+            f"omega.{name}: off by {dev:.3g} rad/s = {dev / peak:.3g} of its peak {peak:.4g}"
+            f" at t = {grid[int(np.argmax(np.abs(got - w)))]:.4f} s"
+        )
+
+
+# --- (a) two masses, one clutch ---------------------------------------------------------
+
+J1, J2, W1, M1, CAP = 1.0, 2.0, 100.0, 50.0, 150.0
+
+
+def two_mass_closed_form(t: np.ndarray) -> tuple[float, float, dict[str, np.ndarray]]:
+    """Slipping (ω1 > ω2): J1 ω1' = M1 - C, J2 ω2' = C; Δω = W1 + ((M1-C)/J1 - C/J2) t
+    vanishes at t* = W1 / (C (1/J1 + 1/J2) - M1/J1), where ω* = C t*/J2. Locked, both
+    accelerate at M1/(J1+J2) and the clutch carries M1 J2/(J1+J2) < C: it stays locked."""
+    t_lock = W1 / (CAP * (1 / J1 + 1 / J2) - M1 / J1)
+    w_lock = CAP * t_lock / J2
+    assert M1 * J2 / (J1 + J2) < CAP
+    after = w_lock + M1 / (J1 + J2) * (t - t_lock)
+    w1 = np.where(t <= t_lock, W1 + (M1 - CAP) / J1 * t, after)
+    w2 = np.where(t <= t_lock, CAP / J2 * t, after)
+    return t_lock, w_lock, {"J1": w1, "J2": w2}
+
+
+def test_two_mass_closed_form_numbers() -> None:
+    t_lock, w_lock, _ = two_mass_closed_form(np.zeros(1))
+    assert t_lock == pytest.approx(100 / 175, rel=1e-15)  # 150 * 1.5 - 50 = 175
+    assert w_lock == pytest.approx(150 * 4 / 7 / 2, rel=1e-15)
+    assert (t_lock, w_lock) == pytest.approx(ref.two_mass_closed_form(J1, J2, W1, M1, CAP))
+
+
+def test_two_mass_hand_model_matches_closed_form() -> None:
+    grid = ref.output_grid(1.0, 1e-3)
+    h = ref.run(ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL)
+    t_lock, _, want = two_mass_closed_form(grid)
+    assert_events(h.events, [(t_lock, "F1", "lock")])
+    for k, w in want.items():
+        np.testing.assert_allclose(h.omega[k], w, rtol=0, atol=1e-9 * np.max(np.abs(w)))
+
+
+def test_two_mass_clutch_engagement() -> None:
+    grid = ref.output_grid(1.0, 1e-3)
+    r = vsdyn.simulate(
+        ref.two_mass_scheme(J1, J2, W1, M1, CAP),
+        output_interval=1e-3,
+        rtol=VSDYN_TOL,
+        atol=VSDYN_TOL,
+    )
+    t_lock, _, want = two_mass_closed_form(grid)
+    assert_events(_events(r), [(t_lock, "F1", "lock")])
+    assert_speeds(r, want, grid)
+    h = ref.run(ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL)
+    assert_events(_events(r), h.events)
+    assert_speeds(r, h.omega, grid)
+
+
+# --- (b) Modelica CoupledClutches ------------------------------------------------------
+
+
+def test_coupled_clutches_example_has_the_msl_numbers() -> None:
+    p = ref.MSLCoupledClutches()
+    d = example_data("coupled_clutches")
+    dev = {x["id"]: x for x in d["devices"]}
+    assert [m["inertia"] for m in d["masses"]] == list(p.J)
+    assert [m["omega0"] for m in d["masses"]] == [p.w1, 0.0, 0.0, 0.0]
+    for k in ("clutch1", "clutch2", "clutch3"):
+        assert dev[k]["capacity"] == p.fn_max * p.cgeo * p.mu == 10.0
+        assert dev[k]["static_factor"] == p.peak
+    assert dev["clutch1"]["engagement"] == {
+        "sine": {"amplitude": 1.0, "frequency": p.f, "phase": math.pi / 2}
+    }
+    assert dev["clutch2"]["engagement"]["step"]["time"] == p.T2
+    assert dev["clutch3"]["engagement"]["step"]["time"] == p.T3
+    assert d["loads"][0]["torque"] == {
+        "sine": {"amplitude": p.sin1_amplitude, "frequency": p.sin1_f}
+    }
+    assert d["simulation"]["t_end"] == p.t_end
+
+
+def test_coupled_clutches() -> None:
+    model = ref.coupled_clutches()
+    grid = ref.output_grid(model.t_end, 1e-3)
+    h = ref.run(model, grid, max_step=0.025, rtol=HAND_TOL, atol=HAND_TOL)
+    # the reference itself: every clutch locks at least once, clutch1 also unlocks
+    assert {(d, k) for _, d, k in h.events} >= {
+        ("clutch1", "lock"),
+        ("clutch1", "unlock"),
+        ("clutch2", "lock"),
+        ("clutch3", "lock"),
+    }
+    r = vsdyn.simulate("coupled_clutches", output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
+    assert_events(_events(r), h.events)
+    assert_speeds(r, h.omega, grid)
+
+
+# --- a locked brake under a pulsating load -------------------------------------------
+
+J, C, A, F = 1.0, 10.0, 15.0, 1.0  # kg·m², N·m, N·m, Hz
+T_END = 3.0
+
+
+def brake_closed_form(t: np.ndarray) -> tuple[list[tuple[float, str, str]], np.ndarray]:
+    """Locked at rest, the brake carries M(t) = A sin(2π F t); it slips when |M| > C, first at
+    t_u = asin(C/A)/(2π F), forwards. Then J ω' = A sin(2π F t) - C, so
+    ω(t) = A/(2π F J) (cos(2π F t_u) - cos(2π F t)) - C/J (t - t_u),
+    back at zero at t_l (the root after t_u), where |M(t_l)| <= C: it locks again, before
+    the next breakaway at t_u + 1/(2F). M(t + 1/(2F)) = -M(t), so every half period
+    repeats this mirrored: unlocks at t_u + k/(2F), locks at t_l + k/(2F)."""
+    w = 2 * math.pi * F
+    t_u = math.asin(C / A) / w
+
+    def omega(x: float) -> float:
+        return A / (w * J) * (math.cos(w * t_u) - math.cos(w * x)) - C / J * (x - t_u)
+
+    half = 1 / (2 * F)
+    assert omega(t_u + 1e-3) > 0 > omega(t_u + half)
+    t_l = float(brentq(omega, t_u + 1e-3, t_u + half, xtol=1e-15, rtol=1e-15))
+    assert abs(A * math.sin(w * t_l)) <= C
+    events: list[tuple[float, str, str]] = []
+    speed = np.zeros_like(t)
+    k = 0
+    while t_u + k * half < T_END:
+        events.append((t_u + k * half, "B", "unlock"))
+        if t_l + k * half < T_END:
+            events.append((t_l + k * half, "B", "lock"))
+        inside = (t >= t_u + k * half) & (t <= t_l + k * half)
+        speed[inside] = (-1) ** k * np.array([omega(x - k * half) for x in t[inside]])
+        k += 1
+    return events, speed
+
+
+def test_brake_closed_form_numbers() -> None:
+    events, _ = brake_closed_form(np.zeros(1))
+    assert events[0][0] == pytest.approx(0.11614, abs=1e-5)
+    assert events[0][0] == pytest.approx(math.asin(2 / 3) / (2 * math.pi), rel=1e-15)
+    assert len(events) == 11  # 6 breakaways and 5 re-locks in 3 s (the 6th at 3.029 s)
+    assert events[1][0] == pytest.approx(0.52889, abs=1e-5)
+
+
+def test_brake_hand_model_matches_closed_form() -> None:
+    grid = ref.output_grid(T_END, 1e-3)
+    model = ref.BrakedMass(J=J, C=C, A=A, f=F, t_end=T_END)
+    h = ref.run(model, grid, max_step=0.125, rtol=HAND_TOL, atol=HAND_TOL)
+    events, speed = brake_closed_form(grid)
+    assert_events(h.events, events)
+    np.testing.assert_allclose(h.omega["J1"], speed, rtol=0, atol=1e-9 * np.max(np.abs(speed)))
+
+
+def test_locked_brake_breaks_away_under_a_pulsating_load() -> None:
+    grid = ref.output_grid(T_END, 1e-3)
+    scheme = ref.braked_mass_scheme(ref.BrakedMass(J=J, C=C, A=A, f=F, t_end=T_END))
+    r = vsdyn.simulate(scheme, output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
+    events, speed = brake_closed_form(grid)
+    assert_events(_events(r), events)
+    assert_speeds(r, {"J1": speed}, grid)
+
+
+# --- more schemes against their hand models -------------------------------------------
+
+
+def test_mzkt7922_shift() -> None:
+    model = ref.mzkt7922()
+    grid = ref.output_grid(model.t_end, 1e-3)
+    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL)
+    assert [(d, k) for _, d, k in h.events] == [("F1", "unlock"), ("F2", "lock")]
+    r = vsdyn.simulate("mzkt7922", output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
+    assert_events(_events(r), h.events)
+    assert_speeds(r, {k: v for k, v in h.omega.items() if k != "J8"}, grid)
+    assert np.max(np.abs(r.series["omega.J8"])) <= 1e-9
+
+
+def test_elastic_chain_with_a_clutch() -> None:
+    model = ref.ElasticChain(40)
+    grid = ref.output_grid(model.t_end, 1e-3)
+    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL)
+    assert h.events and h.events[0][2] == "unlock"
+    r = vsdyn.simulate(
+        ref.chain_scheme(model), output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL
+    )
+    assert_events(_events(r), h.events)
+    top = max(float(np.max(np.abs(v))) for v in h.omega.values())
+    for k, w in h.omega.items():
+        dev = float(np.max(np.abs(r.series[f"omega.{k}"] - w)))
+        assert dev <= SPEED_TOL * top, f"omega.{k} off by {dev:.3g} rad/s (peak speed {top:.4g})"
