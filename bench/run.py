@@ -5,14 +5,16 @@ on a 1 ms output grid (validation, compilation of the scheme, integration, resul
 the scheme is loaded once beforehand), its error on the grid against a converged
 reference (the hand model at rtol = atol = 1e-12), then the hand-written model of
 ``bench/reference_models.py`` at the loosest tolerance (rtol = atol, RK45 or DOP853,
-whichever is faster) whose error is no larger than vsdyn's, its warm time, the ratio
+with or without a step bound of an eighth of the forcing period (h_max), whichever is
+faster) whose error is no larger than vsdyn's and whose events are the reference's, its
+warm time, the ratio
 vsdyn / hand and the simulated seconds per wall second of both.
 
 Error: the largest deviation of a speed on the grid, relative to that series' peak
 (series whose peak is below 1e-3 of the largest speed are measured against 1e-3 of it,
 so the still far end of a chain does not count as infinitely wrong).
-Times are the median of REPEAT warm runs (numba caches vsdyn's kernel on disk); one
-process, one core.
+Times are the best of REPEAT warm runs (numba caches vsdyn's kernel on disk): the machine
+is shared, and the best run is the one least disturbed by the others; one process, one core.
 """
 
 from __future__ import annotations
@@ -20,7 +22,6 @@ from __future__ import annotations
 import math
 import os
 import platform
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -37,9 +38,9 @@ import reference_models as ref  # noqa: E402
 
 import vsdyn  # noqa: E402
 
-REPEAT = int(os.environ.get("VSDYN_BENCH_REPEAT", "5"))
+REPEAT = int(os.environ.get("VSDYN_BENCH_REPEAT", "7"))
 DT = 1e-3
-LADDER = [10.0**-k for k in range(3, 12)]
+LADDER = [10.0**-k for k in range(2, 12)]
 METHODS = ("RK45", "DOP853")
 
 
@@ -75,7 +76,7 @@ def timed(fn: Callable[[], Any], repeat: int = REPEAT) -> tuple[float, Any]:
         t0 = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+    return min(times), out
 
 
 def error(omega: dict[str, np.ndarray], reference: dict[str, np.ndarray]) -> float:
@@ -101,29 +102,24 @@ def measure(case: Case) -> dict[str, Any]:
         raise RuntimeError(f"{case.name}: vsdyn's grid has {r.time.size} points, not {grid.size}")
     err_vs = error({k: r.series[f"omega.{k}"] for k in model.masses}, reference.omega)
 
-    best: tuple[float, str, float, float, ref.HandResult] | None = None
+    want = [(d, k) for _, d, k in reference.events]
+    best: tuple[float, str, float, float, float, ref.HandResult] | None = None
     for method in METHODS:
-        for tol in LADDER:  # loose to tight: the first that is as accurate as vsdyn
-            h = ref.run(model, grid, method=method, rtol=tol, atol=tol, max_step=case.max_step)
-            err_h = error(h.omega, reference.omega)
-            if err_h <= err_vs:
-                t_h, h = timed(
-                    partial(
-                        ref.run,
-                        model,
-                        grid,
-                        method=method,
-                        rtol=tol,
-                        atol=tol,
-                        max_step=case.max_step,
-                    )
+        for max_step in sorted({math.inf, case.max_step}):
+            for tol in LADDER:  # loose to tight: the first as accurate as vsdyn, same events
+                run = partial(
+                    ref.run, model, grid, method=method, rtol=tol, atol=tol, max_step=max_step
                 )
-                if best is None or t_h < best[0]:
-                    best = (t_h, method, tol, err_h, h)
-                break
+                h = run()
+                err_h = error(h.omega, reference.omega)
+                if err_h <= err_vs and [(d, k) for _, d, k in h.events] == want:
+                    t_h, h = timed(run)
+                    if best is None or t_h < best[0]:
+                        best = (t_h, method, max_step, tol, err_h, h)
+                    break
     if best is None:
         raise RuntimeError(f"{case.name}: no hand tolerance reaches vsdyn's error {err_vs:.1e}")
-    t_h, method, tol, err_h, h = best
+    t_h, method, max_step, tol, err_h, h = best
     return {
         "vsdyn_ms": t_vs * 1e3,
         "vsdyn_err": err_vs,
@@ -132,6 +128,7 @@ def measure(case: Case) -> dict[str, Any]:
         "hand_ms": t_h * 1e3,
         "hand_method": method,
         "hand_tol": tol,
+        "hand_max_step": max_step,
         "hand_err": err_h,
         "hand_events": len(h.events),
         "ref_events": len(reference.events),
@@ -144,7 +141,7 @@ def main() -> int:
     print(
         f"VSDyn {vsdyn.__version__} on {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}; "
-        f"median of {REPEAT} warm runs, output grid {DT * 1e3:g} ms"
+        f"best of {REPEAT} warm runs, output grid {DT * 1e3:g} ms"
     )
     print(
         "vsdyn: default tolerances; hand: scipy solve_ivp model of bench/reference_models.py "
@@ -153,7 +150,8 @@ def main() -> int:
     rows = [(c.name, measure(c)) for c in cases()]
     head = (
         f"{'case':36s} {'vsdyn ms':>9s} {'err':>8s} {'hand ms':>9s} {'method':>7s} "
-        f"{'tol':>6s} {'err':>8s} {'ratio':>6s} {'vsdyn sim-s/s':>13s} {'hand sim-s/s':>12s} "
+        f"{'tol':>6s} {'h_max':>6s} {'err':>8s} {'ratio':>6s} {'vsdyn sim-s/s':>13s} "
+        f"{'hand sim-s/s':>12s} "
         f"{'events v/h/ref':>14s}"
     )
     print(head)
@@ -162,7 +160,8 @@ def main() -> int:
         ev = f"{m['vsdyn_events']}/{m['hand_events']}/{m['ref_events']}"
         print(
             f"{name:36s} {m['vsdyn_ms']:9.2f} {m['vsdyn_err']:8.1e} {m['hand_ms']:9.2f} "
-            f"{m['hand_method']:>7s} {m['hand_tol']:6.0e} {m['hand_err']:8.1e} "
+            f"{m['hand_method']:>7s} {m['hand_tol']:6.0e} {m['hand_max_step']:6.3g} "
+            f"{m['hand_err']:8.1e} "
             f"{m['vsdyn_ms'] / m['hand_ms']:6.2f} {m['t_end'] / m['vsdyn_ms'] * 1e3:13.1f} "
             f"{m['t_end'] / m['hand_ms'] * 1e3:12.1f} {ev:>14s}"
         )
