@@ -121,7 +121,7 @@ def run(
         t_mid = 0.5 * (t + t_stop)
         if t_stop - t <= 1e-13 * max(1.0, t_stop):  # an event right at the breakpoint
             t = t_stop
-            y, mode, new = model.switch(t, y, mode, None, t_mid)
+            y, mode, new = model.switch(t, y, mode, None, 0.5 * (t + _next(stops, t, t_end)))
             events += new
             continue
         pts = grid[k:]
