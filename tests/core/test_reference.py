@@ -7,6 +7,7 @@ with vsdyn at rtol = atol = 1e-10 and the hand models at 1e-12.
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 from pathlib import Path
@@ -17,7 +18,6 @@ import pytest
 from scipy.optimize import brentq
 
 import vsdyn
-from vsdyn.examples import example_data
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 
@@ -110,7 +110,7 @@ def test_two_mass_clutch_engagement() -> None:
 
 def test_coupled_clutches_example_has_the_msl_numbers() -> None:
     p = ref.MSLCoupledClutches()
-    d = example_data("coupled_clutches")
+    d = json.loads((ref.EXAMPLES / "coupled_clutches.json").read_text(encoding="utf-8"))
     dev = {x["id"]: x for x in d["devices"]}
     assert [m["inertia"] for m in d["masses"]] == list(p.J)
     assert [m["omega0"] for m in d["masses"]] == [p.w1, 0.0, 0.0, 0.0]
