@@ -60,6 +60,7 @@ class HandResult:
     events: list[EventRecord]
     nfev: int = 0
     segments: int = 0
+    torque: dict[str, FloatArray] = field(default_factory=dict)  # with moments=True
 
 
 class HybridModel(Protocol):
@@ -72,6 +73,9 @@ class HybridModel(Protocol):
 
     @property
     def t_end(self) -> float: ...
+
+    @property
+    def devices(self) -> list[str]: ...
 
     def breakpoints(self) -> list[float]: ...
 
@@ -89,6 +93,11 @@ class HybridModel(Protocol):
 
     def speeds(self, Y: FloatArray) -> FloatArray: ...
 
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        """Moment on the first link of each device (locked: the one it carries; slipping:
+        the friction moment; elastic: M_Y)."""
+        ...
+
 
 def _terminal(g: Guard) -> Guard:
     g.terminal = True  # type: ignore[attr-defined]
@@ -104,13 +113,18 @@ def run(
     rtol: float = 1e-10,
     atol: float = 1e-10,
     max_step: float = math.inf,
+    moments: bool = False,
 ) -> HandResult:
-    """Integrate segment by segment: a segment ends at a breakpoint or at an event."""
+    """Integrate segment by segment: a segment ends at a breakpoint or at an event.
+    ``moments``: also the devices' moments on the grid (off for the timing in the bench)."""
     t_end = model.t_end
     stops = sorted({b for b in model.breakpoints() if 0.0 < b < t_end} | {t_end})
     y, mode, events = model.initial()
     rows = np.empty((grid.size, len(model.masses)))
     rows[0] = model.speeds(y[:, None])[0]
+    trows = np.full((grid.size, len(model.devices)), np.nan)
+    if moments:
+        trows[0] = model.moments(0.0, y, mode, 0.5 * _next(stops, 0.0, t_end))
     k = 1
     t = 0.0
     nfev = 0
@@ -146,7 +160,11 @@ def run(
         segments += 1
         done = min(np.asarray(sol.t).size, pts.size)
         if done:
-            rows[k : k + done] = model.speeds(np.asarray(sol.y)[:, :done])
+            Y = np.asarray(sol.y)[:, :done]
+            rows[k : k + done] = model.speeds(Y)
+            if moments:
+                for i in range(done):
+                    trows[k + i] = model.moments(float(grid[k + i]), Y[:, i], mode, t_mid)
             k += done
         if sol.status == 1:  # a guard fell to zero: the earliest one
             fired = min(
@@ -161,12 +179,20 @@ def run(
             y, mode, new = model.switch(t, y, mode, keyed[fired][0], t_mid)
         else:
             t, y = t_stop, np.array(sol.y[:, -1], dtype=float)
-            y, mode, new = model.switch(t, y, mode, None, 0.5 * (t + _next(stops, t, t_end)))
+            t_next = 0.5 * (t + _next(stops, t, t_end))
+            y, mode, new = model.switch(t, y, mode, None, t_next)
+            if done and pts[done - 1] == t_stop:  # a grid point on the breakpoint: after it
+                rows[k - 1] = model.speeds(y[:, None])[0]
+                if moments:
+                    trows[k - 1] = model.moments(t, y, mode, t_next)
         events += new
     if k < grid.size:  # a grid point at t_end exactly, after a final event
         rows[k:] = model.speeds(y[:, None])[0]
+        if moments:
+            trows[k:] = model.moments(t_end, y, mode, t_end)
     omega = {name: rows[:, j].copy() for j, name in enumerate(model.masses)}
-    return HandResult(grid.copy(), omega, events, nfev, segments)
+    torque = {name: trows[:, j].copy() for j, name in enumerate(model.devices)} if moments else {}
+    return HandResult(grid.copy(), omega, events, nfev, segments, torque)
 
 
 def _next(stops: Sequence[float], t: float, t_end: float) -> float:
@@ -355,6 +381,18 @@ class ClutchLine:
         out: FloatArray = Y.T
         return out
 
+    @property
+    def devices(self) -> list[str]:
+        return self.clutches
+
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        locked, s = mode
+        M = self.locked_moments(t, y, mode, t_mid)
+        for k, lk in enumerate(locked):
+            if not lk:
+                M[k] = self.cap(k, t, t_mid) * s[k]
+        return M
+
 
 def two_mass_clutch(
     J1: float = 1.0,
@@ -516,6 +554,14 @@ class BrakedMass:
     def speeds(self, Y: FloatArray) -> FloatArray:
         out: FloatArray = Y.T
         return out
+
+    @property
+    def devices(self) -> list[str]:
+        return ["B"]
+
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        locked, s = mode
+        return np.array([self.moment(t) if locked else self.C * s])
 
 
 def braked_mass_scheme(m: BrakedMass) -> dict[str, Any]:
@@ -817,6 +863,18 @@ class MZKTShift:
         ).T
         return out
 
+    @property
+    def devices(self) -> list[str]:
+        return ["F1", "F2", "E1", "E2", "E3"]
+
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        lam = self.solve(t, y, mode)[2]
+        caps = self.cap(t)
+        (l1, l2), (s1, s2) = mode
+        f1 = lam[1] if l1 else caps[0] * s1
+        f2 = lam[2] if l2 else caps[1] * s2
+        return np.array([f1, f2, y[5], y[6], y[7]])
+
 
 def mzkt7922() -> MZKTShift:
     data = json.loads((EXAMPLES / "mzkt7922.json").read_text(encoding="utf-8"))
@@ -910,6 +968,14 @@ class ElasticChain:
     def speeds(self, Y: FloatArray) -> FloatArray:
         out: FloatArray = Y[: self.n].T
         return out
+
+    @property
+    def devices(self) -> list[str]:
+        return ["C"]
+
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        locked, s = mode
+        return np.array([self.clutch_moment(t, y) if locked else self.C * s])
 
 
 def chain_scheme(m: ElasticChain, output_interval: float = 0.001) -> dict[str, Any]:

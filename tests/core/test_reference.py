@@ -55,6 +55,18 @@ def assert_speeds(r: vsdyn.Result, want: dict[str, np.ndarray], grid: np.ndarray
         )
 
 
+def assert_torques(r: vsdyn.Result, want: dict[str, np.ndarray], grid: np.ndarray) -> None:
+    """Moments on the first link (locked: carried; slipping: friction), 1e-6 of the peak."""
+    for name, w in want.items():
+        peak = float(np.max(np.abs(w)))
+        got = r.series[f"torque.{name}"]
+        dev = float(np.max(np.abs(got - w)))
+        assert dev <= SPEED_TOL * peak, (
+            f"torque.{name}: off by {dev:.3g} N·m = {dev / peak:.3g} of its peak {peak:.4g}"
+            f" at t = {grid[int(np.argmax(np.abs(got - w)))]:.4f} s"
+        )
+
+
 # --- (a) two masses, one clutch ---------------------------------------------------------
 
 J1, J2, W1, M1, CAP = 1.0, 2.0, 100.0, 50.0, 150.0
@@ -73,6 +85,12 @@ def two_mass_closed_form(t: np.ndarray) -> tuple[float, float, dict[str, np.ndar
     return t_lock, w_lock, {"J1": w1, "J2": w2}
 
 
+def two_mass_clutch_moment(t: np.ndarray) -> np.ndarray:
+    """C while slipping; locked, J2 ω' = M_F1 with ω' = M1/(J1+J2): M_F1 = M1 J2/(J1+J2)."""
+    t_lock, _, _ = two_mass_closed_form(t)
+    return np.where(t <= t_lock, CAP, M1 * J2 / (J1 + J2))
+
+
 def test_two_mass_closed_form_numbers() -> None:
     t_lock, w_lock, _ = two_mass_closed_form(np.zeros(1))
     assert t_lock == pytest.approx(100 / 175, rel=1e-15)  # 150 * 1.5 - 50 = 175
@@ -82,11 +100,14 @@ def test_two_mass_closed_form_numbers() -> None:
 
 def test_two_mass_hand_model_matches_closed_form() -> None:
     grid = ref.output_grid(1.0, 1e-3)
-    h = ref.run(ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL)
+    h = ref.run(
+        ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL, moments=True
+    )
     t_lock, _, want = two_mass_closed_form(grid)
     assert_events(h.events, [(t_lock, "F1", "lock")])
     for k, w in want.items():
         np.testing.assert_allclose(h.omega[k], w, rtol=0, atol=1e-9 * np.max(np.abs(w)))
+    np.testing.assert_allclose(h.torque["F1"], two_mass_clutch_moment(grid), rtol=1e-12)
 
 
 def test_two_mass_clutch_engagement() -> None:
@@ -100,6 +121,7 @@ def test_two_mass_clutch_engagement() -> None:
     t_lock, _, want = two_mass_closed_form(grid)
     assert_events(_events(r), [(t_lock, "F1", "lock")])
     assert_speeds(r, want, grid)
+    assert_torques(r, {"F1": two_mass_clutch_moment(grid)}, grid)
     h = ref.run(ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL)
     assert_events(_events(r), h.events)
     assert_speeds(r, h.omega, grid)
@@ -131,7 +153,7 @@ def test_coupled_clutches_example_has_the_msl_numbers() -> None:
 def test_coupled_clutches() -> None:
     model = ref.coupled_clutches()
     grid = ref.output_grid(model.t_end, 1e-3)
-    h = ref.run(model, grid, max_step=0.025, rtol=HAND_TOL, atol=HAND_TOL)
+    h = ref.run(model, grid, max_step=0.025, rtol=HAND_TOL, atol=HAND_TOL, moments=True)
     # the reference itself: every clutch locks at least once, clutch1 also unlocks
     assert {(d, k) for _, d, k in h.events} >= {
         ("clutch1", "lock"),
@@ -142,6 +164,7 @@ def test_coupled_clutches() -> None:
     r = vsdyn.simulate("coupled_clutches", output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
     assert_events(_events(r), h.events)
     assert_speeds(r, h.omega, grid)
+    assert_torques(r, h.torque, grid)
 
 
 # --- a locked brake under a pulsating load -------------------------------------------
@@ -150,7 +173,9 @@ J, C, A, F = 1.0, 10.0, 15.0, 1.0  # kg·m², N·m, N·m, Hz
 T_END = 3.0
 
 
-def brake_closed_form(t: np.ndarray) -> tuple[list[tuple[float, str, str]], np.ndarray]:
+def brake_closed_form(
+    t: np.ndarray,
+) -> tuple[list[tuple[float, str, str]], np.ndarray, np.ndarray]:
     """Locked at rest, the brake carries M(t) = A sin(2π F t); it slips when |M| > C, first at
     t_u = asin(C/A)/(2π F), forwards. Then J ω' = A sin(2π F t) - C, so
     ω(t) = A/(2π F J) (cos(2π F t_u) - cos(2π F t)) - C/J (t - t_u),
@@ -169,6 +194,7 @@ def brake_closed_form(t: np.ndarray) -> tuple[list[tuple[float, str, str]], np.n
     assert abs(A * math.sin(w * t_l)) <= C
     events: list[tuple[float, str, str]] = []
     speed = np.zeros_like(t)
+    moment = A * np.sin(w * t)  # locked: the brake carries the load
     k = 0
     while t_u + k * half < T_END:
         events.append((t_u + k * half, "B", "unlock"))
@@ -176,12 +202,13 @@ def brake_closed_form(t: np.ndarray) -> tuple[list[tuple[float, str, str]], np.n
             events.append((t_l + k * half, "B", "lock"))
         inside = (t >= t_u + k * half) & (t <= t_l + k * half)
         speed[inside] = (-1) ** k * np.array([omega(x - k * half) for x in t[inside]])
+        moment[inside] = (-1) ** k * C  # slipping forwards, then backwards: friction ±C
         k += 1
-    return events, speed
+    return events, speed, moment
 
 
 def test_brake_closed_form_numbers() -> None:
-    events, _ = brake_closed_form(np.zeros(1))
+    events, _, _ = brake_closed_form(np.zeros(1))
     assert events[0][0] == pytest.approx(0.11614, abs=1e-5)
     assert events[0][0] == pytest.approx(math.asin(2 / 3) / (2 * math.pi), rel=1e-15)
     assert len(events) == 11  # 6 breakaways and 5 re-locks in 3 s (the 6th at 3.029 s)
@@ -191,19 +218,21 @@ def test_brake_closed_form_numbers() -> None:
 def test_brake_hand_model_matches_closed_form() -> None:
     grid = ref.output_grid(T_END, 1e-3)
     model = ref.BrakedMass(J=J, C=C, A=A, f=F, t_end=T_END)
-    h = ref.run(model, grid, max_step=0.125, rtol=HAND_TOL, atol=HAND_TOL)
-    events, speed = brake_closed_form(grid)
+    h = ref.run(model, grid, max_step=0.125, rtol=HAND_TOL, atol=HAND_TOL, moments=True)
+    events, speed, moment = brake_closed_form(grid)
     assert_events(h.events, events)
     np.testing.assert_allclose(h.omega["J1"], speed, rtol=0, atol=1e-9 * np.max(np.abs(speed)))
+    np.testing.assert_allclose(h.torque["B"], moment, rtol=0, atol=1e-12)
 
 
 def test_locked_brake_breaks_away_under_a_pulsating_load() -> None:
     grid = ref.output_grid(T_END, 1e-3)
     scheme = ref.braked_mass_scheme(ref.BrakedMass(J=J, C=C, A=A, f=F, t_end=T_END))
     r = vsdyn.simulate(scheme, output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
-    events, speed = brake_closed_form(grid)
+    events, speed, moment = brake_closed_form(grid)
     assert_events(_events(r), events)
     assert_speeds(r, {"J1": speed}, grid)
+    assert_torques(r, {"B": moment}, grid)
 
 
 # --- more schemes against their hand models -------------------------------------------
@@ -212,18 +241,19 @@ def test_locked_brake_breaks_away_under_a_pulsating_load() -> None:
 def test_mzkt7922_shift() -> None:
     model = ref.mzkt7922()
     grid = ref.output_grid(model.t_end, 1e-3)
-    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL)
+    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL, moments=True)
     assert [(d, k) for _, d, k in h.events] == [("F1", "unlock"), ("F2", "lock")]
     r = vsdyn.simulate("mzkt7922", output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
     assert_events(_events(r), h.events)
     assert_speeds(r, {k: v for k, v in h.omega.items() if k != "J8"}, grid)
     assert np.max(np.abs(r.series["omega.J8"])) <= 1e-9
+    assert_torques(r, h.torque, grid)
 
 
 def test_elastic_chain_with_a_clutch() -> None:
     model = ref.ElasticChain(40)
     grid = ref.output_grid(model.t_end, 1e-3)
-    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL)
+    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL, moments=True)
     assert h.events and h.events[0][2] == "unlock"
     r = vsdyn.simulate(
         ref.chain_scheme(model), output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL
@@ -233,3 +263,4 @@ def test_elastic_chain_with_a_clutch() -> None:
     for k, w in h.omega.items():
         dev = float(np.max(np.abs(r.series[f"omega.{k}"] - w)))
         assert dev <= SPEED_TOL * top, f"omega.{k} off by {dev:.3g} rad/s (peak speed {top:.4g})"
+    assert_torques(r, h.torque, grid)
