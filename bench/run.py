@@ -69,13 +69,19 @@ def cases() -> list[Case]:
     ]
 
 
+CPU: dict[int, float] = {}  # id of the last timed result -> its best process CPU time
+
+
 def timed(fn: Callable[[], Any], repeat: int = REPEAT) -> tuple[float, Any]:
+    """Best wall time of ``repeat`` warm calls (the best CPU time goes to CPU)."""
     fn()  # warm: compilation, caches
-    times, out = [], None
+    times, cpu, out = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    CPU[id(out)] = min(cpu)
     return min(times), out
 
 
@@ -98,6 +104,7 @@ def measure(case: Case) -> dict[str, Any]:
     reference = ref.run(model, grid, rtol=1e-12, atol=1e-12, max_step=case.max_step)
 
     t_vs, r = timed(lambda: vsdyn.simulate(s, output_interval=DT))
+    cpu_vs = CPU[id(r)]
     if r.time.size != grid.size:
         raise RuntimeError(f"{case.name}: vsdyn's grid has {r.time.size} points, not {grid.size}")
     err_vs = error({k: r.series[f"omega.{k}"] for k in model.masses}, reference.omega)
@@ -122,6 +129,8 @@ def measure(case: Case) -> dict[str, Any]:
     t_h, method, max_step, tol, err_h, h = best
     return {
         "vsdyn_ms": t_vs * 1e3,
+        "vsdyn_cpu_ms": cpu_vs * 1e3,
+        "hand_cpu_ms": CPU[id(h)] * 1e3,
         "vsdyn_err": err_vs,
         "vsdyn_events": len(r.events),
         "vsdyn_steps": r.summary.get("steps", -1),
@@ -167,9 +176,11 @@ def main() -> int:
         )
     c1, c3 = rows[-2][1], rows[-1][1]
     print(
-        f"\nratio = vsdyn / hand (below 1: vsdyn faster). chain 3000 / 1000: vsdyn "
-        f"{c3['vsdyn_ms'] / c1['vsdyn_ms']:.2f}x, hand {c3['hand_ms'] / c1['hand_ms']:.2f}x "
-        f"(linear: 3.0x). An event count that differs from the reference's means a missed "
+        f"\nratio = vsdyn / hand (below 1: vsdyn faster). Chain 3000 / 1000: vsdyn "
+        f"{c3['vsdyn_ms'] / c1['vsdyn_ms']:.2f}x wall, "
+        f"{c3['vsdyn_cpu_ms'] / c1['vsdyn_cpu_ms']:.2f}x CPU; hand "
+        f"{c3['hand_ms'] / c1['hand_ms']:.2f}x wall, {c3['hand_cpu_ms'] / c1['hand_cpu_ms']:.2f}x "
+        f"CPU (linear: 3.0x).\nAn event count that differs from the reference's means a missed "
         f"or spurious switch. Bench took {time.perf_counter() - wall0:.0f} s."
     )
     return 0
