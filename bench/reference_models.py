@@ -416,20 +416,6 @@ def two_mass_clutch(
     )
 
 
-def two_mass_closed_form(
-    J1: float, J2: float, w1: float, M1: float, capacity: float
-) -> tuple[float, float]:
-    """Lock time and common speed of (a), for capacity > M1 J2 / (J1 + J2).
-
-    Slipping, Δω = ω1 - ω2 > 0: J1 ω1' = M1 - C, J2 ω2' = C, so
-    Δω(t) = w1 + ((M1 - C)/J1 - C/J2) t = 0 at t* = w1 / (C (1/J1 + 1/J2) - M1/J1),
-    and ω* = ω2(t*) = C t* / J2. Locked, both accelerate at M1 / (J1 + J2) and the clutch
-    carries M1 J2 / (J1 + J2) < C: it stays locked.
-    """
-    t_lock = w1 / (capacity * (1 / J1 + 1 / J2) - M1 / J1)
-    return t_lock, capacity * t_lock / J2
-
-
 def two_mass_scheme(
     J1: float = 1.0,
     J2: float = 2.0,

@@ -69,59 +69,57 @@ def assert_torques(r: vsdyn.Result, want: dict[str, np.ndarray], grid: np.ndarra
 
 # --- (a) two masses, one clutch ---------------------------------------------------------
 
-J1, J2, W1, M1, CAP = 1.0, 2.0, 100.0, 50.0, 150.0
+J1, J2, W1, CAP = 1.0, 2.0, 100.0, 150.0
+# J1 driven (50 N·m), only spinning (0) or braked (-30 N·m) while the clutch takes J2 along
+MOMENTS = [50.0, 0.0, -30.0]
 
 
-def two_mass_closed_form(t: np.ndarray) -> tuple[float, float, dict[str, np.ndarray]]:
+def two_mass_closed_form(
+    t: np.ndarray, M1: float
+) -> tuple[float, float, dict[str, np.ndarray], np.ndarray]:
     """Slipping (ω1 > ω2): J1 ω1' = M1 - C, J2 ω2' = C; Δω = W1 + ((M1-C)/J1 - C/J2) t
     vanishes at t* = W1 / (C (1/J1 + 1/J2) - M1/J1), where ω* = C t*/J2. Locked, both
-    accelerate at M1/(J1+J2) and the clutch carries M1 J2/(J1+J2) < C: it stays locked."""
+    accelerate at M1/(J1+J2) and the clutch carries M_F1 = J2 ω2' = M1 J2/(J1+J2); |M_F1| < C:
+    it stays locked. Returns t*, ω*, the speeds and the clutch moment on the grid t."""
     t_lock = W1 / (CAP * (1 / J1 + 1 / J2) - M1 / J1)
     w_lock = CAP * t_lock / J2
-    assert M1 * J2 / (J1 + J2) < CAP
+    assert abs(M1 * J2 / (J1 + J2)) < CAP
     after = w_lock + M1 / (J1 + J2) * (t - t_lock)
     w1 = np.where(t <= t_lock, W1 + (M1 - CAP) / J1 * t, after)
     w2 = np.where(t <= t_lock, CAP / J2 * t, after)
-    return t_lock, w_lock, {"J1": w1, "J2": w2}
-
-
-def two_mass_clutch_moment(t: np.ndarray) -> np.ndarray:
-    """C while slipping; locked, J2 ω' = M_F1 with ω' = M1/(J1+J2): M_F1 = M1 J2/(J1+J2)."""
-    t_lock, _, _ = two_mass_closed_form(t)
-    return np.where(t <= t_lock, CAP, M1 * J2 / (J1 + J2))
+    moment = np.where(t <= t_lock, CAP, M1 * J2 / (J1 + J2))
+    return t_lock, w_lock, {"J1": w1, "J2": w2}, moment
 
 
 def test_two_mass_closed_form_numbers() -> None:
-    t_lock, w_lock, _ = two_mass_closed_form(np.zeros(1))
+    t_lock, w_lock, _, _ = two_mass_closed_form(np.zeros(1), 50.0)
     assert t_lock == pytest.approx(100 / 175, rel=1e-15)  # 150 * 1.5 - 50 = 175
     assert w_lock == pytest.approx(150 * 4 / 7 / 2, rel=1e-15)
-    assert (t_lock, w_lock) == pytest.approx(ref.two_mass_closed_form(J1, J2, W1, M1, CAP))
+    t_lock, w_lock, _, _ = two_mass_closed_form(np.zeros(1), 0.0)
+    assert (t_lock, w_lock) == pytest.approx((100 / 225, 100 / 3), rel=1e-15)  # ω* = J1 W1/(J1+J2)
 
 
-def test_two_mass_hand_model_matches_closed_form() -> None:
+@pytest.mark.parametrize("M1", MOMENTS)
+def test_two_mass_hand_model_matches_closed_form(M1: float) -> None:
     grid = ref.output_grid(1.0, 1e-3)
-    h = ref.run(
-        ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL, moments=True
-    )
-    t_lock, _, want = two_mass_closed_form(grid)
+    model = ref.two_mass_clutch(J1, J2, W1, M1, CAP)
+    h = ref.run(model, grid, rtol=HAND_TOL, atol=HAND_TOL, moments=True)
+    t_lock, _, want, moment = two_mass_closed_form(grid, M1)
     assert_events(h.events, [(t_lock, "F1", "lock")])
     for k, w in want.items():
         np.testing.assert_allclose(h.omega[k], w, rtol=0, atol=1e-9 * np.max(np.abs(w)))
-    np.testing.assert_allclose(h.torque["F1"], two_mass_clutch_moment(grid), rtol=1e-12)
+    np.testing.assert_allclose(h.torque["F1"], moment, rtol=1e-12, atol=1e-12)
 
 
-def test_two_mass_clutch_engagement() -> None:
+@pytest.mark.parametrize("M1", MOMENTS)
+def test_two_mass_clutch_engagement(M1: float) -> None:
     grid = ref.output_grid(1.0, 1e-3)
-    r = vsdyn.simulate(
-        ref.two_mass_scheme(J1, J2, W1, M1, CAP),
-        output_interval=1e-3,
-        rtol=VSDYN_TOL,
-        atol=VSDYN_TOL,
-    )
-    t_lock, _, want = two_mass_closed_form(grid)
+    scheme = ref.two_mass_scheme(J1, J2, W1, M1, CAP)
+    r = vsdyn.simulate(scheme, output_interval=1e-3, rtol=VSDYN_TOL, atol=VSDYN_TOL)
+    t_lock, _, want, moment = two_mass_closed_form(grid, M1)
     assert_events(_events(r), [(t_lock, "F1", "lock")])
     assert_speeds(r, want, grid)
-    assert_torques(r, {"F1": two_mass_clutch_moment(grid)}, grid)
+    assert_torques(r, {"F1": moment}, grid)
     h = ref.run(ref.two_mass_clutch(J1, J2, W1, M1, CAP), grid, rtol=HAND_TOL, atol=HAND_TOL)
     assert_events(_events(r), h.events)
     assert_speeds(r, h.omega, grid)
