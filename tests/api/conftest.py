@@ -25,7 +25,11 @@ def make_client(tmp_path: Path) -> Iterator[Callable[..., TestClient]]:
     clients: list[TestClient] = []
 
     def make(**overrides: Any) -> TestClient:
-        values: dict[str, Any] = {"db_path": tmp_path / "vsdyn.sqlite3", "warmup": False}
+        values: dict[str, Any] = {
+            "db_path": tmp_path / "vsdyn.sqlite3",
+            "warmup": False,
+            "allowed_hosts": "testserver",  # the Host of FastAPI's TestClient
+        }
         values.update(overrides)
         client = TestClient(create_app(Settings(**values)))
         client.__enter__()

@@ -25,6 +25,7 @@ app = create_app(
         max_wall_time=1.0,
         max_t_end=20.0,
         max_output_points=5001,
+        allowed_hosts="testserver,localhost",
     )
 )
 schema = schemathesis.openapi.from_asgi("/openapi.json", app)

@@ -18,6 +18,7 @@ from vsdyn.api import errors
 from vsdyn.api.deps import CLUTCH_SCHEME
 from vsdyn.api.routes import analysis, examples, health, runs, schemes, simulate, stream
 from vsdyn.api.runner import Runner
+from vsdyn.api.security import SecurityMiddleware
 from vsdyn.api.settings import Settings
 from vsdyn.api.storage import Storage
 
@@ -144,6 +145,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (health, examples, analysis, simulate, stream, schemes, runs):
         app.include_router(module.router)
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_request_bytes)
+    # added last: the outermost, so that a refused request reaches nothing else
+    app.add_middleware(
+        SecurityMiddleware,
+        allowed_hosts=settings.host_allowlist(),
+        api_token=settings.api_token,
+    )
     _frontend(app, settings.static_dir)
     return app
 
@@ -164,7 +171,10 @@ def _frontend(app: FastAPI, static_dir: Path | None) -> None:
     def spa(path: str) -> Any:
         if path == "api" or path.startswith("api/"):
             raise HTTPException(404, f"no API route /{path}")
-        target = (root_dir / path).resolve()
-        if path and target.is_file() and target.is_relative_to(root_dir):
-            return FileResponse(target)
+        try:
+            target = (root_dir / path).resolve()
+            if path and target.is_file() and target.is_relative_to(root_dir):
+                return FileResponse(target)
+        except (ValueError, OSError):  # e.g. /%00 (embedded null byte), a name too long
+            raise HTTPException(404, "no such file") from None
         return FileResponse(root_dir / "index.html")

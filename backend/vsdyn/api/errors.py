@@ -14,8 +14,8 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import compile_path
 
 import vsdyn
-from vsdyn.api.runner import LimitExceeded
-from vsdyn.api.storage import NotFound, StaleVersion
+from vsdyn.api.runner import Busy, LimitExceeded
+from vsdyn.api.storage import NotFound, SchemeMismatch, StaleVersion
 from vsdyn.scheme import format_loc
 
 # answers documented on every route that takes a scheme
@@ -23,6 +23,7 @@ SCHEME_ERRORS: dict[int | str, dict[str, Any]] = {
     400: {"description": "The body could not be read (e.g. it is not UTF-8)"},
     413: {"description": "Request body over VSDYN_MAX_REQUEST_BYTES"},
     422: {"description": "Wrong shape (names the field), a limit passed, or an invalid scheme"},
+    503: {"description": "Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After"},
 }
 
 
@@ -79,6 +80,15 @@ async def _limit(request: Request, exc: Exception) -> JSONResponse:
     return error_response(422, str(exc))
 
 
+async def _busy(request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, Busy)
+    return error_response(503, exc.message, headers={"Retry-After": str(exc.retry_after)})
+
+
+async def _overflow(request: Request, exc: Exception) -> JSONResponse:
+    return error_response(422, f"a number is out of range: {exc}")
+
+
 async def _scheme_invalid(request: Request, exc: Exception) -> JSONResponse:
     diags = [d.to_dict() for d in getattr(exc, "diagnostics", [])]
     return error_response(422, str(exc), diagnostics=diags)
@@ -102,6 +112,10 @@ async def _stale(request: Request, exc: Exception) -> JSONResponse:
         409,
         f"stale version: the scheme was changed meanwhile, the stored version is {exc.current}",
     )
+
+
+async def _mismatch(request: Request, exc: Exception) -> JSONResponse:
+    return error_response(409, str(exc))
 
 
 async def _http(request: Request, exc: Exception) -> JSONResponse:
@@ -134,9 +148,12 @@ def allowed_methods(app: FastAPI, path: str) -> list[str]:
 def install(app: FastAPI) -> None:
     app.add_exception_handler(RequestValidationError, _validation)
     app.add_exception_handler(LimitExceeded, _limit)
+    app.add_exception_handler(Busy, _busy)
+    app.add_exception_handler(OverflowError, _overflow)
     app.add_exception_handler(vsdyn.SchemeInvalid, _scheme_invalid)
     app.add_exception_handler(vsdyn.SchemeError, _scheme_error)
     app.add_exception_handler(vsdyn.SimulationError, _simulation_error)
     app.add_exception_handler(NotFound, _not_found)
     app.add_exception_handler(StaleVersion, _stale)
+    app.add_exception_handler(SchemeMismatch, _mismatch)
     app.add_exception_handler(StarletteHTTPException, _http)

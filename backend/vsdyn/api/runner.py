@@ -8,11 +8,12 @@ the client cancelled or went away, or when the wall-time limit has passed.
 
 from __future__ import annotations
 
+import asyncio
 import math
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 import anyio
 import anyio.to_thread
@@ -23,6 +24,7 @@ from vsdyn.result import Result, StepInfo
 from vsdyn.scheme import Scheme
 
 StepHook = Callable[[StepInfo], bool | None]
+T = TypeVar("T")
 
 
 class LimitExceeded(ValueError):
@@ -34,9 +36,25 @@ class LimitExceeded(ValueError):
         self.message = message
 
 
+class Busy(Exception):
+    """Every slot is taken and the queue is full, or the wait was too long (503)."""
+
+    def __init__(self, message: str, retry_after: int) -> None:
+        super().__init__(message)
+        self.message = message
+        self.retry_after = retry_after
+
+
 def output_points(scheme: Scheme) -> int | None:
     """Number of output points a run makes, or None if the interval is not usable."""
-    return scheme.simulation.output_points()  # the validator reports unusable ones
+    try:
+        return scheme.simulation.output_points()  # the validator reports unusable ones
+    except (OverflowError, ValueError) as exc:  # e.g. output_interval = 5e-324
+        raise LimitExceeded(
+            "simulation.output_interval",
+            f"t_end / output_interval cannot be counted ({exc}); it must give at most "
+            f"the VSDYN_MAX_OUTPUT_POINTS limit of output points",
+        ) from exc
 
 
 def check_limits(scheme: Scheme, settings: Settings) -> None:
@@ -48,6 +66,21 @@ def check_limits(scheme: Scheme, settings: Settings) -> None:
     ):
         if count > limit:
             raise LimitExceeded(path, f"{count} {path} exceed the limit of {limit} ({env})")
+    total = 0
+    for i, device in enumerate(scheme.devices):
+        n = len(device.links)
+        total += n
+        if n > settings.max_links_per_device:
+            raise LimitExceeded(
+                f"devices[{i}].links",
+                f"{n} links exceed the limit of {settings.max_links_per_device} per device "
+                "(VSDYN_MAX_LINKS_PER_DEVICE)",
+            )
+    if total > settings.max_links:
+        raise LimitExceeded(
+            "devices",
+            f"{total} links in all exceed the limit of {settings.max_links} (VSDYN_MAX_LINKS)",
+        )
     t_end = scheme.simulation.t_end
     if not t_end <= settings.max_t_end:
         raise LimitExceeded(
@@ -66,6 +99,39 @@ def check_limits(scheme: Scheme, settings: Settings) -> None:
         )
 
 
+def check_result_size(scheme: Scheme, series: int, settings: Settings) -> None:
+    """Refuse a run whose result would hold more than VSDYN_MAX_RESULT_VALUES numbers."""
+    points = output_points(scheme) or 0
+    values = points * (series + 1)
+    if values > settings.max_result_values:
+        raise LimitExceeded(
+            "simulation.output_interval",
+            f"the result would hold {points} output points x {series + 1} columns = {values} "
+            f"numbers, more than the limit of {settings.max_result_values} "
+            "(VSDYN_MAX_RESULT_VALUES): raise output_interval or shorten t_end",
+        )
+
+
+def guarded(fn: Callable[..., T], *args: Any) -> T:
+    """``fn(*args)`` with an OverflowError or a plain ValueError of the pre-solver work (not
+    the core's SchemeError) turned into a 422 :class:`LimitExceeded`."""
+    try:
+        return fn(*args)
+    except vsdyn.SchemeError:
+        raise
+    except (OverflowError, ValueError, ZeroDivisionError) as exc:
+        raise LimitExceeded("(scheme)", f"a value is out of range: {exc}") from exc
+
+
+def prepare(scheme: Scheme) -> list[str]:
+    """Validate (SchemeInvalid with every error) and give the result's series names."""
+    diags = vsdyn.validate(scheme)
+    errors = [d for d in diags if d.severity == "error"]
+    if errors:
+        raise vsdyn.SchemeInvalid(errors)
+    return vsdyn.series_names(scheme)
+
+
 def clean_json(x: Any) -> Any:
     """Replace non-finite floats (not valid JSON) by None, recursively."""
     if isinstance(x, float):
@@ -80,12 +146,17 @@ def clean_json(x: Any) -> Any:
 
 
 class Runner:
-    """Runs simulations for one app: a bounded number at once, each under the wall-time limit."""
+    """Runs simulations for one app: a bounded number at once, each under the wall-time limit,
+    with a bounded queue; and the checks before them (validation, SRM, gear table) in their
+    own bounded pool of threads, each under a time budget."""
 
     def __init__(self, settings: Settings) -> None:
         self.settings = settings
         self._limiter: anyio.CapacityLimiter | None = None
+        self._check_limiter: anyio.CapacityLimiter | None = None
         self.active = 0
+        self.checking = 0  # check threads that are running (abandoned ones included)
+        self.waiting = {"runs": 0, "checks": 0}
         self._lock = threading.Lock()
 
     @property
@@ -94,13 +165,109 @@ class Runner:
             self._limiter = anyio.CapacityLimiter(max(1, self.settings.max_concurrent_runs))
         return self._limiter
 
+    @property
+    def check_limiter(self) -> anyio.CapacityLimiter:
+        if self._check_limiter is None:
+            self._check_limiter = anyio.CapacityLimiter(max(1, self.settings.max_concurrent_checks))
+        return self._check_limiter
+
+    async def _acquire(self, limiter: anyio.CapacityLimiter, token: object, kind: str) -> None:
+        """Take a slot, or wait in a bounded queue for at most VSDYN_QUEUE_TIMEOUT."""
+        try:
+            limiter.acquire_on_behalf_of_nowait(token)
+            return
+        except anyio.WouldBlock:
+            pass
+        s = self.settings
+        max_waiting, env = (
+            (s.max_queued_runs, "VSDYN_MAX_QUEUED_RUNS")
+            if kind == "runs"
+            else (s.max_queued_checks, "VSDYN_MAX_QUEUED_CHECKS")
+        )
+        retry = max(1, math.ceil(min(s.queue_timeout, 5.0)))
+        if self.waiting[kind] >= max_waiting:
+            raise Busy(
+                f"busy: every slot is taken and {self.waiting[kind]} requests already wait for "
+                f"{kind} (the limit of {env}); retry later",
+                retry,
+            )
+        self.waiting[kind] += 1
+        try:
+            with anyio.fail_after(s.queue_timeout):
+                await limiter.acquire_on_behalf_of(token)
+        except TimeoutError:
+            raise Busy(
+                f"busy: no slot for {kind} within {s.queue_timeout:g} s (VSDYN_QUEUE_TIMEOUT); "
+                "retry later",
+                retry,
+            ) from None
+        finally:
+            self.waiting[kind] -= 1
+
+    async def check(self, what: str, fn: Callable[..., T], *args: Any) -> T:
+        """Run the pre-solver work ``fn(*args)`` in a thread, at most
+        VSDYN_MAX_CONCURRENT_CHECKS at once, answering within VSDYN_MAX_CHECK_TIME.
+
+        Python cannot stop a thread: past the budget the request is answered with 422 and the
+        thread is abandoned, but it keeps its slot until it ends, so the CPU spent on checks
+        stays bounded by the number of slots."""
+        budget = self.settings.max_check_time
+        t0 = time.monotonic()
+        limiter = self.check_limiter
+        token = object()
+        await self._acquire(limiter, token, "checks")
+        loop = asyncio.get_running_loop()
+        state = ["pending"]  # -> "running" in the thread, or "abandoned" before it started
+        lock = threading.Lock()
+
+        def release() -> None:
+            limiter.release_on_behalf_of(token)
+
+        def work() -> T:
+            with lock:
+                if state[0] == "abandoned":
+                    raise TimeoutError
+                state[0] = "running"
+            with self._lock:
+                self.checking += 1
+            try:
+                return fn(*args)
+            finally:
+                with self._lock:
+                    self.checking -= 1
+                try:
+                    loop.call_soon_threadsafe(release)
+                except RuntimeError:  # the loop is closed: nothing waits any more
+                    pass
+
+        remaining = budget - (time.monotonic() - t0)
+        try:
+            with anyio.fail_after(max(remaining, 0.001)):
+                return await anyio.to_thread.run_sync(work, abandon_on_cancel=True)
+        except TimeoutError:
+            with lock:
+                never_started = state[0] == "pending"
+                state[0] = "abandoned" if never_started else state[0]
+            if never_started:
+                release()
+            raise LimitExceeded(
+                "(scheme)",
+                f"{what} took longer than the budget of {budget:g} s (VSDYN_MAX_CHECK_TIME): "
+                "make the scheme smaller",
+            ) from None
+
     def run_sync(
-        self, scheme: Scheme, on_step: StepHook | None = None, stop: threading.Event | None = None
+        self,
+        scheme: Scheme,
+        on_step: StepHook | None = None,
+        stop: threading.Event | None = None,
+        spent: float = 0.0,
     ) -> Result:
         """Run in the calling thread (a worker). Raises the core's SchemeInvalid and
-        SimulationError as they come."""
+        SimulationError as they come. ``spent``: seconds already used by the checks of this
+        request, counted against the wall-time limit."""
         limit = self.settings.max_wall_time
-        deadline = time.monotonic() + limit
+        deadline = time.monotonic() + limit - spent
         why: list[str] = []
 
         def callback(info: StepInfo) -> bool | None:
@@ -130,9 +297,17 @@ class Runner:
         return result
 
     async def run(
-        self, scheme: Scheme, on_step: StepHook | None = None, stop: threading.Event | None = None
+        self,
+        scheme: Scheme,
+        on_step: StepHook | None = None,
+        stop: threading.Event | None = None,
+        spent: float = 0.0,
     ) -> Result:
-        """Run in a worker thread; waits for a free slot first."""
-        return await anyio.to_thread.run_sync(
-            self.run_sync, scheme, on_step, stop, limiter=self.limiter
-        )
+        """Run in a worker thread; waits for a free slot first (bounded queue, else Busy).
+        The slot is held until the solver thread has returned."""
+        token = object()
+        await self._acquire(self.limiter, token, "runs")
+        try:
+            return await anyio.to_thread.run_sync(self.run_sync, scheme, on_step, stop, spent)
+        finally:
+            self.limiter.release_on_behalf_of(token)

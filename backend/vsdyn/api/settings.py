@@ -42,6 +42,61 @@ class Settings(BaseSettings):
     warmup: bool = Field(
         True, description="Run a tiny simulation at start-up so the first request is fast"
     )
+    # --- bounded work ----------------------------------------------------------------
+    max_links_per_device: int = Field(3, description="Most links of one device (422 above)")
+    max_links: int = Field(3000, description="Most links of all devices together (422 above)")
+    max_json_depth: int = Field(32, description="Deepest nesting of arrays/objects in a body")
+    max_result_values: int = Field(
+        5_000_000,
+        description="Most numbers in one result: output points x (series + 1); 422 above",
+    )
+    max_concurrent_checks: int = Field(
+        2, description="Validation / SRM / gear-table computations at once (own threads)"
+    )
+    max_check_time: float = Field(
+        10.0, description="Time budget of the checks before a run or for /api/validate (s)"
+    )
+    max_queued_runs: int = Field(
+        8, description="Requests that may wait for a solver slot; more get 503 + Retry-After"
+    )
+    max_queued_checks: int = Field(
+        16, description="Requests that may wait for a check slot; more get 503 + Retry-After"
+    )
+    queue_timeout: float = Field(
+        30.0, description="Longest wait for a solver or check slot (s), then 503 + Retry-After"
+    )
+    ws_send_timeout: float = Field(
+        10.0,
+        description="WebSocket: a client that reads nothing for this long is disconnected (s)",
+    )
+    # --- who may talk to it ----------------------------------------------------------
+    allowed_hosts: str = Field(
+        "",
+        description="More Host names to accept (comma-separated) besides localhost, "
+        "127.0.0.1, ::1 and the bind address; '*' accepts any",
+    )
+    api_token: str | None = Field(
+        None,
+        description="Bearer token required on every route and the WebSocket; needed to "
+        "bind a non-loopback address",
+    )
+    header_timeout: float = Field(
+        10.0, description="uvicorn: time to send a request's headers (s), then closed"
+    )
+    keep_alive_timeout: float = Field(5.0, description="uvicorn: idle keep-alive (s)")
+    max_header_bytes: int = Field(
+        16384, description="uvicorn/h11: largest request head (431/400 above)"
+    )
+    max_connections: int | None = Field(
+        200, description="uvicorn limit_concurrency: connections at once (503 above)"
+    )
+
+    def host_allowlist(self) -> set[str]:
+        """Host names (no port) accepted in Host and Origin headers."""
+        names = {"localhost", "127.0.0.1", "::1", self.host.strip("[]").lower()}
+        names.update(h.strip().strip("[]").lower() for h in self.allowed_hosts.split(","))
+        names.discard("")
+        return names
 
     def database_path(self) -> Path:
         if self.db_path is not None:

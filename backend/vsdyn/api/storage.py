@@ -89,6 +89,15 @@ class StoredScheme:
 
 
 @dataclass
+class SchemeItem:
+    id: int
+    name: str
+    version: int
+    created: datetime
+    updated: datetime
+
+
+@dataclass
 class StoredRun:
     id: int
     scheme_id: int
@@ -107,6 +116,24 @@ class StaleVersion(Exception):
     def __init__(self, current: int) -> None:
         super().__init__(f"stale version: the stored version is {current}")
         self.current = current
+
+
+class SchemeMismatch(Exception):
+    """A run was to be stored under a scheme whose stored version is not the body run (409)."""
+
+    def __init__(self, scheme_id: int, version: int, changed: bool = False) -> None:
+        self.scheme_id = scheme_id
+        self.version = version
+        what = "changed to" if changed else "is not the body of"
+        super().__init__(
+            f"scheme_id={scheme_id}: the scheme sent {what} the stored version {version} of "
+            f"scheme {scheme_id}; save it first (PUT /api/schemes/{scheme_id}) or leave out "
+            "scheme_id to run it without storing the run"
+        )
+
+
+def _canonical(scheme: dict[str, Any]) -> Any:
+    return json.loads(json.dumps(scheme, ensure_ascii=False))
 
 
 def _now() -> datetime:
@@ -206,6 +233,20 @@ class Storage:
             rows = s.scalars(select(SchemeRow).order_by(SchemeRow.id)).all()
             return [_scheme(r) for r in rows]
 
+    def list_scheme_items(self) -> list[SchemeItem]:
+        """The saved schemes without their JSON: only the listed columns are read."""
+        with self._tx() as s:
+            rows = s.execute(
+                select(
+                    SchemeRow.id,
+                    SchemeRow.name,
+                    SchemeRow.version,
+                    SchemeRow.created,
+                    SchemeRow.updated,
+                ).order_by(SchemeRow.id)
+            ).all()
+            return [SchemeItem(r.id, r.name, r.version, r.created, r.updated) for r in rows]
+
     def get_scheme(self, scheme_id: int) -> StoredScheme:
         with self._tx() as s:
             row = s.get(SchemeRow, scheme_id)
@@ -253,12 +294,28 @@ class Storage:
 
     # --- runs ------------------------------------------------------------------------
 
-    def add_run(self, scheme_id: int, result: dict[str, Any]) -> StoredRun:
-        """Store a run of scheme ``scheme_id``; ``result`` is ``Result.to_dict()``."""
+    def matching_version(self, scheme_id: int, scheme: dict[str, Any]) -> int:
+        """The stored version of scheme ``scheme_id`` if its JSON equals ``scheme``; raises
+        NotFound or :class:`SchemeMismatch`."""
+        with self._tx() as s:
+            row = s.get(SchemeRow, scheme_id)
+            if row is None:
+                raise NotFound(f"no scheme with id {scheme_id}")
+            if json.loads(row.scheme_json) != _canonical(scheme):
+                raise SchemeMismatch(scheme_id, row.version)
+            return row.version
+
+    def add_run(
+        self, scheme_id: int, result: dict[str, Any], version: int | None = None
+    ) -> StoredRun:
+        """Store a run of scheme ``scheme_id``; ``result`` is ``Result.to_dict()``. With
+        ``version``, only if that is still the stored version (else :class:`SchemeMismatch`)."""
         with self._tx() as s:
             srow = s.get(SchemeRow, scheme_id)
             if srow is None:
                 raise NotFound(f"no scheme with id {scheme_id}")
+            if version is not None and srow.version != version:
+                raise SchemeMismatch(scheme_id, srow.version, changed=True)
             row = RunRow(
                 scheme_id=scheme_id,
                 scheme_version=srow.version,

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Depends, HTTPException
 
 import vsdyn
-from vsdyn.api.deps import example_scheme, get_settings, scheme_examples
+from vsdyn.api.deps import example_scheme, get_runner, get_settings, scheme_examples
 from vsdyn.api.errors import SCHEME_ERRORS
 from vsdyn.api.models import (
     DiagnosticModel,
@@ -17,11 +17,14 @@ from vsdyn.api.models import (
     SRMModel,
     ValidationReport,
 )
-from vsdyn.api.runner import check_limits, clean_json
+from vsdyn.api.runner import Runner, check_limits, clean_json, guarded
 from vsdyn.api.settings import Settings
+from vsdyn.api.strict import StrictRoute
 from vsdyn.scheme import Scheme
 
-router = APIRouter(tags=["analysis"])
+router = APIRouter(tags=["analysis"], route_class=StrictRoute)
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+RunnerDep = Annotated[Runner, Depends(get_runner)]
 
 SchemeBody = Annotated[Scheme, Body(openapi_examples=scheme_examples())]
 ERRORS: dict[int | str, dict[str, Any]] = {
@@ -35,9 +38,9 @@ ERRORS: dict[int | str, dict[str, Any]] = {
     summary="Check a scheme; an invalid scheme is a valid request (200 with diagnostics)",
     responses=ERRORS,
 )
-def validate(scheme: SchemeBody, settings: Annotated[Settings, Depends(get_settings)]) -> Any:
+async def validate(scheme: SchemeBody, settings: SettingsDep, runner: RunnerDep) -> Any:
     check_limits(scheme, settings)
-    diags = vsdyn.validate(scheme)
+    diags = await runner.check("validation", guarded, vsdyn.validate, scheme)
     return ValidationReport(
         valid=not any(d.severity == "error" for d in diags),
         diagnostics=[DiagnosticModel(**d.to_dict()) for d in diags],
@@ -50,10 +53,10 @@ def validate(scheme: SchemeBody, settings: Annotated[Settings, Depends(get_setti
     summary="The structure-distribution matrix A and a_ik, labelled, in the solver's order",
     responses=ERRORS,
 )
-def srm(scheme: SchemeBody, settings: Annotated[Settings, Depends(get_settings)]) -> Any:
+async def srm(scheme: SchemeBody, settings: SettingsDep, runner: RunnerDep) -> Any:
     check_limits(scheme, settings)
     # raises SchemeInvalid (-> 422 with the diagnostics) for an invalid scheme
-    return vsdyn.srm(scheme).to_dict()
+    return await runner.check("the SRM", lambda: clean_json(guarded(vsdyn.srm, scheme).to_dict()))
 
 
 def _gears_example() -> tuple[str, dict[str, Any]]:
@@ -76,18 +79,23 @@ _gear_name, GEARS_EXAMPLE = _gears_example()
     summary="The gear table between an input and an output mass",
     responses={**ERRORS, 501: {"model": ErrorBody, "description": "Not available yet"}},
 )
-def gears(
+async def gears(
     body: Annotated[GearsRequest, Body(openapi_examples={_gear_name: {"value": GEARS_EXAMPLE}})],
-    settings: Annotated[Settings, Depends(get_settings)],
+    settings: SettingsDep,
+    runner: RunnerDep,
 ) -> Any:
     check_limits(body.scheme, settings)
     gear_table = getattr(vsdyn, "gear_table", None)
     if gear_table is None:
         raise HTTPException(501, "the gear table is not available in this version of vsdyn")
-    try:
-        table = gear_table(body.scheme, body.input, body.output)
-    except vsdyn.SchemeError:
-        raise  # 422, with the diagnostics if the scheme is invalid
-    except ValueError as exc:  # e.g. an unknown input or output mass
-        raise HTTPException(422, str(exc)) from exc
-    return clean_json(table.to_dict())
+
+    def compute() -> Any:
+        try:
+            table = gear_table(body.scheme, body.input, body.output)
+        except vsdyn.SchemeError:
+            raise  # 422, with the diagnostics if the scheme is invalid
+        except ValueError as exc:  # e.g. an unknown input or output mass
+            raise HTTPException(422, str(exc)) from exc
+        return clean_json(table.to_dict())
+
+    return await runner.check("the gear table", guarded, compute)

@@ -11,5 +11,6 @@ router = APIRouter(tags=["service"])
 
 
 @router.get("/api/health", response_model=Health, summary="Liveness and version")
-def health() -> Health:
+async def health() -> Health:
+    # async: answered on the event loop, never behind busy worker threads
     return Health(status="ok", version=vsdyn.__version__)

@@ -20,9 +20,10 @@ from vsdyn.api.models import (
 from vsdyn.api.runner import check_limits
 from vsdyn.api.settings import Settings
 from vsdyn.api.storage import Storage, StoredRun, StoredScheme
+from vsdyn.api.strict import StrictRoute
 
 IdPath = Annotated[int, Path(ge=1, le=MAX_ID, description="Id")]
-router = APIRouter(tags=["schemes"])
+router = APIRouter(tags=["schemes"], route_class=StrictRoute)
 
 _name, _scheme = example_scheme()
 NOT_FOUND: dict[int | str, dict[str, Any]] = {
@@ -91,7 +92,7 @@ def list_schemes(storage: StorageDep) -> list[SchemeListItem]:
         SchemeListItem(
             id=s.id, name=s.name, version=s.version, created=s.created, updated=s.updated
         )
-        for s in storage.list_schemes()
+        for s in storage.list_scheme_items()
     ]
 
 

@@ -2,24 +2,34 @@
 
 from __future__ import annotations
 
+import json
 import threading
+import time
 from typing import Annotated, Any
 
 import anyio
 from fastapi import APIRouter, Body, Depends, Query, Request
-from fastapi.responses import JSONResponse
+from fastapi.responses import Response
 from starlette.concurrency import run_in_threadpool
 
 from vsdyn.api.deps import get_runner, get_settings, get_storage, scheme_examples
 from vsdyn.api.errors import SCHEME_ERRORS
 from vsdyn.api.models import MAX_ID, ErrorBody, SimulationResult
-from vsdyn.api.runner import Runner, check_limits, clean_json
+from vsdyn.api.runner import (
+    Runner,
+    check_limits,
+    check_result_size,
+    clean_json,
+    guarded,
+    prepare,
+)
 from vsdyn.api.settings import Settings
-from vsdyn.api.storage import NotFound, Storage
+from vsdyn.api.storage import SchemeMismatch, Storage
+from vsdyn.api.strict import StrictRoute
 from vsdyn.result import Result
 from vsdyn.scheme import Scheme
 
-router = APIRouter(tags=["simulation"])
+router = APIRouter(tags=["simulation"], route_class=StrictRoute)
 
 
 def result_data(result: Result) -> dict[str, Any]:
@@ -38,11 +48,14 @@ def result_data(result: Result) -> dict[str, Any]:
     description=(
         "Runs in a worker thread, at most VSDYN_MAX_CONCURRENT_RUNS at once. A run past "
         "VSDYN_MAX_WALL_TIME is stopped and answered with status 'stopped' and a message. "
-        "With `scheme_id` the run is stored under that saved scheme and `run_id` is set."
+        "With `scheme_id` the run is stored under that saved scheme and `run_id` is set; "
+        "the body must then equal the scheme's stored version (else 409). A result of more "
+        "than VSDYN_MAX_RESULT_VALUES numbers is refused before the run (422)."
     ),
     responses={
         **{k: {**v, "model": ErrorBody} for k, v in SCHEME_ERRORS.items()},
         404: {"model": ErrorBody, "description": "scheme_id names no saved scheme"},
+        409: {"model": ErrorBody, "description": "The body is not scheme_id's stored version"},
     },
 )
 async def simulate(
@@ -55,9 +68,14 @@ async def simulate(
         int | None, Query(ge=1, le=MAX_ID, description="Store the run under this saved scheme")
     ] = None,
 ) -> Any:
+    started = time.monotonic()
     check_limits(scheme, settings)
-    if scheme_id is not None and not await run_in_threadpool(storage.scheme_exists, scheme_id):
-        raise NotFound(f"no scheme with id {scheme_id}")
+    version: int | None = None
+    if scheme_id is not None:
+        version = await run_in_threadpool(storage.matching_version, scheme_id, scheme.to_dict())
+    names = await runner.check("validation", guarded, prepare, scheme)
+    check_result_size(scheme, len(names), settings)
+    spent = time.monotonic() - started
 
     stop = threading.Event()  # set when the client goes away: the solver stops at its next step
     done = anyio.Event()
@@ -75,7 +93,7 @@ async def simulate(
     async with anyio.create_task_group() as tg:
         tg.start_soon(watch_disconnect)
         try:
-            result = await runner.run(scheme, stop=stop)
+            result = await runner.run(scheme, stop=stop, spent=spent)
         except Exception as exc:  # re-raised below, outside the task group's ExceptionGroup
             failure = exc
         finally:
@@ -84,12 +102,22 @@ async def simulate(
         raise failure
     assert result is not None
 
-    data = result_data(result)
+    data = await run_in_threadpool(result_data, result)
     if scheme_id is not None:
+        note = ""
         try:
-            run = await run_in_threadpool(storage.add_run, scheme_id, data)
+            run = await run_in_threadpool(storage.add_run, scheme_id, data, version)
             data = {**data, "run_id": run.id}
         except LookupError:  # the scheme was deleted while the run went on: keep the result
             note = f"not stored: scheme {scheme_id} was deleted"
+        except SchemeMismatch as exc:  # saved again while the run went on
+            note = f"not stored: {exc}"
+        if note:
             data = {**data, "message": f"{data['message']}; {note}" if data["message"] else note}
-    return JSONResponse(data)
+    # encoded in a worker thread: a large result must not hold up the event loop
+    body = await run_in_threadpool(encode_json, data)
+    return Response(body, media_type="application/json")
+
+
+def encode_json(data: Any) -> bytes:
+    return json.dumps(data, allow_nan=False, separators=(",", ":")).encode("utf-8")

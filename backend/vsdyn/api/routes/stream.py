@@ -31,7 +31,9 @@ import vsdyn
 from vsdyn.api.deps import runner_of, settings_of, storage_of
 from vsdyn.api.models import MAX_ID
 from vsdyn.api.routes.simulate import result_data
-from vsdyn.api.runner import LimitExceeded, check_limits
+from vsdyn.api.runner import Busy, LimitExceeded, check_limits, check_result_size, guarded, prepare
+from vsdyn.api.storage import NotFound, SchemeMismatch
+from vsdyn.api.strict import JSONRejected, format_path, strict_loads
 from vsdyn.result import StepInfo
 from vsdyn.scheme import Scheme, validation_messages
 
@@ -64,9 +66,12 @@ class _Batcher:
     """Runs in the solver's thread: collects rows and sends a message at most every
     ``interval`` seconds (the first at once), with events and progress in between."""
 
-    def __init__(self, out: MemoryObjectSendStream[Message], interval: float) -> None:
+    def __init__(
+        self, out: MemoryObjectSendStream[Message], interval: float, timeout: float
+    ) -> None:
         self.out = out
         self.interval = interval
+        self.timeout = timeout
         self.times: list[np.ndarray[Any, Any]] = []
         self.rows: list[np.ndarray[Any, Any]] = []
         self.last_send: float | None = None
@@ -74,12 +79,21 @@ class _Batcher:
         self.t_end = 0.0
         self.broken = False
 
+    async def _send(self, msg: Message) -> None:
+        with anyio.fail_after(self.timeout):
+            await self.out.send(msg)
+
     def _push(self, msg: Message) -> None:
         # blocks while the queue to the client is full: the solver runs no further ahead
-        # of the client than QUEUE_MESSAGES, so a cancel takes effect at once
+        # of the client than QUEUE_MESSAGES, so a cancel takes effect at once; but never
+        # longer than VSDYN_WS_SEND_TIMEOUT: a client that reads nothing loses its run
+        if self.broken:
+            return
         try:
-            anyio.from_thread.run(self.out.send, msg)
-        except (anyio.BrokenResourceError, anyio.ClosedResourceError):
+            anyio.from_thread.run(self._send, msg)
+        except (anyio.BrokenResourceError, anyio.ClosedResourceError, TimeoutError):
+            self.broken = True
+        except RuntimeError:  # the event loop is gone (shutdown)
             self.broken = True
 
     def pending_messages(self) -> list[Message]:
@@ -122,18 +136,24 @@ class _Batcher:
         return False if self.broken else None
 
 
-def _parse_first(text: str, max_bytes: int) -> tuple[Scheme, int | None]:
-    size = len(text.encode("utf-8"))
+def _parse_first(data: str | bytes, max_bytes: int, max_depth: int) -> tuple[Scheme, int | None]:
+    size = len(data.encode("utf-8", "surrogatepass")) if isinstance(data, str) else len(data)
     if size > max_bytes:
         raise _BadRequest(
             f"message of {size} bytes exceeds the limit of {max_bytes} bytes "
             "(VSDYN_MAX_REQUEST_BYTES)"
         )
     try:
-        msg = json.loads(text)
+        msg = strict_loads(data, max_depth)
     except json.JSONDecodeError as exc:
         raise _BadRequest(
             f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from exc
+    except JSONRejected as exc:
+        path = format_path(exc.path)
+        raise _BadRequest(
+            f"{path}: {exc.message}",
+            [{"path": path, "device": None, "message": exc.message, "severity": "error"}],
         ) from exc
     if not isinstance(msg, dict) or "scheme" not in msg:
         raise _BadRequest('the first message must be {"scheme": {...}, "scheme_id": optional}')
@@ -144,6 +164,8 @@ def _parse_first(text: str, max_bytes: int) -> tuple[Scheme, int | None]:
         raise _BadRequest("scheme_id: must be a positive integer or null")
     try:
         scheme = Scheme.model_validate(msg["scheme"])
+    except RecursionError as exc:
+        raise _BadRequest("scheme: nested too deeply (VSDYN_MAX_JSON_DEPTH)") from exc
     except ValidationError as exc:
         diags = [
             {"path": p, "device": None, "message": m, "severity": "error"}
@@ -159,9 +181,15 @@ async def simulate_ws(ws: WebSocket) -> None:
     await ws.accept()
 
     async def send(msg: Message) -> bool:
+        """Send, within VSDYN_WS_SEND_TIMEOUT; a client that does not read loses its
+        connection (the transport is aborted), and its run stops."""
         try:
-            await ws.send_text(json.dumps(msg, allow_nan=False))
+            with anyio.fail_after(settings.ws_send_timeout):
+                await ws.send_text(json.dumps(msg, allow_nan=False))
             return True
+        except TimeoutError:
+            _abort(ws)
+            return False
         except Exception:  # the client went away
             return False
 
@@ -169,31 +197,39 @@ async def simulate_ws(ws: WebSocket) -> None:
         await send({"type": "error", "message": message, "diagnostics": diagnostics or []})
         await _close(ws, 1008)
 
+    started = time.monotonic()
     first = await ws.receive()
     if first["type"] == "websocket.disconnect":
         return
-    text = first.get("text")
-    if text is None:
-        raw = first.get("bytes") or b""
-        text = raw.decode("utf-8", "replace")
+    data: str | bytes | None = first.get("text")
+    if data is None:
+        data = first.get("bytes") or b""
+    version: int | None = None
     try:
-        scheme, scheme_id = _parse_first(text, settings.max_request_bytes)
+        scheme, scheme_id = _parse_first(data, settings.max_request_bytes, settings.max_json_depth)
         check_limits(scheme, settings)
-        diags = await anyio.to_thread.run_sync(vsdyn.validate, scheme)
-        if any(d.severity == "error" for d in diags):
-            errors = [d for d in diags if d.severity == "error"]
-            raise _BadRequest(str(vsdyn.SchemeInvalid(errors)), [d.to_dict() for d in diags])
-        if scheme_id is not None and not await anyio.to_thread.run_sync(
-            storage.scheme_exists, scheme_id
-        ):
-            raise _BadRequest(f"scheme_id: no scheme with id {scheme_id}")
-        names = vsdyn.series_names(scheme)
+        if scheme_id is not None:
+            version = await anyio.to_thread.run_sync(
+                storage.matching_version, scheme_id, scheme.to_dict()
+            )
+        names = await runner.check("validation", guarded, prepare, scheme)
+        check_result_size(scheme, len(names), settings)
     except _BadRequest as exc:
         await fail(exc.message, exc.diagnostics)
         return
-    except (LimitExceeded, vsdyn.SchemeError) as exc:
+    except vsdyn.SchemeInvalid as exc:
+        await fail(str(exc), _diags(exc))
+        return
+    except NotFound as exc:
+        await fail(f"scheme_id: {exc}")
+        return
+    except Busy as exc:
+        await fail(f"{exc.message} (retry after {exc.retry_after} s)")
+        return
+    except (LimitExceeded, vsdyn.SchemeError, SchemeMismatch, OverflowError, ValueError) as exc:
         await fail(str(exc))
         return
+    spent = time.monotonic() - started
 
     if not await send({"type": "header", "series": names, "t_end": scheme.simulation.t_end}):
         return
@@ -202,7 +238,7 @@ async def simulate_ws(ws: WebSocket) -> None:
     inbox: MemoryObjectReceiveStream[Message]
     out, inbox = anyio.create_memory_object_stream[Message](QUEUE_MESSAGES)
     stop = threading.Event()
-    batcher = _Batcher(out, settings.stream_interval)
+    batcher = _Batcher(out, settings.stream_interval, settings.ws_send_timeout)
     recv_scope = anyio.CancelScope()
 
     async def receiver() -> None:
@@ -222,7 +258,7 @@ async def simulate_ws(ws: WebSocket) -> None:
     async def producer() -> None:
         final: Message
         try:
-            result = await runner.run(scheme, on_step=batcher.on_step, stop=stop)
+            result = await runner.run(scheme, on_step=batcher.on_step, stop=stop, spent=spent)
             data = result_data(result)
             final = {
                 "type": "summary",
@@ -232,13 +268,16 @@ async def simulate_ws(ws: WebSocket) -> None:
                 "events": data["events"],
             }
             if scheme_id is not None:
+                note = ""
                 try:
-                    run = await anyio.to_thread.run_sync(storage.add_run, scheme_id, data)
+                    run = await anyio.to_thread.run_sync(storage.add_run, scheme_id, data, version)
                     final["run_id"] = run.id
                 except LookupError:
-                    final["message"] = (final["message"] + "; " if final["message"] else "") + (
-                        f"not stored: scheme {scheme_id} was deleted"
-                    )
+                    note = f"not stored: scheme {scheme_id} was deleted"
+                except SchemeMismatch as exc:
+                    note = f"not stored: {exc}"
+                if note:
+                    final["message"] = (final["message"] + "; " if final["message"] else "") + note
             msgs = batcher.pending_messages() + [final]
         except vsdyn.SchemeInvalid as exc:
             msgs = [{"type": "error", "message": str(exc), "diagnostics": _diags(exc)}]
@@ -246,6 +285,8 @@ async def simulate_ws(ws: WebSocket) -> None:
             msgs = [
                 {"type": "error", "message": f"the simulation failed: {exc}", "diagnostics": []}
             ]
+        except Busy as exc:
+            msgs = [{"type": "error", "message": exc.message, "diagnostics": []}]
         try:
             for m in msgs:
                 await out.send(m)
@@ -269,6 +310,18 @@ async def simulate_ws(ws: WebSocket) -> None:
         recv_scope.cancel()
     if ok:
         await _close(ws, 1000)
+
+
+def _abort(ws: WebSocket) -> None:
+    """Drop the connection at once, without a closing handshake that a client that reads
+    nothing would never complete. Needs the server's transport (uvicorn); elsewhere the
+    connection is closed when the handler returns."""
+    raw = ws.scope.get("vsdyn.raw_send")  # the server's own send (SecurityMiddleware)
+    protocol = getattr(raw, "__self__", None)  # uvicorn's protocol object
+    transport = getattr(protocol, "transport", None)
+    abort = getattr(transport, "abort", None)
+    if callable(abort):
+        abort()
 
 
 def _diags(exc: Exception) -> list[dict[str, Any]]:
