@@ -65,3 +65,11 @@ def long_run() -> dict[str, Any]:
         ],
         "simulation": {"t_end": 1000.0, "output_interval": 0.01, "max_step": 1e-5},
     }
+
+
+def chatty_run(t_end: float = 2000.0, interval: float = 0.01) -> dict[str, Any]:
+    """A lightly damped oscillator with a dense output grid: the solver makes rows far
+    faster than a client that does not read can take them."""
+    s = long_run()
+    s["simulation"] = {"t_end": t_end, "output_interval": interval}
+    return s

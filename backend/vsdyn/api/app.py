@@ -15,6 +15,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 import vsdyn
 from vsdyn.api import errors
+from vsdyn.api.checks import shared_pool
 from vsdyn.api.deps import CLUTCH_SCHEME
 from vsdyn.api.routes import analysis, examples, health, runs, schemes, simulate, stream
 from vsdyn.api.runner import Runner
@@ -127,6 +128,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         if settings.warmup:
             threading.Thread(target=_warmup, name="vsdyn-warmup", daemon=True).start()
+            if settings.check_workers == "process":
+                pool = shared_pool(max(1, settings.max_concurrent_checks))
+                threading.Thread(target=pool.warm, name="vsdyn-check-warmup", daemon=True).start()
         try:
             yield
         finally:

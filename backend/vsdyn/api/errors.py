@@ -14,7 +14,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import compile_path
 
 import vsdyn
-from vsdyn.api.runner import Busy, LimitExceeded
+from vsdyn.api.runner import Busy, CheckFailed, LimitExceeded
 from vsdyn.api.storage import NotFound, SchemeMismatch, StaleVersion
 from vsdyn.scheme import format_loc
 
@@ -149,6 +149,7 @@ def install(app: FastAPI) -> None:
     app.add_exception_handler(RequestValidationError, _validation)
     app.add_exception_handler(LimitExceeded, _limit)
     app.add_exception_handler(Busy, _busy)
+    app.add_exception_handler(CheckFailed, _limit)
     app.add_exception_handler(OverflowError, _overflow)
     app.add_exception_handler(vsdyn.SchemeInvalid, _scheme_invalid)
     app.add_exception_handler(vsdyn.SchemeError, _scheme_error)

@@ -19,9 +19,12 @@ import anyio
 import anyio.to_thread
 
 import vsdyn
+from vsdyn.api import checks
+from vsdyn.api.checks import CheckTimeout, shared_pool
 from vsdyn.api.settings import Settings
 from vsdyn.result import Result, StepInfo
 from vsdyn.scheme import Scheme
+from vsdyn.validate import Diagnostic
 
 StepHook = Callable[[StepInfo], bool | None]
 T = TypeVar("T")
@@ -112,24 +115,23 @@ def check_result_size(scheme: Scheme, series: int, settings: Settings) -> None:
         )
 
 
-def guarded(fn: Callable[..., T], *args: Any) -> T:
-    """``fn(*args)`` with an OverflowError or a plain ValueError of the pre-solver work (not
-    the core's SchemeError) turned into a 422 :class:`LimitExceeded`."""
-    try:
-        return fn(*args)
-    except vsdyn.SchemeError:
-        raise
-    except (OverflowError, ValueError, ZeroDivisionError) as exc:
-        raise LimitExceeded("(scheme)", f"a value is out of range: {exc}") from exc
+class CheckFailed(ValueError):
+    """The pre-solver work raised a plain ValueError (e.g. an unknown mass for the gear
+    table) or an overflow: 422 with its message."""
 
 
-def prepare(scheme: Scheme) -> list[str]:
-    """Validate (SchemeInvalid with every error) and give the result's series names."""
-    diags = vsdyn.validate(scheme)
-    errors = [d for d in diags if d.severity == "error"]
-    if errors:
-        raise vsdyn.SchemeInvalid(errors)
-    return vsdyn.series_names(scheme)
+def _result(outcome: tuple[str, Any]) -> Any:
+    """The value of a check's outcome, or its exception raised here."""
+    kind, value = outcome
+    if kind == "ok":
+        return value
+    if kind == "invalid":
+        raise vsdyn.SchemeInvalid([Diagnostic(**d) for d in value])
+    if kind == "scheme":
+        raise vsdyn.SchemeError(value)
+    if kind == "value":
+        raise CheckFailed(value)
+    raise RuntimeError(f"the check failed: {value}")
 
 
 def clean_json(x: Any) -> Any:
@@ -204,18 +206,51 @@ class Runner:
         finally:
             self.waiting[kind] -= 1
 
-    async def check(self, what: str, fn: Callable[..., T], *args: Any) -> T:
-        """Run the pre-solver work ``fn(*args)`` in a thread, at most
-        VSDYN_MAX_CONCURRENT_CHECKS at once, answering within VSDYN_MAX_CHECK_TIME.
+    async def check(self, what: str, name: str, *args: Any) -> Any:
+        """The pre-solver work ``name`` (see :mod:`vsdyn.api.checks`) on ``args``, at most
+        VSDYN_MAX_CONCURRENT_CHECKS at once (a bounded queue for more), answered within
+        VSDYN_MAX_CHECK_TIME (422 past it).
 
-        Python cannot stop a thread: past the budget the request is answered with 422 and the
-        thread is abandoned, but it keeps its slot until it ends, so the CPU spent on checks
-        stays bounded by the number of slots."""
-        budget = self.settings.max_check_time
-        t0 = time.monotonic()
+        With VSDYN_CHECK_WORKERS=process (the default) the work runs in a worker process
+        that is killed at the budget. With =thread it runs in a thread, which Python cannot
+        stop: the request is answered at the budget, but the thread keeps its slot until it
+        ends, so the CPU spent on checks stays bounded by the number of slots."""
         limiter = self.check_limiter
         token = object()
         await self._acquire(limiter, token, "checks")
+        budget = self.settings.max_check_time
+        if self.settings.check_workers == "process":
+            pool = shared_pool(max(1, self.settings.max_concurrent_checks))
+            try:
+                with self._lock:
+                    self.checking += 1
+                outcome = await anyio.to_thread.run_sync(pool.call, name, args, budget)
+            except CheckTimeout:
+                raise self._over_budget(what, budget) from None
+            finally:
+                with self._lock:
+                    self.checking -= 1
+                limiter.release_on_behalf_of(token)
+        else:
+            outcome = await self._check_in_thread(what, name, args, limiter, token, budget)
+        return _result(outcome)
+
+    def _over_budget(self, what: str, budget: float) -> LimitExceeded:
+        return LimitExceeded(
+            "(scheme)",
+            f"{what} took longer than the budget of {budget:g} s (VSDYN_MAX_CHECK_TIME): "
+            "make the scheme smaller",
+        )
+
+    async def _check_in_thread(
+        self,
+        what: str,
+        name: str,
+        args: tuple[Any, ...],
+        limiter: anyio.CapacityLimiter,
+        token: object,
+        budget: float,
+    ) -> tuple[str, Any]:
         loop = asyncio.get_running_loop()
         state = ["pending"]  # -> "running" in the thread, or "abandoned" before it started
         lock = threading.Lock()
@@ -223,15 +258,15 @@ class Runner:
         def release() -> None:
             limiter.release_on_behalf_of(token)
 
-        def work() -> T:
+        def work() -> tuple[str, Any]:
             with lock:
                 if state[0] == "abandoned":
-                    raise TimeoutError
+                    return "failed", "abandoned"
                 state[0] = "running"
             with self._lock:
                 self.checking += 1
             try:
-                return fn(*args)
+                return checks.outcome(name, args)
             finally:
                 with self._lock:
                     self.checking -= 1
@@ -240,9 +275,8 @@ class Runner:
                 except RuntimeError:  # the loop is closed: nothing waits any more
                     pass
 
-        remaining = budget - (time.monotonic() - t0)
         try:
-            with anyio.fail_after(max(remaining, 0.001)):
+            with anyio.fail_after(budget):
                 return await anyio.to_thread.run_sync(work, abandon_on_cancel=True)
         except TimeoutError:
             with lock:
@@ -250,11 +284,7 @@ class Runner:
                 state[0] = "abandoned" if never_started else state[0]
             if never_started:
                 release()
-            raise LimitExceeded(
-                "(scheme)",
-                f"{what} took longer than the budget of {budget:g} s (VSDYN_MAX_CHECK_TIME): "
-                "make the scheme smaller",
-            ) from None
+            raise self._over_budget(what, budget) from None
 
     def run_sync(
         self,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -52,6 +53,10 @@ class Settings(BaseSettings):
     )
     max_concurrent_checks: int = Field(
         2, description="Validation / SRM / gear-table computations at once (own threads)"
+    )
+    check_workers: Literal["process", "thread"] = Field(
+        "process",
+        description="Where checks run: worker processes (killed at the time budget) or threads",
     )
     max_check_time: float = Field(
         10.0, description="Time budget of the checks before a run or for /api/validate (s)"

@@ -17,7 +17,7 @@ from vsdyn.api.models import (
     SRMModel,
     ValidationReport,
 )
-from vsdyn.api.runner import Runner, check_limits, clean_json, guarded
+from vsdyn.api.runner import Runner, check_limits
 from vsdyn.api.settings import Settings
 from vsdyn.api.strict import StrictRoute
 from vsdyn.scheme import Scheme
@@ -40,10 +40,10 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 )
 async def validate(scheme: SchemeBody, settings: SettingsDep, runner: RunnerDep) -> Any:
     check_limits(scheme, settings)
-    diags = await runner.check("validation", guarded, vsdyn.validate, scheme)
+    diags = await runner.check("validation", "validate", scheme)
     return ValidationReport(
-        valid=not any(d.severity == "error" for d in diags),
-        diagnostics=[DiagnosticModel(**d.to_dict()) for d in diags],
+        valid=not any(d["severity"] == "error" for d in diags),
+        diagnostics=[DiagnosticModel(**d) for d in diags],
     )
 
 
@@ -56,7 +56,7 @@ async def validate(scheme: SchemeBody, settings: SettingsDep, runner: RunnerDep)
 async def srm(scheme: SchemeBody, settings: SettingsDep, runner: RunnerDep) -> Any:
     check_limits(scheme, settings)
     # raises SchemeInvalid (-> 422 with the diagnostics) for an invalid scheme
-    return await runner.check("the SRM", lambda: clean_json(guarded(vsdyn.srm, scheme).to_dict()))
+    return await runner.check("the SRM", "srm", scheme)
 
 
 def _gears_example() -> tuple[str, dict[str, Any]]:
@@ -85,17 +85,8 @@ async def gears(
     runner: RunnerDep,
 ) -> Any:
     check_limits(body.scheme, settings)
-    gear_table = getattr(vsdyn, "gear_table", None)
-    if gear_table is None:
+    if getattr(vsdyn, "gear_table", None) is None:
         raise HTTPException(501, "the gear table is not available in this version of vsdyn")
-
-    def compute() -> Any:
-        try:
-            table = gear_table(body.scheme, body.input, body.output)
-        except vsdyn.SchemeError:
-            raise  # 422, with the diagnostics if the scheme is invalid
-        except ValueError as exc:  # e.g. an unknown input or output mass
-            raise HTTPException(422, str(exc)) from exc
-        return clean_json(table.to_dict())
-
-    return await runner.check("the gear table", guarded, compute)
+    # SchemeInvalid -> 422 with the diagnostics; a ValueError (e.g. an unknown input or
+    # output mass) -> 422 with its message
+    return await runner.check("the gear table", "gears", body.scheme, body.input, body.output)

@@ -20,8 +20,6 @@ from vsdyn.api.runner import (
     check_limits,
     check_result_size,
     clean_json,
-    guarded,
-    prepare,
 )
 from vsdyn.api.settings import Settings
 from vsdyn.api.storage import SchemeMismatch, Storage
@@ -73,7 +71,7 @@ async def simulate(
     version: int | None = None
     if scheme_id is not None:
         version = await run_in_threadpool(storage.matching_version, scheme_id, scheme.to_dict())
-    names = await runner.check("validation", guarded, prepare, scheme)
+    names = await runner.check("validation", "prepare", scheme)
     check_result_size(scheme, len(names), settings)
     spent = time.monotonic() - started
 

@@ -31,7 +31,7 @@ import vsdyn
 from vsdyn.api.deps import runner_of, settings_of, storage_of
 from vsdyn.api.models import MAX_ID
 from vsdyn.api.routes.simulate import result_data
-from vsdyn.api.runner import Busy, LimitExceeded, check_limits, check_result_size, guarded, prepare
+from vsdyn.api.runner import Busy, CheckFailed, LimitExceeded, check_limits, check_result_size
 from vsdyn.api.storage import NotFound, SchemeMismatch
 from vsdyn.api.strict import JSONRejected, format_path, strict_loads
 from vsdyn.result import StepInfo
@@ -212,7 +212,7 @@ async def simulate_ws(ws: WebSocket) -> None:
             version = await anyio.to_thread.run_sync(
                 storage.matching_version, scheme_id, scheme.to_dict()
             )
-        names = await runner.check("validation", guarded, prepare, scheme)
+        names = await runner.check("validation", "prepare", scheme)
         check_result_size(scheme, len(names), settings)
     except _BadRequest as exc:
         await fail(exc.message, exc.diagnostics)
@@ -226,8 +226,11 @@ async def simulate_ws(ws: WebSocket) -> None:
     except Busy as exc:
         await fail(f"{exc.message} (retry after {exc.retry_after} s)")
         return
-    except (LimitExceeded, vsdyn.SchemeError, SchemeMismatch, OverflowError, ValueError) as exc:
+    except (LimitExceeded, CheckFailed, vsdyn.SchemeError, SchemeMismatch, OverflowError) as exc:
         await fail(str(exc))
+        return
+    except Exception as exc:  # never a dropped connection without a word
+        await fail(f"the request could not be handled: {type(exc).__name__}: {exc}")
         return
     spent = time.monotonic() - started
 
