@@ -173,6 +173,18 @@ class Runner:
             self._check_limiter = anyio.CapacityLimiter(max(1, self.settings.max_concurrent_checks))
         return self._check_limiter
 
+    def ensure_run_capacity(self) -> None:
+        """Busy at once when a run could only be queued and the queue is full: no check is
+        worth its CPU then."""
+        if self.limiter.available_tokens < 1 and (
+            self.waiting["runs"] >= self.settings.max_queued_runs
+        ):
+            raise Busy(
+                f"busy: every solver slot is taken and {self.waiting['runs']} requests already "
+                "wait (the limit of VSDYN_MAX_QUEUED_RUNS); retry later",
+                max(1, math.ceil(min(self.settings.queue_timeout, 5.0))),
+            )
+
     async def _acquire(self, limiter: anyio.CapacityLimiter, token: object, kind: str) -> None:
         """Take a slot, or wait in a bounded queue for at most VSDYN_QUEUE_TIMEOUT."""
         try:

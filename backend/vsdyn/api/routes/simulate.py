@@ -68,6 +68,7 @@ async def simulate(
 ) -> Any:
     started = time.monotonic()
     check_limits(scheme, settings)
+    runner.ensure_run_capacity()
     version: int | None = None
     if scheme_id is not None:
         version = await run_in_threadpool(storage.matching_version, scheme_id, scheme.to_dict())

@@ -208,6 +208,7 @@ async def simulate_ws(ws: WebSocket) -> None:
     try:
         scheme, scheme_id = _parse_first(data, settings.max_request_bytes, settings.max_json_depth)
         check_limits(scheme, settings)
+        runner.ensure_run_capacity()
         if scheme_id is not None:
             version = await anyio.to_thread.run_sync(
                 storage.matching_version, scheme_id, scheme.to_dict()
