@@ -142,14 +142,24 @@ def test_queue_timeout_is_503(make_client) -> None:  # type: ignore[no-untyped-d
 
 def test_result_size_is_limited(make_client) -> None:  # type: ignore[no-untyped-def]
     """A small request must not make a result of hundreds of MB: refused before the run."""
-    c: TestClient = make_client(max_result_values=10_000)
+    c: TestClient = make_client(max_result_values=10_000, max_stream_values=100_000)
     big = clutch(t_end=1.0, output_interval=0.0001)  # 10 001 points x 8 columns
     r = c.post("/api/simulate", json=big)
     assert r.status_code == 422 and "VSDYN_MAX_RESULT_VALUES" in r.json()["message"]
+    # the stream sends it in bounded pieces: a larger limit, but a limit
     with c.websocket_connect("/api/simulate/ws") as ws:
-        ws.send_json({"scheme": big})
+        ws.send_json({"scheme": clutch(t_end=1.0, output_interval=0.00001)})
         m = ws.receive_json()
-        assert m["type"] == "error" and "VSDYN_MAX_RESULT_VALUES" in m["message"]
+        assert m["type"] == "error" and "VSDYN_MAX_STREAM_VALUES" in m["message"]
+    # streamed, but too large to be stored as a run: run, not stored, said so
+    sid = c.post("/api/schemes", json={"name": "big", "scheme": big}).json()["id"]
+    with c.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": big, "scheme_id": sid})
+        while (m := ws.receive_json())["type"] not in ("summary", "error"):
+            pass
+        assert m["type"] == "summary" and "VSDYN_MAX_RESULT_VALUES" in m["message"]
+        assert "run_id" not in m
+    assert c.get(f"/api/schemes/{sid}/runs").json() == []
     assert c.post("/api/simulate", json=clutch(output_interval=0.01)).status_code == 200
 
 
@@ -183,10 +193,14 @@ def test_scheme_id_stores_only_the_stored_version(client: TestClient) -> None:
     r = client.post(f"/api/simulate?scheme_id={sid}", json=other)
     assert r.status_code == 409
     assert f"scheme_id={sid}" in r.json()["message"] and "version 1" in r.json()["message"]
+    # the stream (the editor runs unsaved edits of a saved scheme) runs it but stores nothing
     with client.websocket_connect("/api/simulate/ws") as ws:
         ws.send_json({"scheme": other, "scheme_id": sid})
-        m = ws.receive_json()
-        assert m["type"] == "error" and f"scheme_id={sid}" in m["message"]
+        while (m := ws.receive_json())["type"] not in ("summary", "error"):
+            pass
+        assert m["type"] == "summary" and m["status"] == "finished"
+        assert "run_id" not in m and "not stored" in m["message"]
+        assert f"scheme_id={sid}" in m["message"]
     assert client.get(f"/api/schemes/{sid}/runs").json() == []
     # the stored version itself is stored, with its version number
     r = client.post(f"/api/simulate?scheme_id={sid}", json=CLUTCH)
@@ -215,3 +229,24 @@ def test_scheme_changed_during_the_run_is_not_stored(client: TestClient, monkeyp
     assert r.status_code == 200 and r.json().get("run_id") is None
     assert "not stored" in r.json()["message"]
     assert client.get(f"/api/schemes/{sid}/runs").json() == []
+
+
+def test_encoded_result_equals_result_data() -> None:
+    """The POST answer is built series by series; it is the same JSON as result_data."""
+    import json
+
+    import numpy as np
+
+    import vsdyn
+    from vsdyn.api.routes.simulate import encode_result, result_data
+
+    result = vsdyn.simulate(vsdyn.load_scheme(clutch(t_end=0.2)))
+    name = next(iter(result.series))
+    result.series[name] = np.array(result.series[name], dtype=float)
+    result.series[name][1] = np.nan
+    result.series[name][2] = np.inf
+    result.summary["bad"] = float("nan")
+    data = json.loads(encode_result(result))
+    assert data == json.loads(json.dumps(result_data(result)))
+    assert data["series"][name][1] is None and data["series"][name][2] is None
+    assert data["summary"]["bad"] is None

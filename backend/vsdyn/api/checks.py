@@ -12,6 +12,7 @@ app of the interpreter with the same number of workers (one app in production; m
 
 from __future__ import annotations
 
+import logging
 import math
 import multiprocessing
 import queue
@@ -19,6 +20,8 @@ import threading
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
 from typing import Any
+
+log = logging.getLogger("vsdyn.api")
 
 # --- in the worker process ---------------------------------------------------------------
 
@@ -103,6 +106,7 @@ class CheckWorker:
         self.process: BaseProcess | None = None
         self.conn: Connection | None = None
         self.started = 0  # processes started so far (the tests read it)
+        self.warned = False
 
     def start(self) -> None:
         parent, child = self._ctx.Pipe()
@@ -127,13 +131,21 @@ class CheckWorker:
     def call(self, name: str, args: tuple[Any, ...], timeout: float) -> tuple[str, Any]:
         if self.process is None or not self.process.is_alive():
             self.kill()
-            self.start()
+            try:
+                self.start()
+            except (RuntimeError, OSError, EOFError) as exc:
+                # e.g. a program that embeds the app without an `if __name__ == "__main__"`
+                # guard cannot spawn: check in this thread (still one per slot), say so once
+                if not self.warned:
+                    self.warned = True
+                    log.warning("check workers cannot start (%s); checking in threads", exc)
+                return outcome(name, args)
         assert self.conn is not None
         try:
             self.conn.send((name, args))
             if self.conn.poll(max(timeout, 0.0)):
-                outcome: tuple[str, Any] = self.conn.recv()
-                return outcome
+                answer: tuple[str, Any] = self.conn.recv()
+                return answer
         except (EOFError, OSError, BrokenPipeError):
             self.kill()
             return "failed", "the check worker died"

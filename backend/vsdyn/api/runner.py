@@ -102,16 +102,29 @@ def check_limits(scheme: Scheme, settings: Settings) -> None:
         )
 
 
-def check_result_size(scheme: Scheme, series: int, settings: Settings) -> None:
-    """Refuse a run whose result would hold more than VSDYN_MAX_RESULT_VALUES numbers."""
+def result_values(scheme: Scheme, series: int) -> int:
+    """Numbers in the result of a run: output points x (series + time)."""
+    return (output_points(scheme) or 0) * (series + 1)
+
+
+def check_result_size(
+    scheme: Scheme, series: int, settings: Settings, streamed: bool = False
+) -> None:
+    """Refuse a run whose result would hold more than VSDYN_MAX_RESULT_VALUES numbers
+    (VSDYN_MAX_STREAM_VALUES for the WebSocket, which sends it in bounded pieces)."""
     points = output_points(scheme) or 0
-    values = points * (series + 1)
-    if values > settings.max_result_values:
+    values = result_values(scheme, series)
+    limit, env = (
+        (settings.max_stream_values, "VSDYN_MAX_STREAM_VALUES")
+        if streamed
+        else (settings.max_result_values, "VSDYN_MAX_RESULT_VALUES")
+    )
+    if values > limit:
         raise LimitExceeded(
             "simulation.output_interval",
             f"the result would hold {points} output points x {series + 1} columns = {values} "
-            f"numbers, more than the limit of {settings.max_result_values} "
-            "(VSDYN_MAX_RESULT_VALUES): raise output_interval or shorten t_end",
+            f"numbers, more than the limit of {limit} ({env}): raise output_interval or "
+            "shorten t_end",
         )
 
 

@@ -48,8 +48,14 @@ class Settings(BaseSettings):
     max_links: int = Field(3000, description="Most links of all devices together (422 above)")
     max_json_depth: int = Field(32, description="Deepest nesting of arrays/objects in a body")
     max_result_values: int = Field(
-        5_000_000,
-        description="Most numbers in one result: output points x (series + 1); 422 above",
+        2_000_000,
+        description="POST /api/simulate and stored runs: most numbers in one result, "
+        "output points x (series + 1); 422 above",
+    )
+    max_stream_values: int = Field(
+        20_000_000,
+        description="WebSocket: most numbers in one streamed result (the solver keeps them); "
+        "422-like error above",
     )
     max_concurrent_checks: int = Field(
         2, description="Validation / SRM / gear-table computations at once (own threads)"
@@ -59,7 +65,7 @@ class Settings(BaseSettings):
         description="Where checks run: worker processes (killed at the time budget) or threads",
     )
     max_check_time: float = Field(
-        10.0, description="Time budget of the checks before a run or for /api/validate (s)"
+        2.0, description="Time budget of the checks before a run or for /api/validate (s)"
     )
     max_queued_runs: int = Field(
         8, description="Requests that may wait for a solver slot; more get 503 + Retry-After"

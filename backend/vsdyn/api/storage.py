@@ -306,10 +306,15 @@ class Storage:
             return row.version
 
     def add_run(
-        self, scheme_id: int, result: dict[str, Any], version: int | None = None
+        self,
+        scheme_id: int,
+        result: dict[str, Any],
+        version: int | None = None,
+        encoded: bytes | None = None,
     ) -> StoredRun:
-        """Store a run of scheme ``scheme_id``; ``result`` is ``Result.to_dict()``. With
-        ``version``, only if that is still the stored version (else :class:`SchemeMismatch`)."""
+        """Store a run of scheme ``scheme_id``; ``result`` is ``Result.to_dict()`` (or only its
+        status, message and summary when ``encoded`` is its JSON). With ``version``, only if
+        that is still the stored version (else :class:`SchemeMismatch`)."""
         with self._tx() as s:
             srow = s.get(SchemeRow, scheme_id)
             if srow is None:
@@ -323,7 +328,7 @@ class Storage:
                 status=str(result.get("status", "")),
                 message=str(result.get("message", "")),
                 summary_json=json.dumps(result.get("summary", {})),
-                result_zlib=compress(result),
+                result_zlib=compress(result) if encoded is None else zlib.compress(encoded, 6),
             )
             s.add(row)
             s.flush()

@@ -168,7 +168,7 @@ export interface paths {
         put?: never;
         /**
          * Run a simulation and answer with the whole result
-         * @description Runs in a worker thread, at most VSDYN_MAX_CONCURRENT_RUNS at once. A run past VSDYN_MAX_WALL_TIME is stopped and answered with status 'stopped' and a message. With `scheme_id` the run is stored under that saved scheme and `run_id` is set.
+         * @description Runs in a worker thread, at most VSDYN_MAX_CONCURRENT_RUNS at once. A run past VSDYN_MAX_WALL_TIME is stopped and answered with status 'stopped' and a message. With `scheme_id` the run is stored under that saved scheme and `run_id` is set; the body must then equal the scheme's stored version (else 409). A result of more than VSDYN_MAX_RESULT_VALUES numbers is refused before the run (422).
          */
         post: operations["simulate_api_simulate_post"];
         delete?: never;
@@ -1498,6 +1498,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorBody"];
                 };
             };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
         };
     };
     health_api_health_get: {
@@ -1671,6 +1680,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorBody"];
                 };
             };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
         };
     };
     get_scheme_api_schemes__scheme_id__get: {
@@ -1777,6 +1795,15 @@ export interface operations {
             };
             /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -1909,6 +1936,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorBody"];
                 };
             };
+            /** @description The body is not scheme_id's stored version */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
             /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
             413: {
                 headers: {
@@ -1920,6 +1956,15 @@ export interface operations {
             };
             /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -1978,6 +2023,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorBody"];
                 };
             };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
         };
     };
     validate_api_validate_post: {
@@ -2022,6 +2076,15 @@ export interface operations {
             };
             /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 import threading
 import time
 from typing import Annotated, Any
 
 import anyio
+import numpy as np
 from fastapi import APIRouter, Body, Depends, Query, Request
 from fastapi.responses import Response
 from starlette.concurrency import run_in_threadpool
@@ -101,21 +103,50 @@ async def simulate(
         raise failure
     assert result is not None
 
-    data = await run_in_threadpool(result_data, result)
+    # encoded in a worker thread, series by series: a large result neither holds up the event
+    # loop nor makes a Python list of every number (tested equal to Result.to_dict())
+    body = await run_in_threadpool(encode_result, result)
     if scheme_id is not None:
         note = ""
+        meta = {
+            "status": result.status,
+            "message": result.message,
+            "summary": clean_json(result.summary),
+        }
         try:
-            run = await run_in_threadpool(storage.add_run, scheme_id, data, version)
-            data = {**data, "run_id": run.id}
+            run = await run_in_threadpool(storage.add_run, scheme_id, meta, version, body)
+            body = body[:-1] + f',"run_id":{run.id}}}'.encode()
         except LookupError:  # the scheme was deleted while the run went on: keep the result
             note = f"not stored: scheme {scheme_id} was deleted"
         except SchemeMismatch as exc:  # saved again while the run went on
             note = f"not stored: {exc}"
         if note:
-            data = {**data, "message": f"{data['message']}; {note}" if data["message"] else note}
-    # encoded in a worker thread: a large result must not hold up the event loop
-    body = await run_in_threadpool(encode_json, data)
+            result.message = f"{result.message}; {note}" if result.message else note
+            body = await run_in_threadpool(encode_result, result)
     return Response(body, media_type="application/json")
+
+
+def _array_json(a: Any) -> bytes:
+    values = np.asarray(a, dtype=float)
+    items: list[float | None] = values.tolist()
+    if not np.isfinite(values).all():
+        items = [v if v is not None and math.isfinite(v) else None for v in items]
+    return json.dumps(items, separators=(",", ":")).encode()
+
+
+def encode_result(result: Result) -> bytes:
+    """The JSON of ``result_data(result)``, built one series at a time."""
+    parts = [b'{"time":', _array_json(result.time), b',"series":{']
+    for i, (name, values) in enumerate(result.series.items()):
+        parts += [b"," if i else b"", encode_json(name), b":", _array_json(values)]
+    rest = {
+        "events": clean_json([e.to_dict() for e in result.events]),
+        "summary": clean_json(result.summary),
+        "status": result.status,
+        "message": result.message,
+    }
+    parts += [b"},", encode_json(rest)[1:]]
+    return b"".join(parts)
 
 
 def encode_json(data: Any) -> bytes:

@@ -31,7 +31,15 @@ import vsdyn
 from vsdyn.api.deps import runner_of, settings_of, storage_of
 from vsdyn.api.models import MAX_ID
 from vsdyn.api.routes.simulate import result_data
-from vsdyn.api.runner import Busy, CheckFailed, LimitExceeded, check_limits, check_result_size
+from vsdyn.api.runner import (
+    Busy,
+    CheckFailed,
+    LimitExceeded,
+    check_limits,
+    check_result_size,
+    clean_json,
+    result_values,
+)
 from vsdyn.api.storage import NotFound, SchemeMismatch
 from vsdyn.api.strict import JSONRejected, format_path, strict_loads
 from vsdyn.result import StepInfo
@@ -205,16 +213,28 @@ async def simulate_ws(ws: WebSocket) -> None:
     if data is None:
         data = first.get("bytes") or b""
     version: int | None = None
+    unstored = ""
     try:
         scheme, scheme_id = _parse_first(data, settings.max_request_bytes, settings.max_json_depth)
         check_limits(scheme, settings)
         runner.ensure_run_capacity()
         if scheme_id is not None:
-            version = await anyio.to_thread.run_sync(
-                storage.matching_version, scheme_id, scheme.to_dict()
-            )
+            try:
+                version = await anyio.to_thread.run_sync(
+                    storage.matching_version, scheme_id, scheme.to_dict()
+                )
+            except SchemeMismatch as exc:
+                # the editor runs its unsaved edits of a saved scheme: run, but store nothing
+                unstored = f"not stored: {exc}"
+                scheme_id = None
         names = await runner.check("validation", "prepare", scheme)
-        check_result_size(scheme, len(names), settings)
+        check_result_size(scheme, len(names), settings, streamed=True)
+        if scheme_id is not None and result_values(scheme, len(names)) > settings.max_result_values:
+            unstored = (
+                f"not stored: the result is over the limit of {settings.max_result_values} "
+                "numbers for a stored run (VSDYN_MAX_RESULT_VALUES)"
+            )
+            scheme_id = None
     except _BadRequest as exc:
         await fail(exc.message, exc.diagnostics)
         return
@@ -263,15 +283,16 @@ async def simulate_ws(ws: WebSocket) -> None:
         final: Message
         try:
             result = await runner.run(scheme, on_step=batcher.on_step, stop=stop, spent=spent)
-            data = result_data(result)
+            # the series went out in the rows messages: no copy of them as lists here
             final = {
                 "type": "summary",
-                "status": data["status"],
-                "message": data["message"],
-                "summary": data["summary"],
-                "events": data["events"],
+                "status": result.status,
+                "message": result.message,
+                "summary": clean_json(result.summary),
+                "events": clean_json([e.to_dict() for e in result.events]),
             }
             if scheme_id is not None:
+                data = await anyio.to_thread.run_sync(result_data, result)
                 note = ""
                 try:
                     run = await anyio.to_thread.run_sync(storage.add_run, scheme_id, data, version)
@@ -282,6 +303,8 @@ async def simulate_ws(ws: WebSocket) -> None:
                     note = f"not stored: {exc}"
                 if note:
                     final["message"] = (final["message"] + "; " if final["message"] else "") + note
+            if unstored:
+                final["message"] = (final["message"] + "; " if final["message"] else "") + unstored
             msgs = batcher.pending_messages() + [final]
         except vsdyn.SchemeInvalid as exc:
             msgs = [{"type": "error", "message": str(exc), "diagnostics": _diags(exc)}]
