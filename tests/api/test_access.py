@@ -165,7 +165,13 @@ def test_security_headers_on_the_editor(make_client, tmp_path) -> None:  # type:
         csp = h["content-security-policy"]
         assert "frame-ancestors 'none'" in csp, path
         assert "default-src 'self'" in csp and "script-src 'self'" in csp, path
-        assert "unsafe-eval" not in csp
+        script = next(d for d in csp.split(";") if d.strip().startswith("script-src"))
+        assert "unsafe-inline" not in script and "*" not in script and "http" not in script
+    strict = "default-src 'self'; script-src 'self'; frame-ancestors 'none'"
+    assert (
+        make_client(static_dir=dist, csp=strict).get("/").headers["content-security-policy"]
+        == strict
+    )
     docs = c.get("/docs").headers
     assert "frame-ancestors 'none'" in docs["content-security-policy"]
     assert docs["x-frame-options"] == "DENY"

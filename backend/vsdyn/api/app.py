@@ -154,6 +154,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         SecurityMiddleware,
         allowed_hosts=settings.host_allowlist(),
         api_token=settings.api_token,
+        csp=settings.csp,
     )
     _frontend(app, settings.static_dir)
     return app

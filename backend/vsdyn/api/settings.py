@@ -91,6 +91,11 @@ class Settings(BaseSettings):
         description="Bearer token required on every route and the WebSocket; needed to "
         "bind a non-loopback address",
     )
+    csp: str | None = Field(
+        None,
+        description="Content-Security-Policy of the editor and the API (unset: the built-in "
+        "one, see docs/api.md)",
+    )
     header_timeout: float = Field(
         10.0, description="uvicorn: time to send a request's headers (s), then closed"
     )
