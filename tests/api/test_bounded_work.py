@@ -61,19 +61,24 @@ def test_check_time_budget_kills_the_work(make_client) -> None:  # type: ignore[
     c: TestClient = make_client(max_check_time=1.0, max_concurrent_checks=1)
     pool = shared_pool(1)
     c.post("/api/validate", json=CLUTCH)  # the worker is started (and imports vsdyn)
-    started = pool.workers[0].started
+    worker = pool.workers[0]
+    started = worker.started
     for route in ("/api/validate", "/api/simulate", "/api/srm"):
+        deadline = time.monotonic() + 10
+        while (proc := worker.process) is None and time.monotonic() < deadline:
+            time.sleep(0.01)  # being started again after the previous kill
+        assert proc is not None and proc.is_alive()
         t0 = time.monotonic()
         r = c.post(route, json=slow_scheme())
         took = time.monotonic() - t0
         assert r.status_code == 422, r.text
         assert "VSDYN_MAX_CHECK_TIME" in r.json()["message"]
         assert took < 3.0, took
-        assert pool.workers[0].process is None  # killed: it burns no more CPU
+        assert not proc.is_alive()  # killed: it burns no more CPU
     t0 = time.monotonic()
     assert c.post("/api/validate", json=CLUTCH).json()["valid"]
     assert time.monotonic() - t0 < 5
-    assert pool.workers[0].started == started + 3  # started again on each next use
+    assert worker.started == started + 3  # a new process after each kill
 
 
 def test_thread_checks_keep_their_slot_until_done(make_client, monkeypatch) -> None:  # type: ignore[no-untyped-def]

@@ -6,7 +6,8 @@ processes; a check past its time budget (``VSDYN_MAX_CHECK_TIME``) is answered w
 its process is killed (and started again on the next use): the CPU spent on checks is bounded
 by the number of workers times the budget.
 
-The workers are started with ``spawn`` (safe with the server's threads) and shared by every
+The workers are started by a ``forkserver`` that has imported vsdyn (safe with the server's
+threads, and a killed worker is replaced in milliseconds); they are shared by every
 app of the interpreter with the same number of workers (one app in production; many in tests).
 """
 
@@ -97,12 +98,30 @@ class CheckTimeout(Exception):
     pass
 
 
+def _context() -> Any:
+    """forkserver with vsdyn preloaded: a new worker is a fork of a process that has already
+    imported it (milliseconds, not the second of an import), and the server's threads are
+    never forked. spawn where there is no forkserver."""
+    global _ctx
+    if _ctx is None:
+        try:
+            ctx = multiprocessing.get_context("forkserver")
+            ctx.set_forkserver_preload(["vsdyn", "vsdyn.api.checks"])
+            _ctx = ctx
+        except ValueError:
+            _ctx = multiprocessing.get_context("spawn")
+    return _ctx
+
+
+_ctx: Any = None
+
+
 class CheckWorker:
     """One worker process: ``call`` blocks (run it in a thread) until the answer or the
     timeout, which kills the process."""
 
     def __init__(self) -> None:
-        self._ctx = multiprocessing.get_context("spawn")
+        self._ctx = _context()
         self.process: BaseProcess | None = None
         self.conn: Connection | None = None
         self.started = 0  # processes started so far (the tests read it)
@@ -175,9 +194,22 @@ class CheckPool:
                 self._free.put(w)
 
     def call(self, name: str, args: tuple[Any, ...], timeout: float) -> tuple[str, Any]:
-        worker = self._free.get()  # the caller holds a slot: there is always a free one
+        worker = self._free.get()  # the caller holds a slot: one is free or being restarted
         try:
             return worker.call(name, args, timeout)
+        finally:
+            if worker.process is None:  # killed at the budget: start it again meanwhile
+                threading.Thread(
+                    target=self._restart, args=(worker,), name="vsdyn-check-restart", daemon=True
+                ).start()
+            else:
+                self._free.put(worker)
+
+    def _restart(self, worker: CheckWorker) -> None:
+        try:
+            worker.start()
+        except (RuntimeError, OSError, EOFError):
+            pass  # the next call tries again (or checks in its thread)
         finally:
             self._free.put(worker)
 
