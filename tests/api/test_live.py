@@ -3,6 +3,7 @@ Host and Origin on the upgrade, health latency while the service is saturated.""
 
 from __future__ import annotations
 
+import json
 import socket
 import statistics
 import threading
@@ -172,3 +173,47 @@ def test_health_stays_fast_while_saturated(tmp_path: Path, clients: int) -> None
         assert app.state.runner.active <= 2
         assert 200 in codes
         assert p99 < 1.0
+
+
+def test_health_stays_fast_under_a_flood_of_large_bodies(tmp_path: Path) -> None:
+    """Issue 12.2: 8 clients post 1.9 MB schemes (over VSDYN_MAX_MASSES) in a loop. Large
+    bodies are parsed off the event loop, two at a time, and the count limits are checked
+    before the models are built: /api/health stays fast. Measured p99 is printed."""
+    big = {**CLUTCH, "masses": [{"id": f"M{i:05d}", "inertia": 1.0} for i in range(45000)]}
+    body = json.dumps(big).encode()
+    assert 1_500_000 < len(body) < 2_000_000
+    with live_server(tmp_path) as (url, _):
+        stop = threading.Event()
+        codes: list[int] = []
+
+        def hammer() -> None:
+            with httpx.Client(timeout=60) as c:
+                while not stop.is_set():
+                    r = c.post(
+                        f"{url}/api/validate",
+                        content=body,
+                        headers={"content-type": "application/json"},
+                    )
+                    codes.append(r.status_code)
+
+        threads = [threading.Thread(target=hammer, daemon=True) for _ in range(8)]
+        for t in threads:
+            t.start()
+        time.sleep(1.0)
+        lat = []
+        with httpx.Client(timeout=10) as c:
+            for _ in range(100):
+                t0 = time.perf_counter()
+                assert c.get(f"{url}/api/health").status_code == 200
+                lat.append(time.perf_counter() - t0)
+                time.sleep(0.02)
+        stop.set()
+        for t in threads:
+            t.join(30)
+        lat.sort()
+        print(
+            f"2 MB flood: health p50 {statistics.median(lat) * 1e3:.1f} ms, "
+            f"p99 {lat[98] * 1e3:.1f} ms; answers { {c: codes.count(c) for c in set(codes)} }"
+        )
+        assert set(codes) == {422}
+        assert lat[98] < 1.0

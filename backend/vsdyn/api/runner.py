@@ -60,6 +60,45 @@ def output_points(scheme: Scheme) -> int | None:
         ) from exc
 
 
+def check_counts(body: Any, settings: Settings) -> None:
+    """The count limits on a scheme still as parsed JSON (``body`` or ``body["scheme"]``), so
+    that an oversized scheme is refused before the model is built (the costly part)."""
+    candidates = [body, body.get("scheme")] if isinstance(body, dict) else []
+    for raw in candidates:
+        if not isinstance(raw, dict):
+            continue
+        for path, limit, env in (
+            ("masses", settings.max_masses, "VSDYN_MAX_MASSES"),
+            ("devices", settings.max_devices, "VSDYN_MAX_DEVICES"),
+            ("loads", settings.max_loads, "VSDYN_MAX_LOADS"),
+        ):
+            items = raw.get(path)
+            if isinstance(items, list) and len(items) > limit:
+                raise LimitExceeded(
+                    path, f"{len(items)} {path} exceed the limit of {limit} ({env})"
+                )
+        devices = raw.get("devices")
+        if isinstance(devices, list):
+            total = 0
+            for i, device in enumerate(devices):
+                links = device.get("links") if isinstance(device, dict) else None
+                if isinstance(links, list):
+                    total += len(links)
+                    if len(links) > settings.max_links_per_device:
+                        raise LimitExceeded(
+                            f"devices[{i}].links",
+                            f"{len(links)} links exceed the limit of "
+                            f"{settings.max_links_per_device} per device "
+                            "(VSDYN_MAX_LINKS_PER_DEVICE)",
+                        )
+            if total > settings.max_links:
+                raise LimitExceeded(
+                    "devices",
+                    f"{total} links in all exceed the limit of {settings.max_links} "
+                    "(VSDYN_MAX_LINKS)",
+                )
+
+
 def check_limits(scheme: Scheme, settings: Settings) -> None:
     """Raise :class:`LimitExceeded` naming the field and the setting if a limit is passed."""
     for path, count, limit, env in (
@@ -195,6 +234,17 @@ class Runner:
             raise Busy(
                 f"busy: every solver slot is taken and {self.waiting['runs']} requests already "
                 "wait (the limit of VSDYN_MAX_QUEUED_RUNS); retry later",
+                max(1, math.ceil(min(self.settings.queue_timeout, 5.0))),
+            )
+
+    def ensure_check_capacity(self) -> None:
+        """Busy at once when a check could only be queued and that queue is full."""
+        if self.check_limiter.available_tokens < 1 and (
+            self.waiting["checks"] >= self.settings.max_queued_checks
+        ):
+            raise Busy(
+                f"busy: every check slot is taken and {self.waiting['checks']} requests "
+                "already wait (the limit of VSDYN_MAX_QUEUED_CHECKS); retry later",
                 max(1, math.ceil(min(self.settings.queue_timeout, 5.0))),
             )
 

@@ -35,11 +35,13 @@ from vsdyn.api.runner import (
     Busy,
     CheckFailed,
     LimitExceeded,
+    check_counts,
     check_limits,
     check_result_size,
     clean_json,
     result_values,
 )
+from vsdyn.api.settings import Settings
 from vsdyn.api.storage import NotFound, SchemeMismatch
 from vsdyn.api.strict import JSONRejected, format_path, strict_loads
 from vsdyn.result import StepInfo
@@ -144,7 +146,8 @@ class _Batcher:
         return False if self.broken else None
 
 
-def _parse_first(data: str | bytes, max_bytes: int, max_depth: int) -> tuple[Scheme, int | None]:
+def _parse_first(data: str | bytes, settings: Settings) -> tuple[Scheme, int | None]:
+    max_bytes, max_depth = settings.max_request_bytes, settings.max_json_depth
     size = len(data.encode("utf-8", "surrogatepass")) if isinstance(data, str) else len(data)
     if size > max_bytes:
         raise _BadRequest(
@@ -170,6 +173,7 @@ def _parse_first(data: str | bytes, max_bytes: int, max_depth: int) -> tuple[Sch
         isinstance(sid, bool) or not isinstance(sid, int) or not 1 <= sid <= MAX_ID
     ):
         raise _BadRequest("scheme_id: must be a positive integer or null")
+    check_counts(msg, settings)  # before the model is built
     try:
         scheme = Scheme.model_validate(msg["scheme"])
     except RecursionError as exc:
@@ -215,7 +219,7 @@ async def simulate_ws(ws: WebSocket) -> None:
     version: int | None = None
     unstored = ""
     try:
-        scheme, scheme_id = _parse_first(data, settings.max_request_bytes, settings.max_json_depth)
+        scheme, scheme_id = _parse_first(data, settings)
         check_limits(scheme, settings)
         runner.ensure_run_capacity()
         if scheme_id is not None:
