@@ -101,6 +101,9 @@ def test_thread_checks_keep_their_slot_until_done(make_client, monkeypatch) -> N
     r = c.post("/api/validate", json=CLUTCH)  # the first thread still runs: no slot, no queue
     assert r.status_code == 503 and "VSDYN_MAX_QUEUED_CHECKS" in r.json()["message"]
     assert int(r.headers["retry-after"]) >= 1
+    # refused before its body is read: not even parsed (else this would be a 422)
+    r = c.post("/api/validate", content=b"not json", headers={"content-type": "application/json"})
+    assert r.status_code == 503
     time.sleep(1.6)
     monkeypatch.setattr(checks, "outcome", real)
     assert c.post("/api/validate", json=CLUTCH).status_code == 200

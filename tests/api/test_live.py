@@ -172,7 +172,7 @@ def test_health_stays_fast_while_saturated(tmp_path: Path, clients: int) -> None
         )
         assert app.state.runner.active <= 2
         assert 200 in codes
-        assert p99 < 1.0
+        assert p99 < 0.5  # the target is 250 ms; margin for a loaded machine
 
 
 def test_health_stays_fast_under_a_flood_of_large_bodies(tmp_path: Path) -> None:
@@ -216,4 +216,6 @@ def test_health_stays_fast_under_a_flood_of_large_bodies(tmp_path: Path) -> None
             f"p99 {lat[98] * 1e3:.1f} ms; answers { {c: codes.count(c) for c in set(codes)} }"
         )
         assert set(codes) == {422}
-        assert lat[98] < 1.0
+        # parsed on the event loop, the median was about 100 ms here; off it, about 10 ms
+        assert statistics.median(lat) < 0.05
+        assert lat[98] < 0.5  # the target is 250 ms; margin for a loaded machine
