@@ -157,3 +157,16 @@ def test_websocket_bad_first_message_gets_an_error(client: TestClient, case: str
         with pytest.raises(WebSocketDisconnect):
             ws.receive_json()
     assert client.get("/api/health").status_code == 200
+
+
+def test_websocket_without_a_first_message_is_closed(make_client) -> None:  # type: ignore[no-untyped-def]
+    import time
+
+    c: TestClient = make_client(header_timeout=0.5)
+    with c.websocket_connect("/api/simulate/ws") as ws:
+        t0 = time.monotonic()
+        m = ws.receive_json()
+        assert m["type"] == "error" and "VSDYN_HEADER_TIMEOUT" in m["message"]
+        assert time.monotonic() - t0 < 3
+        with pytest.raises(WebSocketDisconnect):
+            ws.receive_json()

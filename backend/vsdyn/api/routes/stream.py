@@ -210,7 +210,12 @@ async def simulate_ws(ws: WebSocket) -> None:
         await _close(ws, 1008)
 
     started = time.monotonic()
-    first = await ws.receive()
+    first: dict[str, Any] | None = None
+    with anyio.move_on_after(settings.header_timeout):  # an idle socket is no free connection
+        first = dict(await ws.receive())
+    if first is None:
+        await fail(f"no first message within {settings.header_timeout:g} s (VSDYN_HEADER_TIMEOUT)")
+        return
     if first["type"] == "websocket.disconnect":
         return
     data: str | bytes | None = first.get("text")
