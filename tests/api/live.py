@@ -44,6 +44,7 @@ def live_server(tmp_path: Path, **overrides: Any) -> Iterator[tuple[str, FastAPI
     app = create_app(settings)
     config = uvicorn.Config(app, **uvicorn_options(settings), log_level="warning", lifespan="on")
     server = uvicorn.Server(config)
+    app.state.test_server = server  # the tests look at its open connections
     thread = threading.Thread(target=server.run, name="uvicorn-test", daemon=True)
     thread.start()
     deadline = time.monotonic() + 20

@@ -43,6 +43,10 @@ def test_clients_that_never_read_lose_their_slots(tmp_path: Path) -> None:
         released = time.monotonic() - t0
         r = httpx.post(f"{url}/api/simulate", json=CLUTCH, timeout=20)
         assert r.status_code == 200 and r.json()["status"] == "finished"
+        # their connections are gone on the server's side although they still have unread
+        # data: aborted, not waiting for a buffer that never drains
+        connections = app.state.test_server.server_state.connections
+        assert wait_for(lambda: not connections, 5), f"{len(connections)} connections left"
         for c in clients:
             assert c.closed_by_server(5), "the transport of a client that never read stays open"
             c.close()
