@@ -9,6 +9,7 @@ import sqlite3
 import time
 from typing import Any
 
+import pytest
 from fastapi.testclient import TestClient
 
 from tests.api.helpers import CLUTCH, clutch, long_run
@@ -55,30 +56,61 @@ def test_links_per_device_and_in_all_are_limited(make_client) -> None:  # type: 
     assert r.status_code == 422 and "VSDYN_MAX_LINKS" in r.json()["message"]
 
 
+def _wait_for_worker(worker: Any) -> Any:
+    deadline = time.monotonic() + 10
+    while (proc := worker.process) is None and time.monotonic() < deadline:
+        time.sleep(0.01)  # being started again after a kill
+    assert proc is not None and proc.is_alive()
+    return proc
+
+
 def test_check_time_budget_kills_the_work(make_client) -> None:  # type: ignore[no-untyped-def]
-    """A validation past VSDYN_MAX_CHECK_TIME is answered 422 at the budget; its worker
-    process is killed, so the next request has a slot at once."""
+    """A check past VSDYN_MAX_CHECK_TIME is answered 422 at the budget and its worker process
+    is killed (then replaced), so the next request has a slot at once. A check that sleeps
+    30 s stands for any slow one, whatever the core's speed."""
+    from vsdyn.api.runner import LimitExceeded
+
     c: TestClient = make_client(max_check_time=1.0, max_concurrent_checks=1)
+    runner = c.app.state.runner  # type: ignore[attr-defined]
     pool = shared_pool(1)
     c.post("/api/validate", json=CLUTCH)  # the worker is started (and imports vsdyn)
     worker = pool.workers[0]
     started = worker.started
-    for route in ("/api/validate", "/api/simulate", "/api/srm"):
-        deadline = time.monotonic() + 10
-        while (proc := worker.process) is None and time.monotonic() < deadline:
-            time.sleep(0.01)  # being started again after the previous kill
-        assert proc is not None and proc.is_alive()
+    for _ in range(2):
+        proc = _wait_for_worker(worker)
         t0 = time.monotonic()
-        r = c.post(route, json=slow_scheme())
-        took = time.monotonic() - t0
-        assert r.status_code == 422, r.text
-        assert "VSDYN_MAX_CHECK_TIME" in r.json()["message"]
-        assert took < 3.0, took
+        with pytest.raises(LimitExceeded, match="VSDYN_MAX_CHECK_TIME"):
+            c.portal.call(runner.check, "a slow check", "sleep", 30.0)  # type: ignore[union-attr]
+        assert time.monotonic() - t0 < 2.5
         assert not proc.is_alive()  # killed: it burns no more CPU
     t0 = time.monotonic()
     assert c.post("/api/validate", json=CLUTCH).json()["valid"]
     assert time.monotonic() - t0 < 5
-    assert worker.started == started + 3  # a new process after each kill
+    assert worker.started == started + 2  # a new process after each kill
+
+
+def test_routes_answer_within_the_check_budget(make_client) -> None:  # type: ignore[no-untyped-def]
+    """A scheme at the documented size limits: every route answers within about the budget
+    (the core's checks took 82 s on it here; 422 naming VSDYN_MAX_CHECK_TIME then)."""
+    c: TestClient = make_client(max_check_time=1.0, max_concurrent_checks=1)
+    worker = shared_pool(1).workers[0]
+    c.post("/api/validate", json=CLUTCH)
+    body = slow_scheme()
+    gears = {"scheme": body, "input": "J0", "output": "J499"}
+    for route, payload in [
+        ("/api/validate", body),
+        ("/api/simulate", body),
+        ("/api/srm", body),
+        ("/api/gears", gears),
+    ]:
+        proc = _wait_for_worker(worker)
+        t0 = time.monotonic()
+        r = c.post(route, json=payload)
+        took = time.monotonic() - t0
+        assert r.status_code in (200, 422), (route, r.text)
+        assert took < 3.0, (route, took)
+        if "VSDYN_MAX_CHECK_TIME" in r.text:
+            assert not proc.is_alive()
 
 
 def test_thread_checks_keep_their_slot_until_done(make_client, monkeypatch) -> None:  # type: ignore[no-untyped-def]

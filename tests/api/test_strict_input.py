@@ -129,7 +129,7 @@ def test_nul_in_path_is_not_500(make_client, tmp_path) -> None:  # type: ignore[
             assert r.status_code < 500, (path, r.status_code)
 
 
-WS_BAD_FIRST = {
+WS_BAD_FIRST: dict[str, str | bytes] = {
     "deep nesting": '{"scheme": ' + "[" * 100_000 + "]" * 100_000 + "}",
     "deep nesting in the scheme": json.dumps({"scheme": {**CLUTCH, "description": []}}).replace(
         "[]", "[" * 50 + "]" * 50
