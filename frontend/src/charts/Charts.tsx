@@ -1,14 +1,14 @@
 // Result charts (Plotly, loaded on demand): one per panel, x-axis zoom linked across panels.
 import { useEffect, useRef, useState, type ReactElement } from "react";
-import type PlotlyT from "plotly.js-dist-min";
-import type { PlotlyHTMLElement } from "plotly.js-dist-min";
+import type PlotlyT from "plotly.js-basic-dist-min";
+import type { PlotlyHTMLElement } from "plotly.js-basic-dist-min";
 import type { ResultEvent } from "../api/types";
 import { eventMarks, type Panel } from "./data";
 
 type PlotlyLib = typeof PlotlyT;
 let plotlyPromise: Promise<PlotlyLib> | null = null;
 export function loadPlotly(): Promise<PlotlyLib> {
-  plotlyPromise ??= import("plotly.js-dist-min").then((m) => m.default);
+  plotlyPromise ??= import("plotly.js-basic-dist-min").then((m) => m.default);
   return plotlyPromise;
 }
 

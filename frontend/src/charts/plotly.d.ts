@@ -1,5 +1,5 @@
-// plotly.js-dist-min ships no types; the little of its API the charts use.
-declare module "plotly.js-dist-min" {
+// plotly.js-basic-dist-min ships no types; the little of its API the charts use.
+declare module "plotly.js-basic-dist-min" {
   export interface PlotlyHTMLElement extends HTMLDivElement {
     on(event: "plotly_relayout", cb: (e: Record<string, unknown>) => void): void;
     on(event: "plotly_click", cb: (e: { points: { data: { meta?: string } }[] }) => void): void;

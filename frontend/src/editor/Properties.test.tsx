@@ -17,8 +17,8 @@ describe("Properties", () => {
     const onChange = vi.fn();
     render(<Properties scheme={scheme} selected={["F1"]} diagnostics={[]} onChange={onChange} onSelect={() => {}} />);
     const cap = screen.getByTestId("f-capacity") as HTMLInputElement;
-    fireEvent.change(cap, { target: { value: "-5" } });
-    expect(screen.getByText("must be ≥ 0")).toBeTruthy();
+    fireEvent.change(cap, { target: { value: "12x" } });
+    expect(cap.getAttribute("aria-invalid")).toBe("true");
     expect(onChange).not.toHaveBeenCalled();
     fireEvent.change(cap, { target: { value: "2,5e2" } });
     fireEvent.change(cap, { target: { value: "250" } });

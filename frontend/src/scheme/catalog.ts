@@ -1,9 +1,14 @@
 // What the editor knows about each kind of device and load of `vsdyn.scheme/1`
-// (SCHEME-FORMAT.md): link names, parameter fields with units, bounds and defaults.
+// (SCHEME-FORMAT.md): link names, groups and the editor's labels of the parameter fields. Units, help,
+// bounds and defaults are not typed here: they are read from the JSON Schema (schemaFields.ts).
+import { components } from "../api/openapi.json";
 import type { Device, DeviceKind, Load, LoadKind, Mass, Scheme } from "../api/types";
+import { modelFacts, modelOfKind, type SchemaNode } from "./schemaFields";
 
 export type FieldType = "number" | "signal" | "numbers";
 
+/** A parameter field as the editor shows it. `label` and `type` are the editor's; unit, help,
+ * bounds, default and required come from the scheme's JSON Schema (schemaFields.ts). */
 export interface FieldSpec {
   key: string;
   label: string;
@@ -14,6 +19,10 @@ export interface FieldSpec {
   min?: number;
   /** exclusive lower bound */
   gt?: number;
+  /** inclusive upper bound */
+  max?: number;
+  /** exclusive upper bound */
+  lt?: number;
   default?: number;
   help: string;
 }
@@ -28,50 +37,73 @@ export interface KindSpec {
   help: string;
 }
 
-const friction: FieldSpec[] = [
-  { key: "capacity", label: "Capacity", unit: "N·m", type: "number", required: true, min: 0, help: "Kinetic friction moment at engagement 1" },
-  { key: "engagement", label: "Engagement", type: "signal", default: 1, help: "Engagement 0…1 over time (below 0 means 0)" },
-  { key: "static_factor", label: "Static factor", type: "number", min: 1, default: 1, help: "Static / kinetic capacity (≥ 1)" },
-  { key: "friction_area", label: "Friction area", unit: "m²", type: "number", gt: 0, help: "Optional: enables specific friction power and work" },
+type UiField = Pick<FieldSpec, "key" | "label" | "type">;
+const SCHEMAS = (components as unknown as { schemas: Record<string, SchemaNode> }).schemas;
+
+/** The editor's fields of a model, each completed with the model's facts from the JSON Schema. */
+export function fieldsFrom(model: SchemaNode | undefined, ui: UiField[]): FieldSpec[] {
+  const facts = modelFacts(model);
+  return ui.map((u) => {
+    const f = facts.get(u.key);
+    const spec: FieldSpec = { ...u, help: f?.help ?? "" };
+    if (!f) return spec;
+    if (f.unit) spec.unit = f.unit;
+    if (f.required) spec.required = true;
+    if (f.min !== undefined) spec.min = f.min;
+    if (f.gt !== undefined) spec.gt = f.gt;
+    if (f.max !== undefined) spec.max = f.max;
+    if (f.lt !== undefined) spec.lt = f.lt;
+    if (f.default !== undefined) spec.default = f.default;
+    return spec;
+  });
+}
+
+const kindFields = (kind: string, ui: UiField[]) => fieldsFrom(modelOfKind(SCHEMAS, kind), ui);
+
+const FRICTION_UI: UiField[] = [
+  { key: "capacity", label: "Capacity", type: "number" },
+  { key: "engagement", label: "Engagement", type: "signal" },
+  { key: "static_factor", label: "Static factor", type: "number" },
+  { key: "friction_area", label: "Friction area", type: "number" },
 ];
 
 export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
   shaft: { title: "Rigid shaft", links: ["a", "b"], group: "rigid", fields: [], help: "ω_a = ω_b" },
   gear: {
     title: "Gear pair", links: ["a", "b"], group: "rigid",
-    fields: [{ key: "ratio", label: "Ratio u", type: "number", required: true, help: "ω_a = u·ω_b" }],
+    fields: kindFields("gear", [{ key: "ratio", label: "Ratio u", type: "number" }]),
     help: "ω_a = u·ω_b",
   },
   differential: {
     title: "Differential", links: ["1", "2", "carrier"], group: "rigid",
-    fields: [{ key: "ratio", label: "Internal ratio u", type: "number", required: true, help: "ω₁ − u·ω₂ − (1−u)·ω₃ = 0" }],
+    fields: kindFields("differential", [{ key: "ratio", label: "Internal ratio u", type: "number" }]),
     help: "Planetary set; link 3 is the carrier",
   },
-  clutch: { title: "Friction clutch", links: ["a", "b"], group: "friction", fields: friction, help: "Locks or slips between two masses" },
-  brake: { title: "Friction brake", links: ["a"], group: "friction", fields: friction, help: "Clutch to the ground" },
+  clutch: { title: "Friction clutch", links: ["a", "b"], group: "friction", fields: kindFields("clutch", FRICTION_UI), help: "Locks or slips between two masses" },
+  brake: { title: "Friction brake", links: ["a"], group: "friction", fields: kindFields("brake", FRICTION_UI), help: "Clutch to the ground" },
   one_way_clutch: { title: "One-way clutch", links: ["a", "b"], group: "friction", fields: [], help: "a may overrun b; locks when ω_a would fall below ω_b" },
   spring_damper: {
     title: "Elastic shaft", links: ["a", "b"], group: "elastic",
-    fields: [
-      { key: "stiffness", label: "Stiffness c", unit: "N·m/rad", type: "number", required: true, gt: 0, help: "Torsional stiffness" },
-      { key: "damping", label: "Damping d", unit: "N·m·s/rad", type: "number", min: 0, default: 0, help: "Viscous damping in parallel" },
-      { key: "ratio", label: "Ratio u", type: "number", default: 1, help: "Relative speed ω_a − u·ω_b" },
-      { key: "torque0", label: "Initial moment", unit: "N·m", type: "number", default: 0, help: "Initial elastic moment" },
-    ],
+    fields: kindFields("spring_damper", [
+      { key: "stiffness", label: "Stiffness c", type: "number" },
+      { key: "damping", label: "Damping d", type: "number" },
+      { key: "ratio", label: "Ratio u", type: "number" },
+      { key: "torque0", label: "Initial moment", type: "number" },
+    ]),
     help: "Spring and dashpot",
   },
   damper: {
     title: "Damper to ground", links: ["a"], group: "other",
-    fields: [{ key: "damping", label: "Damping d", unit: "N·m·s/rad", type: "number", required: true, min: 0, help: "Moment −d·ω_a" }],
+    fields: kindFields("damper", [{ key: "damping", label: "Damping d", type: "number" }]),
     help: "Free damper on a mass",
   },
   torque_converter: {
     title: "Torque converter", links: ["pump", "turbine"], group: "other",
-    fields: [
-      { key: "speed_ratio", label: "Speed ratio i", type: "numbers", required: true, help: "i = ω_turbine/ω_pump, increasing" },
-      { key: "pump_coefficient", label: "Pump coefficient λ", unit: "N·m·s²", type: "numbers", required: true, help: "Pump load λ(i)·ω_p·|ω_p|" },
-      { key: "torque_ratio", label: "Torque ratio K", type: "numbers", required: true, help: "Turbine moment / pump moment" },
-    ],
+    fields: kindFields("torque_converter", [
+      { key: "speed_ratio", label: "Speed ratio i", type: "numbers" },
+      { key: "pump_coefficient", label: "Pump coefficient λ", type: "numbers" },
+      { key: "torque_ratio", label: "Torque ratio K", type: "numbers" },
+    ]),
     help: "Pump and turbine; the stator reacts on the ground",
   },
 };
@@ -79,32 +111,32 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
 export const LOAD_KINDS: Record<LoadKind, KindSpec> = {
   torque: {
     title: "External moment", links: ["mass"], group: "other",
-    fields: [{ key: "torque", label: "Moment M_B", unit: "N·m", type: "signal", required: true, help: "External moment on the mass over time" }],
+    fields: kindFields("torque", [{ key: "torque", label: "Moment M_B", type: "signal" }]),
     help: "Engine or road moment as a signal",
   },
   speed_curve: {
     title: "Speed curve", links: ["mass"], group: "other",
-    fields: [
-      { key: "speed", label: "Speeds", unit: "rad/s", type: "numbers", required: true, help: "Increasing speeds" },
-      { key: "torque", label: "Moments", unit: "N·m", type: "numbers", required: true, help: "Moment at each speed" },
-      { key: "scale", label: "Scale", type: "signal", default: 1, help: "Scale over time (throttle)" },
-    ],
+    fields: kindFields("speed_curve", [
+      { key: "speed", label: "Speeds", type: "numbers" },
+      { key: "torque", label: "Moments", type: "numbers" },
+      { key: "scale", label: "Scale", type: "signal" },
+    ]),
     help: "Moment as a function of speed: engine full-load curve, fan, air drag",
   },
 };
 
-export const MASS_FIELDS: FieldSpec[] = [
-  { key: "inertia", label: "Inertia J", unit: "kg·m²", type: "number", required: true, gt: 0, help: "Moment of inertia" },
-  { key: "omega0", label: "Initial speed ω₀", unit: "rad/s", type: "number", default: 0, help: "Initial angular speed" },
-];
+export const MASS_FIELDS: FieldSpec[] = fieldsFrom(SCHEMAS.Mass, [
+  { key: "inertia", label: "Inertia J", type: "number" },
+  { key: "omega0", label: "Initial speed ω₀", type: "number" },
+]);
 
-export const SIMULATION_FIELDS: FieldSpec[] = [
-  { key: "t_end", label: "End time", unit: "s", type: "number", required: true, gt: 0, help: "Simulated time" },
-  { key: "output_interval", label: "Output interval", unit: "s", type: "number", gt: 0, help: "Output grid step (default t_end/1000)" },
-  { key: "rtol", label: "rtol", type: "number", gt: 0, help: "Relative tolerance (default 1e-6)" },
-  { key: "atol", label: "atol", type: "number", gt: 0, help: "Absolute tolerance (default 1e-6)" },
-  { key: "max_step", label: "Max step", unit: "s", type: "number", gt: 0, help: "Largest step" },
-];
+export const SIMULATION_FIELDS: FieldSpec[] = fieldsFrom(SCHEMAS.Simulation, [
+  { key: "t_end", label: "End time", type: "number" },
+  { key: "output_interval", label: "Output interval", type: "number" },
+  { key: "rtol", label: "rtol", type: "number" },
+  { key: "atol", label: "atol", type: "number" },
+  { key: "max_step", label: "Max step", type: "number" },
+]);
 
 export const ID_RE = /^[A-Za-z_][A-Za-z0-9_]*$/;
 
@@ -114,6 +146,8 @@ export function checkNumber(spec: FieldSpec, value: unknown): string | null {
   if (typeof value !== "number" || !Number.isFinite(value)) return "not a number";
   if (spec.gt !== undefined && !(value > spec.gt)) return `must be > ${spec.gt}`;
   if (spec.min !== undefined && value < spec.min) return `must be ≥ ${spec.min}`;
+  if (spec.lt !== undefined && !(value < spec.lt)) return `must be < ${spec.lt}`;
+  if (spec.max !== undefined && value > spec.max) return `must be ≤ ${spec.max}`;
   return null;
 }
 
