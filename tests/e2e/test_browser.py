@@ -3,92 +3,24 @@
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
 from pathlib import Path
 
-from playwright.sync_api import Locator, Page, expect
+from playwright.sync_api import Page, expect
 
-Shot = Callable[[str], Path]
-RUN_TIMEOUT = 180_000  # ms: the first run of a scheme compiles the solver kernels
-
-
-def open_app(page: Page, server: str) -> None:
-    errors: list[str] = []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    page.goto(server + "/")
-    expect(page.get_by_text("VSDyn", exact=True)).to_be_visible()
-    page.context.errors = errors  # type: ignore[attr-defined]
-
-
-def close_gallery(page: Page) -> None:
-    dialog = page.get_by_test_id("examples-dialog")
-    expect(dialog).to_be_visible()
-    dialog.get_by_role("button", name="Close", exact=True).click()
-    expect(dialog).to_be_hidden()
-
-
-def drop(page: Page, palette_code: str, x: float, y: float) -> None:
-    """Drag a palette entry onto the canvas at (x, y) relative to the canvas."""
-    page.get_by_test_id(f"palette-{palette_code}").drag_to(
-        page.get_by_test_id("canvas"), target_position={"x": x, "y": y}
-    )
-
-
-def centre(loc: Locator) -> tuple[float, float]:
-    box = loc.bounding_box()
-    assert box is not None, loc
-    return box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-
-
-def wire(page: Page, handle: Locator, target: Locator) -> None:
-    """Drag from a device's link handle to a mass handle, as a user connects them."""
-    x0, y0 = centre(handle)
-    x1, y1 = centre(target)
-    page.mouse.move(x0, y0)
-    page.mouse.down()
-    page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2, steps=8)
-    page.mouse.move(x1, y1, steps=8)
-    page.mouse.up()
-
-
-def mass_handle(page: Page, mass: str, side: str) -> Locator:
-    return page.get_by_test_id(f"node-{mass}").locator(
-        f".react-flow__handle[data-handleid='{side}']"
-    )
-
-
-def select(page: Page, item: str) -> None:
-    page.get_by_test_id(f"node-{item}").locator(".node-title").click()
-    expect(page.get_by_test_id("properties")).to_contain_text(item)
-
-
-def set_field(page: Page, test_id: str, value: str) -> None:
-    field = page.get_by_test_id(test_id)
-    field.fill(value)
-    expect(field).to_have_attribute("aria-invalid", "false")
-
-
-def run_to_end(page: Page) -> None:
-    run = page.get_by_test_id("btn-run")
-    expect(run).to_be_enabled(timeout=10_000)
-    run.click()
-    expect(page.get_by_test_id("run-status")).to_have_text(
-        re.compile(r"^finished"), timeout=RUN_TIMEOUT
-    )
-
-
-WATCH_POINTS = """() => {
-  window.__points = [];
-  new MutationObserver(() => {
-    const el = document.querySelector("[data-testid='chart-speeds']");
-    if (el) window.__points.push(Number(el.getAttribute("data-points")));
-  }).observe(document.body,
-    { subtree: true, childList: true, attributes: true, attributeFilter: ["data-points"] });
-}"""
-
-
-def points(page: Page, chart: str) -> int:
-    return int(page.get_by_test_id(f"chart-{chart}").get_attribute("data-points") or 0)
+from tests.e2e.helpers import (
+    RUN_TIMEOUT,
+    Shot,
+    close_gallery,
+    drop,
+    mass_handle,
+    open_app,
+    points,
+    run_to_end,
+    select,
+    set_field,
+    start_run,
+    wire,
+)
 
 
 def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot: Shot) -> None:
@@ -104,23 +36,10 @@ def test_mzkt_example_runs_and_shows_shift_events(page: Page, server: str, shot:
     expect(page.get_by_test_id("why-not")).to_have_count(0)
     shot("02-opened")
 
-    # 30 s of simulated time: the compiled solver (~150x real time) then streams long
-    # enough for the chart to be seen growing
+    # 30 s of simulated time; that the charts grow while a run streams is checked in
+    # test_stop_cancels_a_long_run, on a run long enough to be watched (no timing assumption)
     set_field(page, "f-t_end", "30")
-    expect(page.get_by_test_id("btn-run")).to_be_enabled(timeout=10_000)
-    # record how the speed chart grows while the run streams
-    page.evaluate(WATCH_POINTS)
-    page.get_by_test_id("btn-run").click()
-    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible(
-        timeout=RUN_TIMEOUT
-    )
-    shot("03-running")
-    expect(page.get_by_test_id("run-status")).to_have_text(
-        re.compile(r"^finished"), timeout=RUN_TIMEOUT
-    )
-    page.wait_for_timeout(500)
-    seen = page.evaluate("window.__points")
-    assert len({n for n in seen if n > 0}) >= 2, f"the chart did not grow while streaming: {seen}"
+    run_to_end(page)
     expect(page.get_by_test_id("progress").locator("div")).to_have_attribute(
         "style", re.compile("100")
     )
@@ -281,15 +200,21 @@ def test_stop_cancels_a_long_run(page: Page, server: str, shot: Shot) -> None:
     # long in wall time even for the compiled solver (~150x real time): 3000 s simulated
     set_field(page, "f-output_interval", "0.02")
     set_field(page, "f-t_end", "3000")
-    run = page.get_by_test_id("btn-run")
-    expect(run).to_be_enabled(timeout=10_000)
-    run.click()
-    expect(page.get_by_test_id("run-status")).to_contain_text("Running t = ", timeout=RUN_TIMEOUT)
-    page.wait_for_function(
-        "Number(document.querySelector(\"[data-testid='chart-speeds']\")?.dataset.points) > 10",
-        timeout=RUN_TIMEOUT,
+    start_run(page)
+    status = page.get_by_test_id("run-status")
+    expect(status).to_contain_text("Running t = ", timeout=RUN_TIMEOUT)
+    # the chart is drawn while the run streams, and grows: conditions, not sleeps
+    running_points = (
+        "document.querySelector(\"[data-testid='run-status']\").dataset.status === 'running'"
+        " && Number(document.querySelector(\"[data-testid='chart-speeds']\")"
+        "?.dataset.points) > %d"
     )
+    page.wait_for_function(running_points % 10, timeout=RUN_TIMEOUT)
+    first = points(page, "speeds")
+    page.wait_for_function(running_points % first, timeout=RUN_TIMEOUT)
+    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible()
+    shot("01-running")
     page.get_by_test_id("btn-stop").click()
-    expect(page.get_by_test_id("run-status")).to_have_text(re.compile(r"^stopped"), timeout=30_000)
+    expect(status).to_have_attribute("data-status", "stopped", timeout=30_000)
     expect(page.get_by_test_id("btn-run")).to_be_visible()
-    shot("01-stopped")
+    shot("02-stopped")

@@ -11,7 +11,9 @@ import { Palette, type PaletteItem } from "../editor/Palette";
 import { Properties } from "../editor/Properties";
 import { emptyScheme } from "../scheme/catalog";
 import { friendlyMessage, parseSchemeFile } from "./util";
-import { historyReducer, initHistory, loadAutosave, writeAutosave } from "./history";
+import { hasContent, historyReducer, initHistory, loadAutosave, PREVIOUS_KEY, writeAutosave, type Saved } from "./history";
+import { DraftsContext, draftDiagnostics, pruneDrafts, type Draft, type DraftRegistry } from "../editor/drafts";
+import { runFailureDiagnostics } from "./runFailure";
 import { GearView, SrmView } from "./SrmView";
 
 type Tab = "results" | "srm" | "gears" | "problems";
@@ -51,16 +53,57 @@ export function App(): ReactElement {
   const cancel = useRef<(() => void) | null>(null);
   const clip = useRef<Scheme | null>(null);
   const redraw = useRef<number | null>(null);
+  // unapplied invalid field values: problems until fixed (issue 11, item 1)
+  const [drafts, setDrafts] = useState<ReadonlyMap<string, Draft>>(new Map());
+  const draftsRef = useRef(drafts);
+  draftsRef.current = drafts;
+  const registry = useMemo<DraftRegistry>(() => ({
+    get: (k) => draftsRef.current.get(k),
+    set: (k, d) => setDrafts((old) => {
+      const cur = old.get(k);
+      if (!d && !cur) return old;
+      if (d && cur && cur.text === d.text && cur.error === d.error) return old;
+      const next = new Map(old);
+      if (d) next.set(k, d); else next.delete(k);
+      return next;
+    }),
+  }), []);
+  // a run that failed: when, and the devices it names (item 3)
+  const [failure, setFailure] = useState<{ message: string; t: number } | null>(null);
+  // server ids of schemes that replaced one another, so that undoing a replacement restores them
+  const origins = useRef(new WeakMap<Scheme, { id: number | null; version: number | null }>());
+  const [opened, setOpened] = useState(0);
 
   const edit = useCallback((s: Scheme, coalesce?: string) => dispatch(coalesce ? { type: "edit", scheme: s, coalesce } : { type: "edit", scheme: s }), []);
   const seal = useCallback(() => dispatch({ type: "seal" }), []);
   const select = useCallback((ids: string[]) => setSelected((old) => (old.size === ids.length && ids.every((i) => old.has(i)) ? old : new Set(ids))), []);
-  const openScheme = useCallback((s: Scheme, id: number | null, version: number | null) => {
-    dispatch({ type: "reset", scheme: fixPositions(s) });
+  // New, Examples, Open, Import and shared links replace the scheme: undoable (Ctrl+Z), and the
+  // replaced scheme is also kept aside in the browser (PREVIOUS_KEY), so a reload does not lose it
+  const current = useRef({ scheme, serverId, serverVersion });
+  current.current = { scheme, serverId, serverVersion };
+  const openScheme = useCallback((s: Scheme, id: number | null, version: number | null, what = "the scheme") => {
+    const old = current.current;
+    const next = fixPositions(s);
+    origins.current.set(old.scheme, { id: old.serverId, version: old.serverVersion });
+    origins.current.set(next, { id, version });
+    if (hasContent(old.scheme)) {
+      writeAutosave({ scheme: old.scheme, serverId: old.serverId, serverVersion: old.serverVersion }, localStorage, PREVIOUS_KEY);
+      setNotice(`Opened ${what}. Undo (Ctrl+Z) brings back "${old.scheme.name || "Untitled"}".`);
+    }
+    dispatch({ type: "replace", scheme: next });
     setServerId(id); setServerVersion(version); setSelected(new Set()); setPastRuns([]); setOverlay(null); setOverlayKey("");
+    setDrafts(new Map()); setFailure(null); setOpened((n) => n + 1);
     acc.current = null;
     setRun((r) => ({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
   }, []);
+
+  // undo/redo across a replacement brings back the server id the scheme had
+  useEffect(() => {
+    const o = origins.current.get(scheme);
+    if (o) { setServerId(o.id); setServerVersion(o.version); }
+  }, [scheme]);
+  // drafts of deleted items are dropped
+  useEffect(() => setDrafts((d) => pruneDrafts(d, scheme)), [scheme]);
 
   // the editor first; Plotly (~4.6 MB) is fetched once the page is idle, before the first run
   useEffect(() => { const t = setTimeout(() => void loadPlotly().catch(() => undefined), 800); return () => clearTimeout(t); }, []);
@@ -88,19 +131,26 @@ export function App(): ReactElement {
     return () => { live = false; clearTimeout(t); };
   }, [scheme]);
 
+  const draftDiags = useMemo(() => draftDiagnostics(drafts, scheme), [drafts, scheme]);
+  const failureDiags = useMemo(() => (failure ? runFailureDiagnostics(failure.message, failure.t, scheme) : []), [failure, scheme]);
+  // every problem: the server's, the unapplied fields', the last run's failure
+  const problems = useMemo(() => [...draftDiags, ...failureDiags, ...diagnostics], [draftDiags, failureDiags, diagnostics]);
   const errorsByItem = useMemo(() => {
     const m = new Map<string, string[]>();
-    for (const d of diagnostics) {
+    for (const d of problems) {
       const id = d.device ?? itemOfPath(scheme, d.path);
       const text = friendlyMessage(scheme, d);
       if (id && !m.get(id)?.includes(text)) m.set(id, [...(m.get(id) ?? []), text]);
     }
     return m;
-  }, [diagnostics, scheme]);
-  const errorCount = diagnostics.filter((d) => d.severity === "error").length;
-  const firstError = diagnostics.find((d) => d.severity === "error");
-  const canRun = valid !== false && run.status !== "running" && (scheme.masses?.length ?? 0) > 0;
-  const whyNot = valid === false ? `Cannot run: ${errorCount} error${errorCount === 1 ? "" : "s"}${firstError ? ` — ${firstError.device ? `${firstError.device}: ` : ""}${firstError.message}` : ""}` : (scheme.masses?.length ?? 0) === 0 ? "Cannot run: the scheme has no masses" : "";
+  }, [problems, scheme]);
+  // the last run's failure is shown, but does not stop the next run
+  const blocking = useMemo(() => [...draftDiags, ...diagnostics.filter((d) => d.severity === "error" && valid === false)], [draftDiags, diagnostics, valid]);
+  const errorCount = blocking.filter((d) => d.severity === "error").length;
+  const firstError = blocking.find((d) => d.severity === "error");
+  const invalid = valid === false || draftDiags.length > 0;
+  const canRun = !invalid && run.status !== "running" && (scheme.masses?.length ?? 0) > 0;
+  const whyNot = invalid ? `Cannot run: ${errorCount} error${errorCount === 1 ? "" : "s"}${firstError ? ` — ${firstError.device ? `${firstError.device}: ` : ""}${firstError.message}` : ""}` : (scheme.masses?.length ?? 0) === 0 ? "Cannot run: the scheme has no masses" : "";
 
   // --- running -----------------------------------------------------------------------------
   const scheduleRedraw = useCallback(() => {
@@ -119,6 +169,7 @@ export function App(): ReactElement {
     if (previous && previous.time.length) setPastRuns((p) => [...p, { label: `run ${p.length + 1}`, data: previous.data() }]);
     acc.current = a;
     runScheme.current = scheme;
+    setFailure(null);
     setTab("results");
     setRun((r) => ({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
     cancel.current = simulateStream(scheme, serverId, {
@@ -132,8 +183,9 @@ export function App(): ReactElement {
             setRun((r) => ({ ...r, status: m.status === "finished" ? "finished" : "stopped", message: m.message || m.status, runId: m.run_id ?? null, fraction: m.status === "finished" ? 1 : a.fraction, t: a.t, revision: a.revision + 1 }));
             break;
           case "error":
-            setRun((r) => ({ ...r, status: "error", message: m.message }));
+            setRun((r) => ({ ...r, status: "error", message: `at t = ${a.t.toPrecision(4)} s: ${m.message}`, t: a.t }));
             if (m.diagnostics?.length) { setDiagnostics(m.diagnostics); setValid(false); }
+            else setFailure({ message: m.message, t: a.t });
             break;
         }
         scheduleRedraw();
@@ -182,7 +234,7 @@ export function App(): ReactElement {
 
   const fileInput = useRef<HTMLInputElement>(null);
   const importFile = useCallback(async (f: File) => {
-    try { openScheme(parseSchemeFile(await f.text()), null, null); setNotice(`Imported ${f.name}`); }
+    try { openScheme(parseSchemeFile(await f.text()), null, null, f.name); }
     catch (e) { setNotice(`Cannot import ${f.name}: ${(e as Error).message}`); }
   }, [openScheme]);
 
@@ -210,14 +262,14 @@ export function App(): ReactElement {
     edit(r.scheme); setSelected(new Set([r.id]));
   }, [scheme, edit]);
 
-  const general = diagnostics.filter((d) => !(d.device ?? itemOfPath(scheme, d.path)));
+  const general = problems.filter((d) => !(d.device ?? itemOfPath(scheme, d.path)));
 
   return (
     <div className="app">
       <header className="toolbar">
         <span className="brand">VSDyn</span>
         <input className="scheme-name" aria-label="Scheme name" value={scheme.name ?? ""} onChange={(e) => edit({ ...scheme, name: e.target.value }, "scheme.name")} />
-        <button onClick={() => openScheme(emptyScheme(), null, null)} title="A new, empty scheme">New</button>
+        <button onClick={() => openScheme(emptyScheme(), null, null, "a new scheme")} title="A new, empty scheme (Ctrl+Z brings the current one back)">New</button>
         <button onClick={() => setDialog("examples")} data-testid="btn-examples">Examples</button>
         <button onClick={() => setDialog("open")} data-testid="btn-open">Open…</button>
         <button onClick={() => void save()} data-testid="btn-save" title={serverId !== null ? `Save #${serverId} (version ${serverVersion})` : "Save on the server"}>Save</button>
@@ -226,29 +278,29 @@ export function App(): ReactElement {
         <input ref={fileInput} type="file" accept=".json,application/json" hidden data-testid="file-import" onChange={(e) => { const f = e.target.files?.[0]; if (f) void importFile(f); e.target.value = ""; }} />
         <button onClick={() => download(`${fileName(scheme)}.vsdyn.json`, JSON.stringify(scheme, null, 2) + "\n", "application/json")}>Export</button>
         <span className="sep" />
-        <button onClick={() => dispatch({ type: "undo" })} disabled={!hist.past.length} title="Undo (Ctrl+Z)">↶</button>
-        <button onClick={() => dispatch({ type: "redo" })} disabled={!hist.future.length} title="Redo (Ctrl+Shift+Z)">↷</button>
+        <button onClick={() => dispatch({ type: "undo" })} disabled={!hist.past.length} title="Undo (Ctrl+Z)" aria-label="Undo" aria-keyshortcuts="Control+Z">↶</button>
+        <button onClick={() => dispatch({ type: "redo" })} disabled={!hist.future.length} title="Redo (Ctrl+Shift+Z)" aria-label="Redo" aria-keyshortcuts="Control+Shift+Z">↷</button>
         <span className="sep" />
         {run.status === "running"
           ? <button className="stop" onClick={stop} data-testid="btn-stop">■ Stop</button>
           : <button className="run" onClick={start} disabled={!canRun} title={whyNot || "Run the simulation"} data-testid="btn-run">▶ Run</button>}
         <div className="progress" data-testid="progress" title={`t = ${run.t.toPrecision(4)} s`}><div style={{ width: `${(run.fraction * 100).toFixed(1)}%` }} /></div>
-        <span className={`run-status st-${run.status}`} data-testid="run-status">{run.status === "idle" ? "" : run.status === "running" ? `${run.message} t = ${run.t.toFixed(3)} s` : `${run.status}${run.message && run.message !== run.status ? `: ${run.message}` : ""}`}</span>
+        <span className={`run-status st-${run.status}`} data-testid="run-status" data-status={run.status} data-seq={run.seq} aria-live="polite">{run.status === "idle" ? "" : run.status === "running" ? `${run.message} t = ${run.t.toFixed(3)} s` : `${run.status}${run.message && run.message !== run.status ? `: ${run.message}` : ""}`}</span>
         {whyNot && <span className="why-not" data-testid="why-not">{whyNot}</span>}
       </header>
       {notice && <div className="notice" role="status" onClick={() => setNotice(null)}>{notice} <span className="muted">(click to close)</span></div>}
       <div className="main">
         <Palette onAdd={addFromPalette} />
         <ReactFlowProvider>
-          <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} />
+          <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened} />
         </ReactFlowProvider>
         <aside className="properties">
-          <Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} />
+          <DraftsContext.Provider value={registry}><Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} /></DraftsContext.Provider>
         </aside>
       </div>
       <section className="bottom">
         <nav className="tabs" role="tablist">
-          {([["results", "Results"], ["srm", "SRM"], ["gears", "Gear table"], ["problems", `Problems (${diagnostics.length})`]] as [Tab, string][]).map(([k, l]) => (
+          {([["results", "Results"], ["srm", "SRM"], ["gears", "Gear table"], ["problems", `Problems (${problems.length})`]] as [Tab, string][]).map(([k, l]) => (
             <button key={k} role="tab" aria-selected={tab === k} className={tab === k ? "on" : ""} onClick={() => setTab(k)} data-testid={`tab-${k}`}>{l}</button>
           ))}
         </nav>
@@ -276,28 +328,29 @@ export function App(): ReactElement {
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}
           {tab === "srm" && <SrmView scheme={scheme} valid={valid !== false} />}
-          {tab === "gears" && <GearView scheme={scheme} valid={valid !== false} />}
+          {tab === "gears" && <GearView key={opened} scheme={scheme} valid={valid !== false} />}
           {tab === "problems" && (
             <ul className="problems" data-testid="problems">
-              {diagnostics.map((d, i) => (
+              {problems.map((d, i) => (
                 <li key={i} className={`sev-${d.severity}`} onClick={() => { const id = d.device ?? itemOfPath(scheme, d.path); if (id) setSelected(new Set([id])); }}>
                   <b>{d.severity}</b> <code>{d.path}</code> {d.device && <span>[{d.device}]</span>} {d.message}
                 </li>
               ))}
-              {diagnostics.length === 0 && <li className="muted">No problems.</li>}
+              {problems.length === 0 && <li className="muted">No problems.</li>}
             </ul>
           )}
         </div>
         {general.length > 0 && tab !== "problems" && <div className="general-diag" role="alert">{general.map((d) => `${d.path}: ${d.message}`).join(" · ")}</div>}
       </section>
-      {dialog === "examples" && <ExamplesDialog onClose={() => setDialog(null)} onOpen={(s) => { openScheme(s, null, null); setDialog(null); }} />}
-      {dialog === "open" && <OpenDialog onClose={() => setDialog(null)} onOpen={(s, id, v) => { openScheme(s, id, v); setDialog(null); }} />}
+      {dialog === "examples" && <ExamplesDialog onClose={() => setDialog(null)} onOpen={(s, what) => { openScheme(s, null, null, what); setDialog(null); }} onRestore={(p) => { openScheme(p.scheme, p.serverId, p.serverVersion, `"${p.scheme.name || "Untitled"}" again`); setDialog(null); }} />}
+      {dialog === "open" && <OpenDialog onClose={() => setDialog(null)} onOpen={(s, id, v) => { openScheme(s, id, v, `saved scheme #${id}`); setDialog(null); }} />}
     </div>
   );
 }
 
-function ExamplesDialog({ onClose, onOpen }: { onClose: () => void; onOpen: (s: Scheme) => void }): ReactElement {
+function ExamplesDialog({ onClose, onOpen, onRestore }: { onClose: () => void; onOpen: (s: Scheme, what: string) => void; onRestore: (p: Saved) => void }): ReactElement {
   const [list, setList] = useState<ExampleInfo[] | null>(null);
+  const previous = useMemo(() => loadAutosave(localStorage, PREVIOUS_KEY), []);
   const [err, setErr] = useState<string | null>(null);
   useEffect(() => { api.examples().then(setList, (e: unknown) => setErr(String(e))); }, []);
   return (
@@ -308,11 +361,12 @@ function ExamplesDialog({ onClose, onOpen }: { onClose: () => void; onOpen: (s: 
         {!list && !err && <p className="muted">Loading…</p>}
         <div className="gallery">
           {list?.map((x) => (
-            <button key={x.name} className="example" data-testid={`example-${x.name}`} onClick={() => api.example(x.name).then(onOpen, (e: unknown) => setErr(String(e)))}>
+            <button key={x.name} className="example" data-testid={`example-${x.name}`} onClick={() => api.example(x.name).then((s) => onOpen(s, `the example "${x.title}"`), (e: unknown) => setErr(String(e)))}>
               <b>{x.title}</b><span className="muted small">{x.name}</span><span className="small">{x.description}</span>
             </button>
           ))}
         </div>
+        {previous && <p className="small"><button onClick={() => onRestore(previous)} data-testid="restore-previous">Restore "{previous.scheme.name || "Untitled"}"</button> <span className="muted">the scheme that the last New, example or import replaced</span></p>}
         <p className="muted small">Or close this and build a scheme from the palette on the left.</p>
       </div>
     </div>

@@ -61,8 +61,12 @@ export function SrmView({ scheme, valid }: { scheme: Scheme; valid: boolean }): 
 export function GearView({ scheme, valid }: { scheme: Scheme; valid: boolean }): ReactElement {
   const masses = (scheme.masses ?? []).map((m) => m.id);
   const guess = gearEnds(scheme);
-  const [input, setInput] = useState(guess.input);
-  const [output, setOutput] = useState(guess.output);
+  const [chosenInput, setInput] = useState(guess.input);
+  const [chosenOutput, setOutput] = useState(guess.output);
+  // a choice that names no mass of this scheme (another scheme was opened, a mass was deleted or
+  // renamed) falls back to the guess for this scheme
+  const input = masses.includes(chosenInput) ? chosenInput : guess.input;
+  const output = masses.includes(chosenOutput) ? chosenOutput : guess.output;
   const [result, setResult] = useState<Record<string, unknown> | null>(null);
   const [msg, setMsg] = useState<string | null>(null);
   const compute = () => {
@@ -79,8 +83,8 @@ export function GearView({ scheme, valid }: { scheme: Scheme; valid: boolean }):
   return (
     <div className="gears" data-testid="gears">
       <div className="row">
-        <label>Input <select value={input} onChange={(e) => setInput(e.target.value)}>{masses.map((m) => <option key={m}>{m}</option>)}</select></label>
-        <label>Output <select value={output} onChange={(e) => setOutput(e.target.value)}>{masses.map((m) => <option key={m}>{m}</option>)}</select></label>
+        <label>Input <select data-testid="gear-input" value={input} onChange={(e) => setInput(e.target.value)}>{masses.map((m) => <option key={m}>{m}</option>)}</select></label>
+        <label>Output <select data-testid="gear-output" value={output} onChange={(e) => setOutput(e.target.value)}>{masses.map((m) => <option key={m}>{m}</option>)}</select></label>
         <button onClick={compute} disabled={!valid || !input || !output}>Gear table</button>
       </div>
       {msg && <p className="muted" data-testid="gears-message">{msg}</p>}

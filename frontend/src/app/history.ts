@@ -12,6 +12,8 @@ export interface History {
 export type HistoryAction =
   | { type: "edit"; scheme: Scheme; coalesce?: string }
   | { type: "reset"; scheme: Scheme }
+  /** a new scheme replaces the current one (New, Examples, Open, Import, a shared link): undoable */
+  | { type: "replace"; scheme: Scheme }
   | { type: "undo" }
   | { type: "redo" }
   | { type: "seal" };
@@ -32,6 +34,9 @@ export function historyReducer(h: History, a: HistoryAction): History {
     }
     case "reset":
       return initHistory(a.scheme);
+    case "replace":
+      if (a.scheme === h.scheme) return h;
+      return { scheme: a.scheme, past: [...h.past, h.scheme].slice(-HISTORY_LIMIT), future: [], lastKey: null };
     case "undo": {
       const prev = h.past[h.past.length - 1];
       if (!prev) return h;
@@ -50,6 +55,8 @@ export function historyReducer(h: History, a: HistoryAction): History {
 // --- autosave ----------------------------------------------------------------------------------
 
 export const AUTOSAVE_KEY = "vsdyn.autosave.v1";
+/** the scheme that the last replacement (New, an example, Open, Import) put aside */
+export const PREVIOUS_KEY = "vsdyn.autosave.previous.v1";
 
 export interface Saved {
   scheme: Scheme;
@@ -57,9 +64,9 @@ export interface Saved {
   serverVersion: number | null;
 }
 
-export function loadAutosave(storage: Pick<Storage, "getItem"> = localStorage): Saved | null {
+export function loadAutosave(storage: Pick<Storage, "getItem"> = localStorage, key = AUTOSAVE_KEY): Saved | null {
   try {
-    const raw = storage.getItem(AUTOSAVE_KEY);
+    const raw = storage.getItem(key);
     if (!raw) return null;
     const v = JSON.parse(raw) as Partial<Saved>;
     if (!v.scheme || typeof v.scheme !== "object" || !("simulation" in v.scheme)) return null;
@@ -69,6 +76,11 @@ export function loadAutosave(storage: Pick<Storage, "getItem"> = localStorage): 
   }
 }
 
-export function writeAutosave(saved: Saved, storage: Pick<Storage, "setItem"> = localStorage): void {
-  try { storage.setItem(AUTOSAVE_KEY, JSON.stringify(saved)); } catch { /* quota: nothing to do */ }
+export function writeAutosave(saved: Saved, storage: Pick<Storage, "setItem"> = localStorage, key = AUTOSAVE_KEY): void {
+  try { storage.setItem(key, JSON.stringify(saved)); } catch { /* quota: nothing to do */ }
+}
+
+/** Whether a scheme holds anything worth keeping aside before it is replaced. */
+export function hasContent(s: Scheme): boolean {
+  return (s.masses?.length ?? 0) + (s.devices?.length ?? 0) + (s.loads?.length ?? 0) > 0;
 }

@@ -1,9 +1,9 @@
 // The canvas: nodes and edges derived from the scheme; gestures turned into scheme edits.
 import {
-  Background, ConnectionMode, Controls, ReactFlow, useReactFlow,
+  Background, ConnectionMode, Controls, getViewportForBounds, ReactFlow, useReactFlow, useStoreApi,
   type Edge, type EdgeChange, type Node, type NodeChange, type OnConnect,
 } from "@xyflow/react";
-import { useCallback, useMemo, type DragEvent, type ReactElement } from "react";
+import { useCallback, useEffect, useMemo, useRef, type DragEvent, type ReactElement } from "react";
 import type { Scheme } from "../api/types";
 import { newDevice, newLoad, newMass } from "../scheme/catalog";
 import { connect, disconnect, moveItems, removeItems, schemeToGraph, type NodeData } from "./graph";
@@ -17,6 +17,8 @@ interface Props {
   onEdit: (s: Scheme, coalesce?: string) => void;
   onSeal: () => void;
   onSelect: (ids: string[]) => void;
+  /** changes when another scheme is opened: the view is fitted to it then (and only then) */
+  fitKey?: number;
 }
 
 /** Add a palette item at a flow position; returns the new scheme and the new item's id. */
@@ -27,8 +29,29 @@ export function addItem(scheme: Scheme, p: PaletteItem, x: number, y: number): {
   return { scheme: { ...scheme, loads: [...(scheme.loads ?? []), l] }, id: l.id };
 }
 
-export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect }: Props): ReactElement {
+export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect, fitKey = 0 }: Props): ReactElement {
   const flow = useReactFlow();
+  // fit the view to an opened scheme once its nodes are measured; never when items are added, so
+  // the first item dropped on an empty scheme stays where it was dropped
+  const fitted = useRef(-1);
+  const store = useStoreApi();
+  useEffect(() => {
+    if (fitted.current === fitKey) return;
+    fitted.current = fitKey;
+    let frame = 0, tries = 0;
+    const attempt = () => {
+      const nodes = flow.getNodes();
+      const { width, height } = store.getState();
+      const measured = nodes.every((n) => flow.getInternalNode(n.id)?.measured?.width);
+      if (!nodes.length) return;
+      if ((!measured || !width || !height) && tries++ < 120) { frame = requestAnimationFrame(attempt); return; }
+      // computed here and set directly: fitView() of a controlled flow waits for a nodes change
+      const bounds = flow.getNodesBounds(nodes);
+      if (width && height && bounds.width) void flow.setViewport(getViewportForBounds(bounds, width, height, 0.2, 1.2, 0.12));
+    };
+    frame = requestAnimationFrame(attempt);
+    return () => cancelAnimationFrame(frame);
+  }, [fitKey, flow, store]);
   const graph = useMemo(() => schemeToGraph(scheme), [scheme]);
   const nodes: Node<NodeData>[] = useMemo(() => graph.nodes.map((n) => {
     const errs = errors.get(n.id);
@@ -90,7 +113,7 @@ export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect }: P
         onPaneClick={() => onSelect([])}
         connectionMode={ConnectionMode.Loose} connectionRadius={30}
         deleteKeyCode={["Delete", "Backspace"]} multiSelectionKeyCode={["Shift", "Meta", "Control"]}
-        minZoom={0.2} maxZoom={3} fitView fitViewOptions={{ padding: 0.2, maxZoom: 1.2 }}
+        minZoom={0.2} maxZoom={3}
         proOptions={{ hideAttribution: true }}
       >
         <Background gap={20} />

@@ -4,6 +4,7 @@ import type { Device, Diagnostic, Load, Mass, Scheme, Signal } from "../api/type
 import { DEVICE_KINDS, ID_RE, LOAD_KINDS, MASS_FIELDS, SIMULATION_FIELDS, allIds, type FieldSpec } from "../scheme/catalog";
 import { NumberField, NumbersField, TextField } from "./fields";
 import { findItem, replaceItem } from "./graph";
+import { DraftScope } from "./drafts";
 import { SignalEditor } from "./SignalEditor";
 
 interface Props {
@@ -39,7 +40,7 @@ export function Properties({ scheme, selected, diagnostics, onChange, onSelect }
   if (selected.length > 1) return <div className="panel-body"><p className="muted">{selected.length} items selected. Ctrl+C copies them, Delete removes them.</p></div>;
   const found = findItem(scheme, selected[0]!);
   if (!found) return <div className="panel-body" />;
-  return <ItemProperties key={found.item.id} scheme={scheme} item={found.item} kind={found.kind} diagnostics={diagnostics} onChange={onChange} onSelect={onSelect} />;
+  return <DraftScope item={found.item.id}><ItemProperties key={found.item.id} scheme={scheme} item={found.item} kind={found.kind} diagnostics={diagnostics} onChange={onChange} onSelect={onSelect} /></DraftScope>;
 }
 
 function ItemProperties({ scheme, item, kind, diagnostics, onChange, onSelect }: { scheme: Scheme; item: Item; kind: "mass" | "device" | "load"; diagnostics: Diagnostic[]; onChange: Props["onChange"]; onSelect: Props["onSelect"] }): ReactElement {

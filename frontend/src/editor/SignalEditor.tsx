@@ -1,8 +1,9 @@
 // Editor of a signal (number, table, step, sine) with a small preview plot over the run.
-import { useEffect, useMemo, useState, type ReactElement } from "react";
+import { useEffect, useMemo, useRef, useState, type ReactElement } from "react";
 import type { Signal } from "../api/types";
 import type { FieldSpec } from "../scheme/catalog";
 import { convertSignal, formatTable, parseTable, sample, signalKind, type SignalKind } from "../signals/signal";
+import { useDraft } from "./drafts";
 import { NumberField } from "./fields";
 
 interface Props { spec: FieldSpec; value: Signal | undefined; tEnd: number; onChange: (s: Signal) => void; serverError?: string | undefined }
@@ -18,8 +19,8 @@ export function SignalEditor({ spec, value, tEnd, onChange, serverError }: Props
           <button key={k} type="button" role="radio" aria-checked={k === kind} className={k === kind ? "on" : ""} onClick={() => onChange(convertSignal(v, k, tEnd))}>{k}</button>
         ))}
       </div>
-      {kind === "number" && <NumberField spec={{ ...spec, type: "number", label: "Value", required: true }} value={v as number} onChange={(x) => x !== undefined && onChange(x)} serverError={serverError} testId={`${spec.key}-value`} />}
-      {kind === "table" && <TableInput table={(v as { table: [number, number][] }).table} onChange={(table) => onChange({ table })} />}
+      {kind === "number" && <NumberField spec={{ ...spec, type: "number", label: `${spec.label}`, required: true }} value={v as number} onChange={(x) => x !== undefined && onChange(x)} serverError={serverError} testId={`${spec.key}-value`} />}
+      {kind === "table" && <TableInput table={(v as { table: [number, number][] }).table} onChange={(table) => onChange({ table })} field={spec.key} label={spec.label} />}
       {kind === "step" && (() => {
         const st = (v as { step: { time: number; before?: number; after?: number } }).step;
         const set = (patch: Partial<typeof st>) => onChange({ step: { ...st, ...patch } });
@@ -44,19 +45,26 @@ export function SignalEditor({ spec, value, tEnd, onChange, serverError }: Props
   );
 }
 
-function TableInput({ table, onChange }: { table: [number, number][]; onChange: (t: [number, number][]) => void }): ReactElement {
+function TableInput({ table, onChange, field, label }: { table: [number, number][]; onChange: (t: [number, number][]) => void; field: string; label: string }): ReactElement {
   const shown = formatTable(table);
-  const [text, setText] = useState(shown);
-  const [err, setErr] = useState<string | null>(null);
-  useEffect(() => setText((t) => (parseTable(t).ok && formatTable((parseTable(t) as { value: [number, number][] }).value) === shown ? t : shown)), [shown]);
+  const { key: draftKey, item, registry } = useDraft(`${field}-table`);
+  const draft = registry.get(draftKey);
+  const [text, setText] = useState(draft?.text ?? shown);
+  const [err, setErr] = useState<string | null>(draft?.error ?? null);
+  const first = useRef(true);
+  useEffect(() => {
+    if (first.current) { first.current = false; return; }
+    setText((t) => (parseTable(t).ok && formatTable((parseTable(t) as { value: [number, number][] }).value) === shown ? t : shown));
+  }, [shown]);
   return (
     <label className={`field${err ? " invalid" : ""}`}>
       <span className="field-label">Rows "t value"</span>
       <textarea rows={4} value={text} data-testid="signal-table" onChange={(e) => {
         setText(e.target.value);
         const p = parseTable(e.target.value);
-        if (p.ok) { setErr(null); onChange(p.value); } else setErr(p.error);
-      }} />
+        if (p.ok) { setErr(null); registry.set(draftKey, null); onChange(p.value); }
+        else { setErr(p.error); registry.set(draftKey, { item, label: `${label} table`, field: `${field}-table`, text: e.target.value, error: p.error }); }
+      }} aria-invalid={!!err} />
       {err && <span className="field-error" role="alert">{err}</span>}
     </label>
   );

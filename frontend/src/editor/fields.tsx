@@ -1,7 +1,9 @@
 // Inputs that keep what the user types, commit only valid values and say inline what is wrong.
-import { useEffect, useState, type ReactElement } from "react";
+import { useEffect, useRef, useState, type ReactElement } from "react";
 import { checkNumber, type FieldSpec } from "../scheme/catalog";
+import { describeBounds } from "../scheme/schemaFields";
 import { formatTable, parseNumber, parseNumbers } from "../signals/signal";
+import { useDraft } from "./drafts";
 
 interface NumberFieldProps {
   spec: FieldSpec;
@@ -13,30 +15,41 @@ interface NumberFieldProps {
 
 export function NumberField({ spec, value, onChange, serverError, testId }: NumberFieldProps): ReactElement {
   const shown = value === undefined || value === null ? "" : String(value);
-  const [text, setText] = useState(shown);
-  const [localError, setLocalError] = useState<string | null>(null);
+  const { key: draftKey, item, registry } = useDraft(testId ?? spec.key);
+  // an unapplied value typed earlier (this item was selected before) is shown again, with its error
+  const draft = registry.get(draftKey);
+  const [text, setText] = useState(draft?.text ?? shown);
+  const [localError, setLocalError] = useState<string | null>(draft?.error ?? null);
+  const first = useRef(true);
   useEffect(() => {
+    if (first.current) { first.current = false; return; }
+    // the value changed from outside (undo, another editor): it replaces what was typed
     setText((t) => { const p = parseNumber(t); return p.ok && p.value === value ? t : shown; });
     setLocalError(null);
-  }, [shown, value]);
+    registry.set(draftKey, null);
+  }, [shown, value]); // eslint-disable-line react-hooks/exhaustive-deps
+  const report = (t: string, err: string | null) => registry.set(draftKey, err ? { item, label: spec.label, field: testId ?? spec.key, text: t, error: err } : null);
   const commit = (t: string) => {
     setText(t);
     if (t.trim() === "") {
       const err = spec.required ? "required" : null;
       setLocalError(err);
+      report(t, err);
       if (!err) onChange(undefined);
       return;
     }
     const p = parseNumber(t);
-    if (!p.ok) { setLocalError(p.error); return; }
+    if (!p.ok) { setLocalError(p.error); report(t, p.error); return; }
     const err = checkNumber(spec, p.value);
     setLocalError(err);
+    report(t, err);
     if (!err) onChange(p.value);
   };
   const error = localError ?? serverError ?? null;
   const id = `f-${testId ?? spec.key}`;
+  const bounds = describeBounds(spec);
   return (
-    <label className={`field${error ? " invalid" : ""}`} title={spec.help} htmlFor={id}>
+    <label className={`field${error ? " invalid" : ""}`} title={[spec.help, bounds && `allowed: ${bounds}`].filter(Boolean).join(" — ")} htmlFor={id}>
       <span className="field-label">{spec.label}{spec.required ? " *" : ""}</span>
       <span className="field-input">
         <input id={id} data-testid={id} inputMode="decimal" value={text} placeholder={spec.default !== undefined ? String(spec.default) : ""} onChange={(e) => commit(e.target.value)} aria-invalid={!!error} />
@@ -51,18 +64,25 @@ interface NumbersFieldProps { spec: FieldSpec; value: number[] | undefined; onCh
 
 export function NumbersField({ spec, value, onChange, serverError }: NumbersFieldProps): ReactElement {
   const shown = (value ?? []).join(" ");
-  const [text, setText] = useState(shown);
-  const [err, setErr] = useState<string | null>(null);
-  useEffect(() => setText((t) => (parseNumbers(t).ok && (parseNumbers(t) as { value: number[] }).value.join(" ") === shown ? t : shown)), [shown]);
+  const { key: draftKey, item, registry } = useDraft(spec.key);
+  const draft = registry.get(draftKey);
+  const [text, setText] = useState(draft?.text ?? shown);
+  const [err, setErr] = useState<string | null>(draft?.error ?? null);
+  const first = useRef(true);
+  useEffect(() => {
+    if (first.current) { first.current = false; return; }
+    setText((t) => (parseNumbers(t).ok && (parseNumbers(t) as { value: number[] }).value.join(" ") === shown ? t : shown));
+  }, [shown]);
   const error = err ?? serverError ?? null;
   return (
     <label className={`field${error ? " invalid" : ""}`} title={spec.help}>
       <span className="field-label">{spec.label}{spec.required ? " *" : ""}</span>
       <span className="field-input">
-        <input data-testid={`f-${spec.key}`} value={text} onChange={(e) => {
+        <input data-testid={`f-${spec.key}`} value={text} aria-invalid={!!error} onChange={(e) => {
           setText(e.target.value);
           const p = parseNumbers(e.target.value);
-          if (p.ok) { setErr(null); onChange(p.value); } else setErr(p.error);
+          if (p.ok) { setErr(null); registry.set(draftKey, null); onChange(p.value); }
+          else { setErr(p.error); registry.set(draftKey, { item, label: spec.label, field: spec.key, text: e.target.value, error: p.error }); }
         }} />
         {spec.unit && <span className="unit">{spec.unit}</span>}
       </span>
