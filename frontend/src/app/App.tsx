@@ -15,8 +15,12 @@ import { hasContent, historyReducer, initHistory, loadAutosave, PREVIOUS_KEY, wr
 import { DraftsContext, draftDiagnostics, pruneDrafts, type Draft, type DraftRegistry } from "../editor/drafts";
 import { runFailureDiagnostics } from "./runFailure";
 import { GearView, SrmView } from "./SrmView";
+import { Dialog } from "./Dialog";
+import { readFragment, shareUrl } from "./share";
+import { EquationsView } from "./EquationsView";
+import { currentLambda } from "./equations";
 
-type Tab = "results" | "srm" | "gears" | "problems";
+type Tab = "results" | "srm" | "equations" | "gears" | "problems";
 type RunStatus = "idle" | "running" | "finished" | "stopped" | "error";
 interface RunView { status: RunStatus; message: string; fraction: number; t: number; revision: number; runId: number | null; seq: number }
 interface PastRun { label: string; data: RunData }
@@ -40,14 +44,16 @@ export function App(): ReactElement {
   const [diagnostics, setDiagnostics] = useState<Diagnostic[]>([]);
   const [valid, setValid] = useState<boolean | null>(null);
   const [tab, setTab] = useState<Tab>("results");
-  const [dialog, setDialog] = useState<"examples" | "open" | null>(saved ? null : "examples");
+  const [dialog, setDialog] = useState<"examples" | "open" | "share" | null>(saved || location.hash.includes("s=") ? null : "examples");
+  const [present, setPresent] = useState(false);
   const [notice, setNotice] = useState<string | null>(null);
   const [run, setRun] = useState<RunView>({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: 0 });
   const [pastRuns, setPastRuns] = useState<PastRun[]>([]);
   const [overlayKey, setOverlayKey] = useState("");
   const [overlay, setOverlay] = useState<PastRun | null>(null);
   const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
-  const [onlySelected, setOnlySelected] = useState(true);
+  // off by default: clicking a mass must not empty the friction charts
+  const [onlySelected, setOnlySelected] = useState(false);
   const acc = useRef<RunAccumulator | null>(null);
   const runScheme = useRef<Scheme>(scheme);
   const cancel = useRef<(() => void) | null>(null);
@@ -97,6 +103,23 @@ export function App(): ReactElement {
     setRun((r) => ({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
   }, []);
 
+  // a shared link (#s=...) opens its scheme, as an undoable replacement; the fragment is then
+  // cleared, so that a reload shows the autosave (with the user's edits), not the link again
+  useEffect(() => {
+    const onHash = () => {
+      const shared = readFragment(location.hash);
+      if (!shared) return;
+      history.replaceState(null, "", location.pathname + location.search);
+      if ("error" in shared) { setNotice(`Cannot open the link: ${shared.error}`); return; }
+      openScheme(shared.scheme, null, null, `the shared scheme "${shared.scheme.name || "Untitled"}"`);
+      setDialog(null);
+      if (shared.present) setPresent(true);
+    };
+    onHash();
+    window.addEventListener("hashchange", onHash);
+    return () => window.removeEventListener("hashchange", onHash);
+  }, [openScheme]);
+
   // undo/redo across a replacement brings back the server id the scheme had
   useEffect(() => {
     const o = origins.current.get(scheme);
@@ -105,8 +128,9 @@ export function App(): ReactElement {
   // drafts of deleted items are dropped
   useEffect(() => setDrafts((d) => pruneDrafts(d, scheme)), [scheme]);
 
-  // the editor first; Plotly (~4.6 MB) is fetched once the page is idle, before the first run
-  useEffect(() => { const t = setTimeout(() => void loadPlotly().catch(() => undefined), 800); return () => clearTimeout(t); }, []);
+  // Plotly's basic bundle (~1.2 MB) is fetched in parallel with the editor's start-up, so that it
+  // is there when the first run's data arrives
+  useEffect(() => { void loadPlotly().catch(() => undefined); }, []);
 
   // autosave: a reload loses nothing
   useEffect(() => {
@@ -214,6 +238,8 @@ export function App(): ReactElement {
 
   // acc.current changes with run.seq and grows with run.revision
   const runData = useMemo(() => acc.current?.data() ?? null, [run.seq, run.revision]);
+  // λ of the friction devices at the last streamed row (the equations tab highlights it)
+  const lambdaNow = useMemo(() => (runData ? currentLambda(runData.series) : null), [runData]);
   const focus = useMemo(() => (onlySelected ? selected : new Set<string>()), [onlySelected, selected]);
   const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "" }) : []), [runData, focus, overlay]);
 
@@ -243,6 +269,7 @@ export function App(): ReactElement {
     const onKey = (e: KeyboardEvent) => {
       const t = e.target as HTMLElement | null;
       if (t && (t.tagName === "INPUT" || t.tagName === "TEXTAREA" || t.tagName === "SELECT" || t.isContentEditable)) return;
+      if (e.key === "Escape" && present && !dialog) { setPresent(false); return; }
       const mod = e.ctrlKey || e.metaKey;
       if (!mod) return;
       const k = e.key.toLowerCase();
@@ -254,7 +281,7 @@ export function App(): ReactElement {
     };
     window.addEventListener("keydown", onKey);
     return () => window.removeEventListener("keydown", onKey);
-  }, [scheme, selected, edit]);
+  }, [scheme, selected, edit, present, dialog]);
 
   const addFromPalette = useCallback((p: PaletteItem) => {
     const n = (scheme.masses?.length ?? 0) + (scheme.devices?.length ?? 0) + (scheme.loads?.length ?? 0);
@@ -265,7 +292,7 @@ export function App(): ReactElement {
   const general = problems.filter((d) => !(d.device ?? itemOfPath(scheme, d.path)));
 
   return (
-    <div className="app">
+    <div className={`app${present ? " present" : ""}`} data-testid="app">
       <header className="toolbar">
         <span className="brand">VSDyn</span>
         <input className="scheme-name" aria-label="Scheme name" value={scheme.name ?? ""} onChange={(e) => edit({ ...scheme, name: e.target.value }, "scheme.name")} />
@@ -277,6 +304,8 @@ export function App(): ReactElement {
         <button onClick={() => fileInput.current?.click()}>Import</button>
         <input ref={fileInput} type="file" accept=".json,application/json" hidden data-testid="file-import" onChange={(e) => { const f = e.target.files?.[0]; if (f) void importFile(f); e.target.value = ""; }} />
         <button onClick={() => download(`${fileName(scheme)}.vsdyn.json`, JSON.stringify(scheme, null, 2) + "\n", "application/json")}>Export</button>
+        <button onClick={() => setDialog("share")} data-testid="btn-share" title="A link that opens this scheme (nothing is stored on the server)">Share link</button>
+        <button onClick={() => setPresent((p) => !p)} aria-pressed={present} data-testid="btn-present" title="Presentation view: large fonts and charts (Escape leaves it)">{present ? "Leave presentation" : "Present"}</button>
         <span className="sep" />
         <button onClick={() => dispatch({ type: "undo" })} disabled={!hist.past.length} title="Undo (Ctrl+Z)" aria-label="Undo" aria-keyshortcuts="Control+Z">↶</button>
         <button onClick={() => dispatch({ type: "redo" })} disabled={!hist.future.length} title="Redo (Ctrl+Shift+Z)" aria-label="Redo" aria-keyshortcuts="Control+Shift+Z">↷</button>
@@ -300,7 +329,7 @@ export function App(): ReactElement {
       </div>
       <section className="bottom">
         <nav className="tabs" role="tablist">
-          {([["results", "Results"], ["srm", "SRM"], ["gears", "Gear table"], ["problems", `Problems (${problems.length})`]] as [Tab, string][]).map(([k, l]) => (
+          {([["results", "Results"], ["srm", "SRM"], ["equations", "Equations"], ["gears", "Gear table"], ["problems", `Problems (${problems.length})`]] as [Tab, string][]).map(([k, l]) => (
             <button key={k} role="tab" aria-selected={tab === k} className={tab === k ? "on" : ""} onClick={() => setTab(k)} data-testid={`tab-${k}`}>{l}</button>
           ))}
         </nav>
@@ -323,11 +352,12 @@ export function App(): ReactElement {
                   {runData.events.map((e, i) => <span key={i} className={`event ev-${e.event}`} data-testid="event-item">{e.device} {e.event} @ {e.time.toFixed(4)} s</span>)}
                   {runData.events.length === 0 && <span className="muted">no lock/unlock events</span>}
                 </div>
-                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} />
+                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} />
               </div>
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}
           {tab === "srm" && <SrmView scheme={scheme} valid={valid !== false} />}
+          {tab === "equations" && <EquationsView scheme={scheme} valid={valid !== false} lambda={lambdaNow} lambdaTime={runData?.time.length ? runData.time[runData.time.length - 1]! : null} onNotice={setNotice} />}
           {tab === "gears" && <GearView key={opened} scheme={scheme} valid={valid !== false} />}
           {tab === "problems" && (
             <ul className="problems" data-testid="problems">
@@ -343,6 +373,7 @@ export function App(): ReactElement {
         {general.length > 0 && tab !== "problems" && <div className="general-diag" role="alert">{general.map((d) => `${d.path}: ${d.message}`).join(" · ")}</div>}
       </section>
       {dialog === "examples" && <ExamplesDialog onClose={() => setDialog(null)} onOpen={(s, what) => { openScheme(s, null, null, what); setDialog(null); }} onRestore={(p) => { openScheme(p.scheme, p.serverId, p.serverVersion, `"${p.scheme.name || "Untitled"}" again`); setDialog(null); }} />}
+      {dialog === "share" && <ShareDialog scheme={scheme} onClose={() => setDialog(null)} onNotice={setNotice} />}
       {dialog === "open" && <OpenDialog onClose={() => setDialog(null)} onOpen={(s, id, v) => { openScheme(s, id, v, `saved scheme #${id}`); setDialog(null); }} />}
     </div>
   );
@@ -354,8 +385,7 @@ function ExamplesDialog({ onClose, onOpen, onRestore }: { onClose: () => void; o
   const [err, setErr] = useState<string | null>(null);
   useEffect(() => { api.examples().then(setList, (e: unknown) => setErr(String(e))); }, []);
   return (
-    <div className="dialog-back" onClick={onClose}>
-      <div className="dialog" role="dialog" aria-label="Examples" onClick={(e) => e.stopPropagation()} data-testid="examples-dialog">
+    <Dialog label="Examples" onClose={onClose} testId="examples-dialog">
         <h3>Examples <button className="close" onClick={onClose} aria-label="Close">×</button></h3>
         {err && <p className="error">{err}</p>}
         {!list && !err && <p className="muted">Loading…</p>}
@@ -368,8 +398,7 @@ function ExamplesDialog({ onClose, onOpen, onRestore }: { onClose: () => void; o
         </div>
         {previous && <p className="small"><button onClick={() => onRestore(previous)} data-testid="restore-previous">Restore "{previous.scheme.name || "Untitled"}"</button> <span className="muted">the scheme that the last New, example or import replaced</span></p>}
         <p className="muted small">Or close this and build a scheme from the palette on the left.</p>
-      </div>
-    </div>
+    </Dialog>
   );
 }
 
@@ -379,8 +408,7 @@ function OpenDialog({ onClose, onOpen }: { onClose: () => void; onOpen: (s: Sche
   const refresh = useCallback(() => api.listSchemes().then(setList, (e: unknown) => setErr(String(e))), []);
   useEffect(() => { void refresh(); }, [refresh]);
   return (
-    <div className="dialog-back" onClick={onClose}>
-      <div className="dialog" role="dialog" aria-label="Open a saved scheme" onClick={(e) => e.stopPropagation()}>
+    <Dialog label="Open a saved scheme" onClose={onClose} testId="open-dialog">
         <h3>Saved schemes <button className="close" onClick={onClose} aria-label="Close">×</button></h3>
         {err && <p className="error">{err}</p>}
         {list?.length === 0 && <p className="muted">Nothing saved yet.</p>}
@@ -393,7 +421,31 @@ function OpenDialog({ onClose, onOpen }: { onClose: () => void; onOpen: (s: Sche
             </li>
           ))}
         </ul>
+    </Dialog>
+  );
+}
+
+function ShareDialog({ scheme, onClose, onNotice }: { scheme: Scheme; onClose: () => void; onNotice: (s: string) => void }): ReactElement {
+  const [withSim, setWithSim] = useState(true);
+  const [presentView, setPresentView] = useState(false);
+  const url = shareUrl(location, scheme, { withSimulation: withSim, present: presentView });
+  const copy = () => {
+    const input = document.querySelector<HTMLInputElement>("[data-testid='share-url']");
+    const fallback = () => { input?.focus(); input?.select(); onNotice("The link is selected: press Ctrl+C."); };
+    if (navigator.clipboard?.writeText) navigator.clipboard.writeText(url).then(() => onNotice("The link is copied."), fallback);
+    else fallback();
+  };
+  return (
+    <Dialog label="Share by link" onClose={onClose} testId="share-dialog">
+      <h3>Share by link <button className="close" onClick={onClose} aria-label="Close">×</button></h3>
+      <p className="small">Whoever opens this link gets this scheme in their editor. The scheme travels inside the link (after the #): nothing is stored on the server.</p>
+      <label className="small"><input type="checkbox" checked={withSim} onChange={(e) => setWithSim(e.target.checked)} /> with the simulation settings (tolerances, output interval)</label>{" "}
+      <label className="small"><input type="checkbox" checked={presentView} onChange={(e) => setPresentView(e.target.checked)} data-testid="share-present" /> open in the presentation view</label>
+      <div className="row" style={{ marginTop: 6 }}>
+        <input readOnly value={url} data-testid="share-url" aria-label="Link" style={{ flex: 1 }} onFocus={(e) => e.target.select()} />
+        <button onClick={copy} data-testid="share-copy">Copy link</button>
       </div>
-    </div>
+      <p className="muted small">{url.length.toLocaleString()} characters.</p>
+    </Dialog>
   );
 }

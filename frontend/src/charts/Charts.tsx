@@ -1,9 +1,12 @@
-// Result charts (Plotly, loaded on demand): one per panel, x-axis zoom linked across panels.
-import { useEffect, useRef, useState, type ReactElement } from "react";
+// Result charts (Plotly's basic partial bundle, loaded in parallel with the editor): one per panel,
+// x-axis zoom linked across panels. What is drawn is decimated to the chart's pixel columns
+// (min/max per column, data.ts); the run keeps every point for downloads. Redraws are bounded:
+// one at a time, panels drawn one per task, the next no sooner than twice the last one took.
+import { useCallback, useEffect, useRef, useState, type ReactElement } from "react";
 import type PlotlyT from "plotly.js-basic-dist-min";
 import type { PlotlyHTMLElement } from "plotly.js-basic-dist-min";
 import type { ResultEvent } from "../api/types";
-import { eventMarks, type Panel } from "./data";
+import { drawTrace, eventMarks, type Panel } from "./data";
 
 type PlotlyLib = typeof PlotlyT;
 let plotlyPromise: Promise<PlotlyLib> | null = null;
@@ -12,74 +15,133 @@ export function loadPlotly(): Promise<PlotlyLib> {
   return plotlyPromise;
 }
 
-interface Props { panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void }
+/** Nothing leaves the machine: no cloud or Chart Studio buttons, no logo. */
+export const PLOT_CONFIG = {
+  displaylogo: false,
+  responsive: true,
+  showSendToCloud: false,
+  showEditInChartStudio: false,
+  showLink: false,
+  modeBarButtonsToRemove: ["sendDataToCloud", "editInChartStudio", "lasso2d", "select2d"],
+};
 
-export function Charts({ panels, events, tEnd, revision, onPick }: Props): ReactElement {
+/** The least time between two redraws while a run streams, ms. */
+export const MIN_REDRAW_MS = 150;
+
+interface Props { panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void; large?: boolean }
+
+const nextTask = () => new Promise<void>((r) => setTimeout(r, 0));
+
+export function Charts({ panels, events, tEnd, revision, onPick, large = false }: Props): ReactElement {
   const [plotly, setPlotly] = useState<PlotlyLib | null>(null);
   const [failed, setFailed] = useState<string | null>(null);
+  const [zoom, setZoom] = useState(0);
   const xRange = useRef<[number, number] | null>(null);
   const divs = useRef(new Map<string, HTMLDivElement>());
   const syncing = useRef(false);
+  // the latest props to draw, and the redraw loop's state
+  const latest = useRef({ panels, events, tEnd, large, onPick });
+  latest.current = { panels, events, tEnd, large, onPick };
+  const busy = useRef(false);
+  const dirty = useRef(false);
+  const lastEnd = useRef(0);
+  const lastCost = useRef(0);
+  const timer = useRef<number | null>(null);
+  const alive = useRef(true);
+  useEffect(() => () => { alive.current = false; if (timer.current !== null) clearTimeout(timer.current); }, []);
 
   useEffect(() => { loadPlotly().then(setPlotly, (e: unknown) => setFailed(String(e))); }, []);
 
-  useEffect(() => {
-    if (!plotly) return;
-    const marks = eventMarks(events);
-    for (const p of panels) {
+  const bind = useCallback((gd: PlotlyHTMLElement, id: string, lib: PlotlyLib) => {
+    gd.on("plotly_relayout", (e) => {
+      if (syncing.current) return;
+      const t = latest.current.tEnd;
+      let update: Record<string, unknown> | null = null;
+      const r0 = e["xaxis.range[0]"], r1 = e["xaxis.range[1]"], r = e["xaxis.range"];
+      if (typeof r0 === "number" && typeof r1 === "number") { xRange.current = [r0, r1]; update = { "xaxis.range": [r0, r1], "xaxis.autorange": false }; }
+      else if (Array.isArray(r)) { xRange.current = [Number(r[0]), Number(r[1])]; update = { "xaxis.range": xRange.current, "xaxis.autorange": false }; }
+      else if (e["xaxis.autorange"]) { xRange.current = null; update = { "xaxis.range": [0, t], "xaxis.autorange": false }; }
+      if (!update) return;
+      syncing.current = true;
+      const others = [...divs.current.entries()].filter(([k]) => k !== id).map(([, el]) => lib.relayout(el, update!));
+      // then redraw at full resolution inside the new range
+      void Promise.allSettled(others).finally(() => { syncing.current = false; setZoom((z) => z + 1); });
+    });
+    gd.on("plotly_click", (e) => { const m = e.points[0]?.data.meta; const pick = latest.current.onPick; if (m && pick) pick(m); });
+  }, []);
+
+  const drawAll = useCallback(async (lib: PlotlyLib) => {
+    const { panels: ps, events: evs, tEnd: t, large: big } = latest.current;
+    const marks = eventMarks(evs);
+    const [x0, x1] = xRange.current ?? [0, t];
+    for (const p of ps) {
       const el = divs.current.get(p.id);
-      if (!el) continue;
+      if (!el || !alive.current) continue;
+      const columns = Math.max(100, Math.round(el.clientWidth || 600));
+      const base = big ? 460 : 290;
       const layout: Record<string, unknown> = {
-        title: { text: p.title, font: { size: 13 }, x: 0.01, xanchor: "left" },
-        margin: { l: 56, r: p.y2Title && !p.y2Ticks ? 56 : 16, t: 30, b: 30 },
-        height: 290,
+        title: { text: p.title, font: { size: big ? 20 : 13 }, x: 0.01, xanchor: "left" },
+        margin: { l: big ? 72 : 56, r: p.y2Title && !p.y2Ticks ? 56 : 16, t: big ? 40 : 30, b: 30 },
+        height: base,
         hovermode: "x unified",
         showlegend: true,
-        legend: { orientation: "v", x: p.y2Title && !p.y2Ticks ? 1.1 : 1.01, y: 1, font: { size: 10 } },
-        xaxis: { ticksuffix: " s", range: xRange.current ?? [0, tEnd], autorange: false },
+        legend: { orientation: "v", x: p.y2Title && !p.y2Ticks ? 1.1 : 1.01, y: 1, font: { size: big ? 15 : 10 } },
+        xaxis: { ticksuffix: " s", range: xRange.current ?? [0, t], autorange: false },
         yaxis: { title: { text: p.yTitle }, zeroline: true },
         shapes: marks.shapes,
         annotations: marks.annotations,
         uirevision: p.id,
-        datarevision: revision,
-        font: { family: "system-ui, sans-serif", size: 11 },
+        font: { family: "system-ui, sans-serif", size: big ? 16 : 11 },
       };
       if (p.y2Ticks) {
         // moments above, one λ lane per friction element below (a step trace: low = locked)
         const lanes = p.y2Ticks.text.length;
         const split = Math.min(0.55, 0.12 + 0.06 * lanes);
-        layout.height = 290 + Math.max(0, lanes - 3) * 14;
+        layout.height = base + Math.max(0, lanes - 3) * (big ? 22 : 14);
         layout.yaxis = { ...(layout.yaxis as object), domain: [split + 0.06, 1] };
         layout.yaxis2 = { domain: [0, split], range: p.y2Ticks.range, tickvals: p.y2Ticks.vals, ticktext: p.y2Ticks.text, autorange: false, zeroline: false, title: { text: "λ", font: { size: 10 } } };
       } else if (p.y2Title) layout.yaxis2 = { title: { text: p.y2Title }, overlaying: "y", side: "right", showgrid: false };
-      void plotly.react(el, p.traces, layout, { displaylogo: false, responsive: true }).then((gd) => {
-        if ((gd as unknown as { _vsdynBound?: boolean })._vsdynBound) return;
-        (gd as unknown as { _vsdynBound?: boolean })._vsdynBound = true;
-        bind(gd, p.id);
-      });
+      const traces = p.traces.map((tr) => drawTrace(tr, x0, x1, columns));
+      el.dataset.drawn = String(Math.max(0, ...traces.map((tr) => (tr.x as unknown[]).length)));
+      const gd = await lib.react(el, traces, layout, PLOT_CONFIG);
+      // the mode bar's buttons stay usable with the mouse but leave the tab order
+      for (const b of el.querySelectorAll(".modebar-btn")) b.setAttribute("tabindex", "-1");
+      const g = gd as unknown as { _vsdynBound?: boolean };
+      if (!g._vsdynBound) { g._vsdynBound = true; bind(gd, p.id, lib); }
+      await nextTask(); // one panel per task: the page stays responsive between them
     }
-    function bind(gd: PlotlyHTMLElement, id: string) {
-      gd.on("plotly_relayout", (e) => {
-        if (syncing.current) return;
-        let update: Record<string, unknown> | null = null;
-        const r0 = e["xaxis.range[0]"], r1 = e["xaxis.range[1]"], r = e["xaxis.range"];
-        if (typeof r0 === "number" && typeof r1 === "number") { xRange.current = [r0, r1]; update = { "xaxis.range": [r0, r1], "xaxis.autorange": false }; }
-        else if (Array.isArray(r)) { xRange.current = [Number(r[0]), Number(r[1])]; update = { "xaxis.range": xRange.current, "xaxis.autorange": false }; }
-        else if (e["xaxis.autorange"]) { xRange.current = null; update = { "xaxis.range": [0, tEnd], "xaxis.autorange": false }; }
-        if (!update || !plotly) return;
-        syncing.current = true;
-        const others = [...divs.current.entries()].filter(([k]) => k !== id).map(([, el]) => plotly.relayout(el, update!));
-        void Promise.allSettled(others).finally(() => { syncing.current = false; });
+  }, [bind]);
+
+  // a redraw loop: never two at once, never sooner than MIN_REDRAW_MS (or twice the last cost)
+  const request = useCallback(() => {
+    if (!plotly) return;
+    dirty.current = true;
+    if (busy.current || timer.current !== null) return;
+    const wait = Math.max(0, lastEnd.current + Math.max(MIN_REDRAW_MS, 2 * lastCost.current) - performance.now());
+    const go = () => {
+      timer.current = null;
+      if (!alive.current || !dirty.current) return;
+      dirty.current = false;
+      busy.current = true;
+      const t0 = performance.now();
+      drawAll(plotly).catch(() => undefined).finally(() => {
+        busy.current = false;
+        lastEnd.current = performance.now();
+        lastCost.current = lastEnd.current - t0;
+        if (dirty.current && alive.current) request();
       });
-      gd.on("plotly_click", (e) => { const m = e.points[0]?.data.meta; if (m && onPick) onPick(m); });
-    }
-  }, [plotly, panels, events, tEnd, revision, onPick]);
+    };
+    if (wait <= 0 && lastEnd.current === 0) go();
+    else timer.current = window.setTimeout(go, wait);
+  }, [plotly, drawAll]);
+
+  useEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom]);
 
   useEffect(() => () => { if (plotly) for (const el of divs.current.values()) plotly.purge(el); }, [plotly]);
 
   if (failed) return <p className="error">Could not load the charts: {failed}</p>;
   return (
-    <div className="charts" data-testid="charts">
+    <div className={`charts${large ? " large" : ""}`} data-testid="charts">
       {!plotly && <p className="muted">Loading charts…</p>}
       {panels.map((p) => (
         <div key={p.id} className="chart" data-testid={`chart-${p.id}`} data-traces={p.traces.length} data-points={p.traces[0]?.x.length ?? 0}

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Scheme } from "../api/types";
-import { buildPanels, eventMarks, RunAccumulator, seriesOf, toCSV } from "./data";
+import { buildPanels, decimationIndices, drawTrace, eventMarks, RunAccumulator, seriesLabel, seriesOf, toCSV } from "./data";
 
 const scheme: Scheme = {
   masses: [{ id: "J1", inertia: 1 }, { id: "J2", inertia: 1 }],
@@ -44,7 +44,7 @@ describe("RunAccumulator", () => {
 describe("buildPanels", () => {
   it("groups series: speeds, moments, clutches with λ on y2, friction", () => {
     const panels = buildPanels(stream().data(), scheme);
-    expect(panels.map((p) => [p.id, p.traces.map((t) => t.name)])).toEqual([
+    expect(panels.map((p) => [p.id, p.traces.map((t) => t.series)])).toEqual([
       ["speeds", ["omega.J1", "omega.J2"]],
       ["moments", ["torque.E"]],
       ["clutches", ["torque.F1", "lambda.F1"]],
@@ -61,7 +61,7 @@ describe("buildPanels", () => {
     const panels = buildPanels(run, scheme, { focus: new Set(["J2"]), overlay: run, overlayLabel: "run 1" });
     const speeds = panels[0]!.traces;
     expect(speeds.map((t) => [t.name, t.visible])).toEqual([
-      ["omega.J1", "legendonly"], ["omega.J2", undefined], ["omega.J1 (run 1)", "legendonly"], ["omega.J2 (run 1)", undefined],
+      ["ω J1", "legendonly"], ["ω J2", undefined], ["ω J1 (run 1)", "legendonly"], ["ω J2 (run 1)", undefined],
     ]);
     expect(speeds[3]!.line!.dash).toBe("dash");
   });
@@ -76,7 +76,8 @@ describe("buildPanels", () => {
     const run = { time: [0, 1], series: { "lambda.A": [1, 0], "lambda.B": [0, 1], "torque.TC.turbine": [1, 2] }, events: [] };
     const panels = buildPanels(run, scheme);
     const lam = panels.find((p) => p.id === "clutches")!;
-    expect(lam.traces.map((t) => t.y)).toEqual([[1, 0], [1.5, 2.5]]);
+    expect(lam.traces.map((t) => drawTrace(t, 0, 1, 100).y)).toEqual([[1, 0], [1.5, 2.5]]);
+    expect(lam.traces.map((t) => t.y)).toEqual([[1, 0], [0, 1]]); // the data itself is not shifted
     expect(lam.y2Ticks!.text).toEqual(["A", "B"]);
     expect(panels.find((p) => p.id === "moments")!.traces[0]!.meta).toBe("TC");
   });
@@ -96,5 +97,56 @@ describe("exports", () => {
     expect(csv[0]).toBe(["time", ...names].join(","));
     expect(csv[3]).toBe("0.2,2,2,3,0,0,0.3,");
     expect(seriesOf(run, "F1")).toEqual(["torque.F1", "lambda.F1", "power.F1", "work.F1"]);
+  });
+});
+
+describe("decimation for drawing", () => {
+  const n = 100_000;
+  const x = Array.from({ length: n }, (_, i) => i / (n - 1));
+  const y = x.map((t, i) => Math.sin(40 * t) + (i === 54_321 ? 5 : 0)); // one spike
+
+  it("keeps every peak with at most 4 points per pixel column", () => {
+    const idx = decimationIndices(x, y, 0, 1, 500)!;
+    expect(idx.length).toBeLessThanOrEqual(4 * 500 + 2);
+    expect(idx).toContain(54_321);
+    expect(idx).toContain(0);
+    expect(idx).toContain(n - 1);
+    for (let i = 1; i < idx.length; i++) expect(idx[i]!).toBeGreaterThan(idx[i - 1]!);
+    const ys = idx.map((i) => y[i]!);
+    expect(Math.max(...ys)).toBe(Math.max(...y));
+    expect(Math.min(...ys)).toBe(Math.min(...y));
+  });
+
+  it("zoomed: full resolution inside the range, one point beyond each side", () => {
+    const idx = decimationIndices(x, y, 0.5, 0.501, 500)!;
+    const inside = x.filter((t) => t >= 0.5 && t <= 0.501).length;
+    expect(idx.length).toBe(inside + 2);
+  });
+
+  it("small series are drawn as they are; the trace keeps the full data", () => {
+    expect(decimationIndices([0, 1, 2], [1, 2, 3], 0, 2, 500)).toBeNull();
+    const scheme2: Scheme = { masses: [{ id: "J1", inertia: 1, label: "engine" }], simulation: { t_end: 1 } };
+    const [panel] = buildPanels({ time: x, series: { "omega.J1": y }, events: [] }, scheme2);
+    const t = panel!.traces[0]!;
+    expect(t.name).toBe("ω J1 engine");
+    expect(t.hovertemplate).toBe("%{y:.5g} rad/s");
+    const drawn = drawTrace(t, 0, 1, 300);
+    expect((drawn.x as number[]).length).toBeLessThanOrEqual(1202);
+    expect(t.y).toBe(y);
+    expect(drawn).not.toHaveProperty("series");
+  });
+
+  it("labels and units: specific friction power per unit area in its own panel", () => {
+    expect(seriesLabel("torque.TC.turbine", new Map([["TC", "converter"]]))).toBe("M TC turbine converter");
+    const s3: Scheme = {
+      masses: [{ id: "J1", inertia: 1 }],
+      devices: [{ id: "B", kind: "brake", links: ["J1"], capacity: 1, friction_area: 0.1 }, { id: "C", kind: "brake", links: ["J1"], capacity: 1 }],
+      simulation: { t_end: 1 },
+    };
+    const ps = buildPanels({ time: [0], series: { "power.B": [1], "work.B": [1], "power.C": [1], "work.C": [1] }, events: [] }, s3);
+    expect(ps.map((p) => [p.id, p.yTitle, p.traces.map((t) => t.unit)])).toEqual([
+      ["friction", "power, W", ["W", "J"]],
+      ["specific", "power, W/m²", ["W/m²", "J/m²"]],
+    ]);
   });
 });

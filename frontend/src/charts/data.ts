@@ -67,10 +67,17 @@ export class RunAccumulator {
 export const seriesOwner = (name: string): string => name.split(".")[1] ?? "";
 export const seriesQuantity = (name: string): string => name.slice(0, name.indexOf("."));
 
-export type PanelId = "speeds" | "moments" | "clutches" | "friction";
+export type PanelId = "speeds" | "moments" | "clutches" | "friction" | "specific";
 
 export interface Trace {
+  /** what the legend shows: quantity, id and label ("ω J4 gearbox input") */
   name: string;
+  /** the series of the run ("omega.J4") */
+  series: string;
+  /** unit of the values, for the hover readout */
+  unit?: string;
+  /** added to y when drawn (λ lanes); customdata keeps the values themselves */
+  yShift?: number;
   x: number[];
   y: (number | null)[];
   type: "scatter";
@@ -99,19 +106,31 @@ const PANEL_META: Record<PanelId, { title: string; yTitle: string; y2Title?: str
   speeds: { title: "Speeds of the masses", yTitle: "ω, rad/s" },
   moments: { title: "Elastic and internal moments", yTitle: "M, N·m" },
   clutches: { title: "Friction elements: moment and state λ", yTitle: "M, N·m", y2Title: "λ: low locked, high slipping" },
-  friction: { title: "Friction power and work", yTitle: "power", y2Title: "work" },
+  friction: { title: "Friction power and work", yTitle: "power, W", y2Title: "work, J" },
+  specific: { title: "Specific friction power and work (per unit area)", yTitle: "power, W/m²", y2Title: "work, J/m²" },
 };
 
-function panelOf(name: string, frictionIds: Set<string>): { panel: PanelId; y2: boolean } | null {
+const SYMBOL: Record<string, string> = { omega: "ω", torque: "M", lambda: "λ", power: "P", work: "W" };
+
+function panelOf(name: string, frictionIds: Set<string>, perArea: Set<string>): { panel: PanelId; y2: boolean; unit: string } | null {
   const q = seriesQuantity(name), owner = seriesOwner(name);
+  const specific = perArea.has(owner);
   switch (q) {
-    case "omega": return { panel: "speeds", y2: false };
-    case "torque": return frictionIds.has(owner) ? { panel: "clutches", y2: false } : { panel: "moments", y2: false };
-    case "lambda": return { panel: "clutches", y2: true };
-    case "power": return { panel: "friction", y2: false };
-    case "work": return { panel: "friction", y2: true };
+    case "omega": return { panel: "speeds", y2: false, unit: "rad/s" };
+    case "torque": return frictionIds.has(owner) ? { panel: "clutches", y2: false, unit: "N·m" } : { panel: "moments", y2: false, unit: "N·m" };
+    case "lambda": return { panel: "clutches", y2: true, unit: "" };
+    case "power": return { panel: specific ? "specific" : "friction", y2: false, unit: specific ? "W/m²" : "W" };
+    case "work": return { panel: specific ? "specific" : "friction", y2: true, unit: specific ? "J/m²" : "J" };
     default: return null;
   }
+}
+
+/** The legend name of a series: its quantity, the item's id and label ("ω J4 gearbox input"). */
+export function seriesLabel(name: string, labels: ReadonlyMap<string, string>): string {
+  const q = seriesQuantity(name), owner = seriesOwner(name);
+  const rest = name.split(".").slice(2).join(".");
+  const label = labels.get(owner);
+  return `${SYMBOL[q] ?? q} ${owner}${rest ? ` ${rest}` : ""}${label ? ` ${label}` : ""}`;
 }
 
 /** Vertical distance between the λ lanes of two friction elements on the right axis. */
@@ -128,19 +147,23 @@ export interface PanelOptions {
 /** Split a run into the chart panels; panels without series are left out. */
 export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {}): Panel[] {
   const friction = new Set((scheme.devices ?? []).filter((d) => DEVICE_KINDS[d.kind].group === "friction").map((d) => d.id));
+  const perArea = new Set((scheme.devices ?? []).filter((d) => (d.kind === "clutch" || d.kind === "brake") && d.friction_area != null).map((d) => d.id));
+  const labels = new Map([...(scheme.masses ?? []), ...(scheme.devices ?? []), ...(scheme.loads ?? [])].filter((x) => x.label).map((x) => [x.id, x.label!]));
   // a selection that owns no series (e.g. a load) hides nothing, so the charts never look empty
   const owners = new Set(Object.keys(run.series).map(seriesOwner));
   const focus = opts.focus && [...opts.focus].some((id) => owners.has(id)) ? opts.focus : null;
   const panels = new Map<PanelId, Panel>();
   const add = (source: RunData, name: string, overlay: boolean) => {
-    const where = panelOf(name, friction);
+    const where = panelOf(name, friction, perArea);
     if (!where) return;
     let p = panels.get(where.panel);
     if (!p) { p = { id: where.panel, ...PANEL_META[where.panel], traces: [] }; panels.set(where.panel, p); }
     const owner = seriesOwner(name);
     const isLambda = seriesQuantity(name) === "lambda";
+    const label = seriesLabel(name, labels);
     const t: Trace = {
-      name: overlay ? `${name} (${opts.overlayLabel ?? "previous"})` : name,
+      name: overlay ? `${label} (${opts.overlayLabel ?? "previous"})` : label,
+      series: name,
       x: source.time,
       y: source.series[name]!,
       type: "scatter",
@@ -149,13 +172,15 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
       legendgroup: owner,
     };
     if (where.y2) t.yaxis = "y2";
+    if (where.unit) { t.unit = where.unit; t.hovertemplate = `%{y:.5g} ${where.unit}`; }
     if (isLambda) {
       // λ as a step trace in its own lane: lane k spans [LANE·k, LANE·k + 1]; hover shows λ itself
       const lanes = (p.y2Ticks ??= { vals: [], text: [], range: [-0.2, 1.2] });
       let k = lanes.text.indexOf(owner);
       if (k < 0) { k = lanes.text.length; lanes.text.push(owner); lanes.vals.push(LAMBDA_LANE * k + 0.5); lanes.range = [-0.2, LAMBDA_LANE * k + 1.2]; }
+      // shifted when drawn (after decimation): no copy of the full series on every redraw
       t.customdata = t.y;
-      t.y = t.y.map((v) => (v === null ? null : v + LAMBDA_LANE * k));
+      t.yShift = LAMBDA_LANE * k;
       t.hovertemplate = `λ ${owner} = %{customdata}<extra></extra>`;
       t.line = { shape: "hv", width: 1.5 };
     }
@@ -165,7 +190,7 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
   };
   for (const name of Object.keys(run.series)) add(run, name, false);
   if (opts.overlay) for (const name of Object.keys(opts.overlay.series)) add(opts.overlay, name, true);
-  const order: PanelId[] = ["speeds", "moments", "clutches", "friction"];
+  const order: PanelId[] = ["speeds", "moments", "clutches", "friction", "specific"];
   return order.map((id) => panels.get(id)).filter((p): p is Panel => !!p && p.traces.length > 0);
 }
 
@@ -198,4 +223,52 @@ export function toCSV(run: RunData): string {
 /** Series names that belong to one item (to toggle by clicking it on the canvas). */
 export function seriesOf(run: RunData, id: string): string[] {
   return Object.keys(run.series).filter((n) => seriesOwner(n) === id);
+}
+
+// --- drawing: decimation ---------------------------------------------------------------------
+
+/** Indices of the points to draw so that a line looks the same at `columns` pixel columns over
+ * [x0, x1]: per column the first, the lowest, the highest and the last point (min/max
+ * decimation keeps every peak), plus one point on each side of the range. All indices when
+ * there are few enough points. `x` is increasing. */
+export function decimationIndices(x: ArrayLike<number>, y: ArrayLike<number | null>, x0: number, x1: number, columns: number): number[] | null {
+  const n = x.length;
+  if (n <= 4 * columns || !(x1 > x0)) return null;
+  // first index with x >= x0, first index with x > x1 (binary search)
+  const lower = (v: number, strict: boolean) => { let lo = 0, hi = n; while (lo < hi) { const m = (lo + hi) >> 1; if (strict ? x[m]! <= v : x[m]! < v) lo = m + 1; else hi = m; } return lo; };
+  const i0 = Math.max(0, lower(x0, false) - 1), i1 = Math.min(n, lower(x1, true) + 1);
+  if (i1 - i0 <= 4 * columns) { const all: number[] = []; for (let i = i0; i < i1; i++) all.push(i); return all; }
+  const out: number[] = [];
+  const width = (x1 - x0) / columns;
+  let col = -2, first = -1, last = -1, lo = -1, hi = -1;
+  const flush = () => {
+    if (first < 0) return;
+    const pick = [first, lo, hi, last].filter((v, k, a) => v >= 0 && a.indexOf(v) === k).sort((a, b) => a - b);
+    for (const p of pick) out.push(p);
+  };
+  for (let i = i0; i < i1; i++) {
+    const c = Math.floor((x[i]! - x0) / width);
+    if (c !== col) { flush(); col = c; first = i; lo = -1; hi = -1; }
+    last = i;
+    const v = y[i];
+    if (v === null || v === undefined || Number.isNaN(v)) { lo = lo < 0 ? i : lo; hi = hi < 0 ? i : hi; continue; }
+    if (lo < 0 || y[lo] === null || v < (y[lo] as number)) lo = i;
+    if (hi < 0 || y[hi] === null || v > (y[hi] as number)) hi = i;
+  }
+  flush();
+  return out;
+}
+
+/** The Plotly trace drawn for a trace: decimated to `columns` over the visible range, λ lanes
+ * shifted. The run's full data (downloads) is never touched. */
+export function drawTrace(t: Trace, x0: number, x1: number, columns: number): Record<string, unknown> {
+  const idx = decimationIndices(t.x, t.y, x0, x1, columns);
+  const pick = <T>(a: T[]): T[] => (idx ? idx.map((i) => a[i]!) : a);
+  const shift = t.yShift ?? 0;
+  const ys = pick(t.y);
+  const { series: _s, yShift: _y, unit: _u, ...rest } = t;
+  void _s; void _y; void _u;
+  const out: Record<string, unknown> = { ...rest, x: pick(t.x), y: shift ? ys.map((v) => (v === null ? null : v + shift)) : ys };
+  if (t.customdata) out.customdata = pick(t.customdata);
+  return out;
 }

@@ -1,4 +1,5 @@
-// Palette of masses, every device kind and the loads; drag an entry onto the canvas (or click it).
+// Palette of masses, every device kind and the loads; drag an entry onto the canvas, double-click it,
+// or focus it with Tab and press Enter (the keyboard way to add an item).
 import type { ReactElement } from "react";
 import type { DeviceKind, LoadKind } from "../api/types";
 import { DEVICE_KINDS, LOAD_KINDS } from "../scheme/catalog";
@@ -19,7 +20,9 @@ export function decodeItem(s: string): PaletteItem | null {
 function Entry({ item, title, children, onAdd }: { item: PaletteItem; title: string; children: ReactElement; onAdd: (p: PaletteItem) => void }): ReactElement {
   const code = encodeItem(item);
   return (
-    <div className="palette-item" draggable data-testid={`palette-${code}`} title={`${title}: drag onto the canvas, or double-click`}
+    <div className="palette-item" draggable data-testid={`palette-${code}`} title={`${title}: drag onto the canvas, double-click, or Enter`}
+      role="button" tabIndex={0} aria-label={`Add ${title}`}
+      onKeyDown={(e) => { if (e.key === "Enter" || e.key === " ") { e.preventDefault(); onAdd(item); } }}
       onDragStart={(e) => { e.dataTransfer.setData(DND_TYPE, code); e.dataTransfer.setData("text/plain", code); e.dataTransfer.effectAllowed = "copy"; }}
       onDoubleClick={() => onAdd(item)}>
       <span className="palette-icon">{children}</span>
