@@ -54,6 +54,8 @@ export function App(): ReactElement {
   const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
   // off by default: clicking a mass must not empty the friction charts
   const [onlySelected, setOnlySelected] = useState(false);
+  const [speedUnit, setSpeedUnit] = useState<"rad/s" | "rpm">("rad/s");
+  const [chartHeight, setChartHeight] = useState(290);
   const acc = useRef<RunAccumulator | null>(null);
   const runScheme = useRef<Scheme>(scheme);
   const cancel = useRef<(() => void) | null>(null);
@@ -241,7 +243,7 @@ export function App(): ReactElement {
   // λ of the friction devices at the last streamed row (the equations tab highlights it)
   const lambdaNow = useMemo(() => (runData ? currentLambda(runData.series) : null), [runData]);
   const focus = useMemo(() => (onlySelected ? selected : new Set<string>()), [onlySelected, selected]);
-  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "" }) : []), [runData, focus, overlay]);
+  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "", speedUnit }) : []), [runData, focus, overlay, speedUnit]);
 
   // --- saving, files -----------------------------------------------------------------------
   const save = useCallback(async () => {
@@ -347,12 +349,14 @@ export function App(): ReactElement {
                     {serverRuns.filter((r) => r.id !== run.runId).map((r) => <option key={`r${r.id}`} value={`r:${r.id}`}>saved run #{r.id} ({new Date(r.created).toLocaleString()})</option>)}
                   </select></label>
                   <label title="Click masses or devices on the canvas to show their series"><input type="checkbox" checked={onlySelected} onChange={(e) => setOnlySelected(e.target.checked)} /> only the selected items' series</label>
+                  <label>Speeds in <select value={speedUnit} onChange={(e) => setSpeedUnit(e.target.value as "rad/s" | "rpm")} data-testid="speed-unit"><option value="rad/s">rad/s</option><option value="rpm">rpm</option></select></label>
+                  <label>Chart height <select value={chartHeight} onChange={(e) => setChartHeight(Number(e.target.value))} data-testid="chart-height"><option value={290}>small</option><option value={420}>medium</option><option value={600}>large</option></select></label>
                 </div>
                 <div className="events" data-testid="events">
                   {runData.events.map((e, i) => <span key={i} className={`event ev-${e.event}`} data-testid="event-item">{e.device} {e.event} @ {e.time.toFixed(4)} s</span>)}
                   {runData.events.length === 0 && <span className="muted">no lock/unlock events</span>}
                 </div>
-                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} />
+                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} height={chartHeight} />
               </div>
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}

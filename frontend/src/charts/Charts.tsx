@@ -28,11 +28,11 @@ export const PLOT_CONFIG = {
 /** The least time between two redraws while a run streams, ms. */
 export const MIN_REDRAW_MS = 150;
 
-interface Props { panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void; large?: boolean }
+interface Props { panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void; large?: boolean; height?: number }
 
 const nextTask = () => new Promise<void>((r) => setTimeout(r, 0));
 
-export function Charts({ panels, events, tEnd, revision, onPick, large = false }: Props): ReactElement {
+export function Charts({ panels, events, tEnd, revision, onPick, large = false, height = 290 }: Props): ReactElement {
   const [plotly, setPlotly] = useState<PlotlyLib | null>(null);
   const [failed, setFailed] = useState<string | null>(null);
   const [zoom, setZoom] = useState(0);
@@ -40,8 +40,8 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false }
   const divs = useRef(new Map<string, HTMLDivElement>());
   const syncing = useRef(false);
   // the latest props to draw, and the redraw loop's state
-  const latest = useRef({ panels, events, tEnd, large, onPick });
-  latest.current = { panels, events, tEnd, large, onPick };
+  const latest = useRef({ panels, events, tEnd, large, onPick, height });
+  latest.current = { panels, events, tEnd, large, onPick, height };
   const busy = useRef(false);
   const dirty = useRef(false);
   const lastEnd = useRef(0);
@@ -71,14 +71,14 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false }
   }, []);
 
   const drawAll = useCallback(async (lib: PlotlyLib) => {
-    const { panels: ps, events: evs, tEnd: t, large: big } = latest.current;
-    const marks = eventMarks(evs);
+    const { panels: ps, events: evs, tEnd: t, large: big, height: h } = latest.current;
     const [x0, x1] = xRange.current ?? [0, t];
+    const marks = eventMarks(evs, x1 - x0);
     for (const p of ps) {
       const el = divs.current.get(p.id);
       if (!el || !alive.current) continue;
       const columns = Math.max(100, Math.round(el.clientWidth || 600));
-      const base = big ? 460 : 290;
+      const base = big ? Math.max(460, h) : h;
       const layout: Record<string, unknown> = {
         title: { text: p.title, font: { size: big ? 20 : 13 }, x: 0.01, xanchor: "left" },
         margin: { l: big ? 72 : 56, r: p.y2Title && !p.y2Ticks ? 56 : 16, t: big ? 40 : 30, b: 30 },
@@ -135,7 +135,7 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false }
     else timer.current = window.setTimeout(go, wait);
   }, [plotly, drawAll]);
 
-  useEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom]);
+  useEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom, height]);
 
   useEffect(() => () => { if (plotly) for (const el of divs.current.values()) plotly.purge(el); }, [plotly]);
 
@@ -144,7 +144,7 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false }
     <div className={`charts${large ? " large" : ""}`} data-testid="charts">
       {!plotly && <p className="muted">Loading charts…</p>}
       {panels.map((p) => (
-        <div key={p.id} className="chart" data-testid={`chart-${p.id}`} data-traces={p.traces.length} data-points={p.traces[0]?.x.length ?? 0}
+        <div key={p.id} className="chart" style={{ minHeight: large ? Math.max(460, height) : height }} data-testid={`chart-${p.id}`} data-traces={p.traces.length} data-points={p.traces[0]?.x.length ?? 0}
           ref={(el) => { if (el) divs.current.set(p.id, el); else divs.current.delete(p.id); }} />
       ))}
     </div>

@@ -150,3 +150,14 @@ describe("decimation for drawing", () => {
     ]);
   });
 });
+
+describe("readability", () => {
+  it("event labels close together step down; speeds in rpm", () => {
+    const m = eventMarks([{ time: 1, device: "F1", event: "lock" }, { time: 1.01, device: "F2", event: "unlock" }, { time: 5, device: "F1", event: "unlock" }], 10);
+    expect(m.annotations.map((a) => a.y)).toEqual([1, 0.76, 1]);
+    const [speeds] = buildPanels({ time: [0, 1], series: { "omega.J1": [0, 2 * Math.PI] }, events: [] }, scheme, { speedUnit: "rpm" });
+    expect(speeds!.yTitle).toBe("n, rpm");
+    expect(drawTrace(speeds!.traces[0]!, 0, 1, 100).y).toEqual([0, 60]);
+    expect(speeds!.traces[0]!.y).toEqual([0, 2 * Math.PI]);
+  });
+});

@@ -78,6 +78,8 @@ export interface Trace {
   unit?: string;
   /** added to y when drawn (λ lanes); customdata keeps the values themselves */
   yShift?: number;
+  /** y is multiplied by it when drawn (speeds in rpm) */
+  yScale?: number;
   x: number[];
   y: (number | null)[];
   type: "scatter";
@@ -142,7 +144,11 @@ export interface PanelOptions {
   /** a previous run drawn dashed under the current one */
   overlay?: RunData | null;
   overlayLabel?: string;
+  /** speeds in rad/s (default) or rpm */
+  speedUnit?: "rad/s" | "rpm";
 }
+
+export const RPM_PER_RAD_S = 60 / (2 * Math.PI);
 
 /** Split a run into the chart panels; panels without series are left out. */
 export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {}): Panel[] {
@@ -157,7 +163,11 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
     const where = panelOf(name, friction, perArea);
     if (!where) return;
     let p = panels.get(where.panel);
-    if (!p) { p = { id: where.panel, ...PANEL_META[where.panel], traces: [] }; panels.set(where.panel, p); }
+    if (!p) {
+      p = { id: where.panel, ...PANEL_META[where.panel], traces: [] };
+      if (where.panel === "speeds" && opts.speedUnit === "rpm") p.yTitle = "n, rpm";
+      panels.set(where.panel, p);
+    }
     const owner = seriesOwner(name);
     const isLambda = seriesQuantity(name) === "lambda";
     const label = seriesLabel(name, labels);
@@ -173,6 +183,7 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
     };
     if (where.y2) t.yaxis = "y2";
     if (where.unit) { t.unit = where.unit; t.hovertemplate = `%{y:.5g} ${where.unit}`; }
+    if (where.panel === "speeds" && opts.speedUnit === "rpm") { t.yScale = RPM_PER_RAD_S; t.unit = "rpm"; t.hovertemplate = "%{y:.5g} rpm"; }
     if (isLambda) {
       // λ as a step trace in its own lane: lane k spans [LANE·k, LANE·k + 1]; hover shows λ itself
       const lanes = (p.y2Ticks ??= { vals: [], text: [], range: [-0.2, 1.2] });
@@ -198,12 +209,17 @@ export interface Shape { type: "line"; xref: "x"; yref: "paper"; x0: number; x1:
 export interface Annotation { x: number; y: number; xref: "x"; yref: "paper"; text: string; showarrow: false; textangle: "-90"; xanchor: "right"; yanchor: "top"; font: { size: number; color: string } }
 
 /** Lock/unlock events as vertical lines with a label, for every panel. */
-export function eventMarks(events: ResultEvent[]): { shapes: Shape[]; annotations: Annotation[] } {
+export function eventMarks(events: ResultEvent[], span = 0): { shapes: Shape[]; annotations: Annotation[] } {
   const shapes: Shape[] = [], annotations: Annotation[] = [];
-  for (const e of events) {
+  // labels of events closer than 2 % of the shown span step down, so that they do not overprint
+  const near = span > 0 ? span * 0.02 : 0;
+  let lastTime = -Infinity, level = 0;
+  for (const e of [...events].sort((a, b) => a.time - b.time)) {
     const color = e.event === "lock" ? "#1a7f37" : "#c2410c";
+    level = e.time - lastTime < near ? (level + 1) % 4 : 0;
+    lastTime = e.time;
     shapes.push({ type: "line", xref: "x", yref: "paper", x0: e.time, x1: e.time, y0: 0, y1: 1, line: { color, width: 1, dash: "dot" } });
-    annotations.push({ x: e.time, y: 1, xref: "x", yref: "paper", text: `${e.device} ${e.event}`, showarrow: false, textangle: "-90", xanchor: "right", yanchor: "top", font: { size: 10, color } });
+    annotations.push({ x: e.time, y: 1 - 0.24 * level, xref: "x", yref: "paper", text: `${e.device} ${e.event}`, showarrow: false, textangle: "-90", xanchor: "right", yanchor: "top", font: { size: 10, color } });
   }
   return { shapes, annotations };
 }
@@ -264,11 +280,11 @@ export function decimationIndices(x: ArrayLike<number>, y: ArrayLike<number | nu
 export function drawTrace(t: Trace, x0: number, x1: number, columns: number): Record<string, unknown> {
   const idx = decimationIndices(t.x, t.y, x0, x1, columns);
   const pick = <T>(a: T[]): T[] => (idx ? idx.map((i) => a[i]!) : a);
-  const shift = t.yShift ?? 0;
+  const shift = t.yShift ?? 0, scale = t.yScale ?? 1;
   const ys = pick(t.y);
-  const { series: _s, yShift: _y, unit: _u, ...rest } = t;
-  void _s; void _y; void _u;
-  const out: Record<string, unknown> = { ...rest, x: pick(t.x), y: shift ? ys.map((v) => (v === null ? null : v + shift)) : ys };
+  const { series: _s, yShift: _y, yScale: _k, unit: _u, ...rest } = t;
+  void _s; void _y; void _k; void _u;
+  const out: Record<string, unknown> = { ...rest, x: pick(t.x), y: shift || scale !== 1 ? ys.map((v) => (v === null ? null : v * scale + shift)) : ys };
   if (t.customdata) out.customdata = pick(t.customdata);
   return out;
 }

@@ -1,9 +1,9 @@
 // The canvas: nodes and edges derived from the scheme; gestures turned into scheme edits.
 import {
-  Background, ConnectionMode, Controls, getViewportForBounds, ReactFlow, useReactFlow, useStoreApi,
+  Background, ConnectionMode, Controls, getViewportForBounds, ReactFlow, useReactFlow, useStore, useStoreApi,
   type Edge, type EdgeChange, type Node, type NodeChange, type OnConnect,
 } from "@xyflow/react";
-import { useCallback, useEffect, useMemo, useRef, type DragEvent, type ReactElement } from "react";
+import { useCallback, useEffect, useMemo, useRef, type CSSProperties, type DragEvent, type ReactElement } from "react";
 import type { Scheme } from "../api/types";
 import { newDevice, newLoad, newMass } from "../scheme/catalog";
 import { connect, disconnect, moveItems, removeItems, schemeToGraph, type NodeData } from "./graph";
@@ -100,20 +100,25 @@ export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect, fit
     const item = decodeItem(ev.dataTransfer.getData(DND_TYPE) || ev.dataTransfer.getData("text/plain"));
     if (!item) return;
     const p = flow.screenToFlowPosition({ x: ev.clientX, y: ev.clientY });
-    const { scheme: next, id } = addItem(scheme, item, Math.round(p.x - 20), Math.round(p.y - 30));
+    const { scheme: next, id } = addItem(scheme, item, Math.round((p.x - 20) / 10) * 10, Math.round((p.y - 30) / 10) * 10);
     onEdit(next);
     onSelect([id]);
   }, [flow, scheme, onEdit, onSelect]);
 
+  // keep labels at ≥ ~10 px on screen when zoomed out (MZKT-size schemes)
+  const zoom = useStore((st) => st.transform[2]);
+  const labelScale = Math.min(1.6, Math.max(1, 0.8 / zoom));
+  // with one or two items in error their messages stay open; with more, on hover or selection
+  const fewErrors = errors.size > 0 && errors.size <= 2;
   return (
-    <div className="canvas" data-testid="canvas" onDragOver={(e) => { e.preventDefault(); e.dataTransfer.dropEffect = "copy"; }} onDrop={onDrop}>
+    <div className={`canvas${fewErrors ? " few-errors" : ""}`} data-testid="canvas" style={{ "--label-scale": labelScale } as CSSProperties} onDragOver={(e) => { e.preventDefault(); e.dataTransfer.dropEffect = "copy"; }} onDrop={onDrop}>
       <ReactFlow
         nodes={nodes} edges={edges} nodeTypes={nodeTypes}
         onNodesChange={onNodesChange} onEdgesChange={onEdgesChange} onConnect={onConnect} onDelete={onDelete}
         onPaneClick={() => onSelect([])}
         connectionMode={ConnectionMode.Loose} connectionRadius={30}
         deleteKeyCode={["Delete", "Backspace"]} multiSelectionKeyCode={["Shift", "Meta", "Control"]}
-        minZoom={0.2} maxZoom={3}
+        minZoom={0.2} maxZoom={3} snapToGrid snapGrid={[10, 10]}
         proOptions={{ hideAttribution: true }}
       >
         <Background gap={20} />

@@ -11,12 +11,17 @@ export type MassNode = Node<MassData, "mass">;
 export type DeviceNode = Node<DeviceData, "device">;
 export type LoadNode = Node<LoadData, "load">;
 
+/** A red badge on the item; its messages show when the item is selected or hovered (so that they
+ * do not cover the neighbours), and always in the Problems tab. */
 function Errors({ errors }: { errors: string[] | undefined }): ReactElement | null {
   if (!errors?.length) return null;
   return (
-    <div className="node-errors" role="alert" data-testid="node-error">
-      {errors.map((e, i) => <div key={i}>{e}</div>)}
-    </div>
+    <>
+      <span className="node-badge" aria-hidden="true" title={errors.join("\n")}>!{errors.length > 1 ? errors.length : ""}</span>
+      <div className="node-errors" role="alert" data-testid="node-error">
+        {errors.map((e, i) => <div key={i}>{e}</div>)}
+      </div>
+    </>
   );
 }
 
@@ -35,7 +40,7 @@ export function MassNodeView({ data, selected }: NodeProps<MassNode>): ReactElem
         <Handle type="target" id="R" position={Position.Right} className="mass-handle" style={{ top: "50%" }} />
         <Handle type="target" id="B" position={Position.Bottom} className="mass-handle" />
       </div>
-      <div className="node-sub">J {fmt(m.inertia)}</div>
+      <div className="node-sub" title="moment of inertia">{fmt(m.inertia)} kg·m²</div>
       <Errors errors={data.errors} />
     </div>
   );
