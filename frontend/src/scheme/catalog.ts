@@ -39,6 +39,8 @@ export interface KindSpec {
 
 type UiField = Pick<FieldSpec, "key" | "label" | "type">;
 const SCHEMAS = (components as unknown as { schemas: Record<string, SchemaNode> }).schemas;
+/** A model by name; pydantic may split one into `Name-Input` / `Name-Output`. */
+const model = (name: string): SchemaNode | undefined => SCHEMAS[name] ?? SCHEMAS[`${name}-Input`];
 
 /** The editor's fields of a model, each completed with the model's facts from the JSON Schema. */
 export function fieldsFrom(model: SchemaNode | undefined, ui: UiField[]): FieldSpec[] {
@@ -125,12 +127,12 @@ export const LOAD_KINDS: Record<LoadKind, KindSpec> = {
   },
 };
 
-export const MASS_FIELDS: FieldSpec[] = fieldsFrom(SCHEMAS.Mass, [
+export const MASS_FIELDS: FieldSpec[] = fieldsFrom(model("Mass"), [
   { key: "inertia", label: "Inertia J", type: "number" },
   { key: "omega0", label: "Initial speed ω₀", type: "number" },
 ]);
 
-export const SIMULATION_FIELDS: FieldSpec[] = fieldsFrom(SCHEMAS.Simulation, [
+export const SIMULATION_FIELDS: FieldSpec[] = fieldsFrom(model("Simulation"), [
   { key: "t_end", label: "End time", type: "number" },
   { key: "output_interval", label: "Output interval", type: "number" },
   { key: "rtol", label: "rtol", type: "number" },

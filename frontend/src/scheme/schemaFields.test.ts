@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { components } from "../api/openapi.json";
-import { DEVICE_KINDS, fieldsFrom, MASS_FIELDS, SIMULATION_FIELDS, checkNumber } from "./catalog";
+import { DEVICE_KINDS, fieldsFrom, LOAD_KINDS, MASS_FIELDS, SIMULATION_FIELDS, checkNumber } from "./catalog";
 import { describeBounds, modelFacts, modelOfKind, propertyFacts, type SchemaNode } from "./schemaFields";
 
 const schemas = (components as unknown as { schemas: Record<string, SchemaNode> }).schemas;
@@ -16,6 +16,15 @@ describe("facts from the scheme's JSON Schema", () => {
     expect(DEVICE_KINDS.spring_damper.fields.find((f) => f.key === "damping")).toMatchObject({ unit: "N·m·s/rad", default: 0 });
     expect(SIMULATION_FIELDS.find((f) => f.key === "t_end")).toMatchObject({ unit: "s", required: true });
     expect(modelOfKind(schemas, "brake")).toBe(schemas.Brake);
+  });
+
+  it("every field of the editor is a property of its model (no drift from the backend)", () => {
+    const check = (fields: { key: string; help: string }[], where: string) => {
+      for (const f of fields) expect(f.help, `${where}.${f.key} has no description in the schema`).not.toBe("");
+    };
+    for (const [k, spec] of [...Object.entries(DEVICE_KINDS), ...Object.entries(LOAD_KINDS)]) check(spec.fields, k);
+    check(MASS_FIELDS, "Mass");
+    check(SIMULATION_FIELDS, "Simulation");
   });
 
   it("uses whatever bounds the model declares, on the property or on a numeric anyOf branch", () => {
