@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 from playwright.sync_api import Page, expect
 
@@ -224,3 +225,35 @@ def test_first_chart_soon_after_run_on_a_cold_page(page: Page, server: str) -> N
     print(f"\nfirst chart {first:.0f} ms after Run; plotly bundle {sizes} bytes")
     assert sizes and max(sizes) < 2_000_000, sizes  # the basic bundle, not the 4.6 MB one
     assert first < 5000, first
+
+
+AXE = Path(__file__).resolve().parents[2] / "node_modules" / "axe-core" / "axe.min.js"
+AXE_RUN = """async () => {
+  const r = await axe.run(document, { resultTypes: ["violations"] });
+  return r.violations.map((v) => `${v.id} (${v.impact}): ${v.nodes.slice(0, 3)
+    .map((n) => n.target.join(" ")).join(", ")}`);
+}"""
+
+
+def axe_violations(page: Page) -> list[str]:
+    if not page.evaluate("typeof window.axe !== 'undefined'"):
+        page.add_script_tag(path=str(AXE))
+    return list(page.evaluate(AXE_RUN))
+
+
+def test_accessibility_checks_pass(page: Page, server: str) -> None:
+    """axe-core (the engine of @axe-core/playwright) on the gallery, the editor with results, the
+    equations tab and the share dialog: no violation."""
+    assert AXE.is_file(), f"{AXE} is missing: npm ci installs it (devDependency axe-core)"
+    open_app(page, server)
+    assert axe_violations(page) == []
+    page.get_by_test_id("example-case3").click()
+    run_to_end(page)
+    expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible()
+    assert axe_violations(page) == []
+    page.get_by_test_id("tab-equations").click()
+    expect(page.get_by_test_id("equations")).to_be_visible(timeout=20_000)
+    assert axe_violations(page) == []
+    page.get_by_test_id("btn-share").click()
+    expect(page.get_by_test_id("share-dialog")).to_be_visible()
+    assert axe_violations(page) == []

@@ -296,7 +296,7 @@ export function App(): ReactElement {
   return (
     <div className={`app${present ? " present" : ""}`} data-testid="app">
       <header className="toolbar">
-        <span className="brand">VSDyn</span>
+        <h1 className="brand">VSDyn</h1>
         <input className="scheme-name" aria-label="Scheme name" value={scheme.name ?? ""} onChange={(e) => edit({ ...scheme, name: e.target.value }, "scheme.name")} />
         <button onClick={() => openScheme(emptyScheme(), null, null, "a new scheme")} title="A new, empty scheme (Ctrl+Z brings the current one back)">New</button>
         <button onClick={() => setDialog("examples")} data-testid="btn-examples">Examples</button>
@@ -320,7 +320,7 @@ export function App(): ReactElement {
         {whyNot && <span className="why-not" data-testid="why-not">{whyNot}</span>}
       </header>
       {notice && <div className="notice" role="status" onClick={() => setNotice(null)}>{notice} <span className="muted">(click to close)</span></div>}
-      <div className="main">
+      <main className="main">
         <Palette onAdd={addFromPalette} />
         <ReactFlowProvider>
           <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened} />
@@ -328,8 +328,8 @@ export function App(): ReactElement {
         <aside className="properties">
           <DraftsContext.Provider value={registry}><Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} /></DraftsContext.Provider>
         </aside>
-      </div>
-      <section className="bottom">
+      </main>
+      <section className="bottom" aria-label="Results and analysis">
         <nav className="tabs" role="tablist">
           {([["results", "Results"], ["srm", "SRM"], ["equations", "Equations"], ["gears", "Gear table"], ["problems", `Problems (${problems.length})`]] as [Tab, string][]).map(([k, l]) => (
             <button key={k} role="tab" aria-selected={tab === k} className={tab === k ? "on" : ""} onClick={() => setTab(k)} data-testid={`tab-${k}`}>{l}</button>

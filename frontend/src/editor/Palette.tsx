@@ -21,7 +21,7 @@ function Entry({ item, title, children, onAdd }: { item: PaletteItem; title: str
   const code = encodeItem(item);
   return (
     <div className="palette-item" draggable data-testid={`palette-${code}`} title={`${title}: drag onto the canvas, double-click, or Enter`}
-      role="button" tabIndex={0} aria-label={`Add ${title}`}
+      role="button" tabIndex={0}
       onKeyDown={(e) => { if (e.key === "Enter" || e.key === " ") { e.preventDefault(); onAdd(item); } }}
       onDragStart={(e) => { e.dataTransfer.setData(DND_TYPE, code); e.dataTransfer.setData("text/plain", code); e.dataTransfer.effectAllowed = "copy"; }}
       onDoubleClick={() => onAdd(item)}>
@@ -34,13 +34,13 @@ function Entry({ item, title, children, onAdd }: { item: PaletteItem; title: str
 export function Palette({ onAdd }: { onAdd: (p: PaletteItem) => void }): ReactElement {
   return (
     <aside className="palette" aria-label="Palette">
-      <h4>Masses</h4>
+      <h2>Masses</h2>
       <Entry item={{ kind: "mass" }} title="Mass" onAdd={onAdd}><MassSymbol height={26} width={10} /></Entry>
-      <h4>Devices</h4>
+      <h2>Devices</h2>
       {(Object.keys(DEVICE_KINDS) as DeviceKind[]).map((k) => (
         <Entry key={k} item={{ kind: "device", device: k }} title={DEVICE_KINDS[k].title} onAdd={onAdd}><DeviceSymbol kind={k} size={36} /></Entry>
       ))}
-      <h4>Loads</h4>
+      <h2>Loads</h2>
       {(Object.keys(LOAD_KINDS) as LoadKind[]).map((k) => (
         <Entry key={k} item={{ kind: "load", load: k }} title={LOAD_KINDS[k].title} onAdd={onAdd}><LoadSymbol kind={k} size={36} /></Entry>
       ))}
