@@ -248,6 +248,7 @@ def test_accessibility_checks_pass(page: Page, server: str) -> None:
     open_app(page, server)
     assert axe_violations(page) == []
     page.get_by_test_id("example-case3").click()
+    expect(page.get_by_test_id("node-F1")).to_be_visible()  # opened (it is fetched first)
     run_to_end(page)
     expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible()
     assert axe_violations(page) == []

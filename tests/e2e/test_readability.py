@@ -45,6 +45,7 @@ def test_canvas_keeps_drops_in_place_and_fits_examples(page: Page, server: str, 
 def test_charts_name_series_by_label_with_units(page: Page, server: str, shot: Shot) -> None:
     open_app(page, server)
     page.get_by_test_id("example-case3").click()
+    expect(page.get_by_test_id("node-F1")).to_be_visible()  # opened (it is fetched first)
     run_to_end(page)
     speeds = page.get_by_test_id("chart-speeds")
     expect(speeds.locator(".legendtext", has_text="engine + sun").first).to_be_attached()
