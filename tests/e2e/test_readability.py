@@ -61,6 +61,14 @@ def test_charts_name_series_by_label_with_units(page: Page, server: str, shot: S
     expect(page.get_by_test_id("chart-clutches").locator(".legendtoggle").first).to_be_attached()
     visible = page.get_by_test_id("chart-clutches").locator(".scatterlayer .trace")
     expect(visible.first).to_be_visible()
+    # a tick-list of series: unticking one hides it from its chart
+    drawn = speeds.locator(".scatterlayer .trace")
+    n = drawn.count()
+    page.get_by_test_id("series-list").locator("summary").click()
+    page.get_by_test_id("series-omega.J1").uncheck()
+    expect(drawn).to_have_count(n - 1)
+    page.get_by_test_id("series-omega.J1").check()
+    expect(drawn).to_have_count(n)
     page.get_by_test_id("chart-height").select_option("600")
     box = speeds.bounding_box()
     assert box is not None and box["height"] >= 580, box

@@ -56,6 +56,7 @@ export function App(): ReactElement {
   const [onlySelected, setOnlySelected] = useState(false);
   const [speedUnit, setSpeedUnit] = useState<"rad/s" | "rpm">("rad/s");
   const [chartHeight, setChartHeight] = useState(290);
+  const [hidden, setHidden] = useState<ReadonlySet<string>>(new Set());
   const acc = useRef<RunAccumulator | null>(null);
   const runScheme = useRef<Scheme>(scheme);
   const cancel = useRef<(() => void) | null>(null);
@@ -243,7 +244,7 @@ export function App(): ReactElement {
   // λ of the friction devices at the last streamed row (the equations tab highlights it)
   const lambdaNow = useMemo(() => (runData ? currentLambda(runData.series) : null), [runData]);
   const focus = useMemo(() => (onlySelected ? selected : new Set<string>()), [onlySelected, selected]);
-  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "", speedUnit }) : []), [runData, focus, overlay, speedUnit]);
+  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "", speedUnit, hidden }) : []), [runData, focus, overlay, speedUnit, hidden]);
 
   // --- saving, files -----------------------------------------------------------------------
   const save = useCallback(async () => {
@@ -352,6 +353,17 @@ export function App(): ReactElement {
                   <label>Speeds in <select value={speedUnit} onChange={(e) => setSpeedUnit(e.target.value as "rad/s" | "rpm")} data-testid="speed-unit"><option value="rad/s">rad/s</option><option value="rpm">rpm</option></select></label>
                   <label>Chart height <select value={chartHeight} onChange={(e) => setChartHeight(Number(e.target.value))} data-testid="chart-height"><option value={290}>small</option><option value={420}>medium</option><option value={600}>large</option></select></label>
                 </div>
+                <details className="series-list" data-testid="series-list">
+                  <summary>Series</summary>
+                  {panels.map((p) => (
+                    <fieldset key={p.id}><legend>{p.title}</legend>
+                      {p.traces.filter((t, i, a) => a.findIndex((u) => u.series === t.series) === i).map((t) => (
+                        <label key={t.series} className="small"><input type="checkbox" checked={!hidden.has(t.series)} data-testid={`series-${t.series}`}
+                          onChange={(e) => setHidden((h) => { const n = new Set(h); if (e.target.checked) n.delete(t.series); else n.add(t.series); return n; })} /> {t.name}</label>
+                      ))}
+                    </fieldset>
+                  ))}
+                </details>
                 <div className="events" data-testid="events">
                   {runData.events.map((e, i) => <span key={i} className={`event ev-${e.event}`} data-testid="event-item">{e.device} {e.event} @ {e.time.toFixed(4)} s</span>)}
                   {runData.events.length === 0 && <span className="muted">no lock/unlock events</span>}

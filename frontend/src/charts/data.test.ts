@@ -161,3 +161,10 @@ describe("readability", () => {
     expect(speeds!.traces[0]!.y).toEqual([0, 2 * Math.PI]);
   });
 });
+
+describe("series list", () => {
+  it("unticked series are shown in the legend only", () => {
+    const panels = buildPanels(stream().data(), scheme, { hidden: new Set(["omega.J1"]) });
+    expect(panels[0]!.traces.map((t) => [t.series, t.visible])).toEqual([["omega.J1", "legendonly"], ["omega.J2", undefined]]);
+  });
+});

@@ -144,6 +144,8 @@ export interface PanelOptions {
   /** a previous run drawn dashed under the current one */
   overlay?: RunData | null;
   overlayLabel?: string;
+  /** series the user unticked in the series list (shown in the legend only) */
+  hidden?: ReadonlySet<string>;
   /** speeds in rad/s (default) or rpm */
   speedUnit?: "rad/s" | "rpm";
 }
@@ -196,7 +198,7 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
       t.line = { shape: "hv", width: 1.5 };
     }
     if (overlay) { t.line = { ...(t.line ?? {}), dash: "dash", width: 1 }; t.opacity = 0.6; }
-    if (focus && !focus.has(owner)) t.visible = "legendonly";
+    if ((focus && !focus.has(owner)) || opts.hidden?.has(name)) t.visible = "legendonly";
     p.traces.push(t);
   };
   for (const name of Object.keys(run.series)) add(run, name, false);
