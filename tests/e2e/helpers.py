@@ -96,3 +96,13 @@ def import_scheme(page: Page, tmp_path: Path, scheme: dict[str, object], name: s
 
 def points(page: Page, chart: str) -> int:
     return int(page.get_by_test_id(f"chart-{chart}").get_attribute("data-points") or 0)
+
+
+# every node of the canvas lies inside the canvas box (the view is fitted to the scheme)
+ALL_NODES_INSIDE = """() => {
+  const c = document.querySelector("[data-testid='canvas']").getBoundingClientRect();
+  const nodes = [...document.querySelectorAll('.react-flow__node')];
+  return nodes.length > 0 && nodes.every((n) => {
+    const r = n.getBoundingClientRect();
+    return r.left >= c.left - 1 && r.right <= c.right + 1 && r.top >= c.top - 1
+      && r.bottom <= c.bottom + 1; }); }"""

@@ -8,6 +8,7 @@ from pathlib import Path
 from playwright.sync_api import Page, expect
 
 from tests.e2e.helpers import (
+    ALL_NODES_INSIDE,
     RUN_TIMEOUT,
     Shot,
     close_gallery,
@@ -97,6 +98,10 @@ def test_share_by_link_and_presentation_view(page: Page, server: str, shot: Shot
             "parseFloat(getComputedStyle(document.querySelector('.app')).fontSize)"
         )
         assert size >= 18
+        # the canvas takes the whole width, the scheme fitted in it
+        canvas = other.get_by_test_id("canvas").bounding_box()
+        assert canvas is not None and canvas["width"] > 1200, canvas
+        other.wait_for_function(ALL_NODES_INSIDE)
         run_to_end(other)
         chart = other.locator("[data-testid='chart-speeds'] .main-svg").first
         expect(chart).to_be_visible()

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from playwright.sync_api import Page, expect
 
-from tests.e2e.helpers import Shot, centre, close_gallery, drop, open_app, run_to_end
+from tests.e2e.helpers import (
+    ALL_NODES_INSIDE,
+    Shot,
+    centre,
+    close_gallery,
+    drop,
+    open_app,
+    run_to_end,
+)
 
 
 def test_canvas_keeps_drops_in_place_and_fits_examples(page: Page, server: str, shot: Shot) -> None:
@@ -26,14 +34,7 @@ def test_canvas_keeps_drops_in_place_and_fits_examples(page: Page, server: str, 
     page.get_by_test_id("btn-examples").click()
     page.get_by_test_id("example-mzkt7922").click()
     expect(page.locator(".vs-mass")).to_have_count(11)
-    page.wait_for_function(
-        """() => {
-        const c = document.querySelector("[data-testid='canvas']").getBoundingClientRect();
-        return [...document.querySelectorAll('.react-flow__node')].every((n) => {
-          const r = n.getBoundingClientRect();
-          return r.left >= c.left - 1 && r.right <= c.right + 1 && r.top >= c.top - 1
-            && r.bottom <= c.bottom + 1; }); }"""
-    )
+    page.wait_for_function(ALL_NODES_INSIDE)
     heights = page.locator(".vs-mass .node-title").evaluate_all(
         "els => els.map(e => parseFloat(getComputedStyle(e).fontSize)"
         " * e.getBoundingClientRect().width / e.offsetWidth)"

@@ -324,7 +324,7 @@ export function App(): ReactElement {
       <main className="main">
         <Palette onAdd={addFromPalette} />
         <ReactFlowProvider>
-          <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened} />
+          <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened * 2 + (present ? 1 : 0)} />
         </ReactFlowProvider>
         <aside className="properties">
           <DraftsContext.Provider value={registry}><Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} /></DraftsContext.Provider>

@@ -34,6 +34,7 @@ export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect, fit
   // fit the view to an opened scheme once its nodes are measured; never when items are added, so
   // the first item dropped on an empty scheme stays where it was dropped
   const fitted = useRef(-1);
+  const box = useRef<HTMLDivElement>(null);
   const store = useStoreApi();
   useEffect(() => {
     if (fitted.current === fitKey) return;
@@ -42,7 +43,10 @@ export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect, fit
     const attempt = () => {
       const nodes = flow.getNodes();
       const { width, height } = store.getState();
-      const measured = nodes.every((n) => flow.getInternalNode(n.id)?.measured?.width);
+      const el = box.current;
+      // nodes measured, and the flow's size caught up with its box (after a layout change)
+      const measured = nodes.every((n) => flow.getInternalNode(n.id)?.measured?.width)
+        && (!el || (Math.abs(el.clientWidth - width) <= 2 && Math.abs(el.clientHeight - height) <= 2));
       if (!nodes.length) return;
       if ((!measured || !width || !height) && tries++ < 120) { frame = requestAnimationFrame(attempt); return; }
       // computed here and set directly: fitView() of a controlled flow waits for a nodes change
@@ -111,7 +115,7 @@ export function Canvas({ scheme, selected, errors, onEdit, onSeal, onSelect, fit
   // with one or two items in error their messages stay open; with more, on hover or selection
   const fewErrors = errors.size > 0 && errors.size <= 2;
   return (
-    <div className={`canvas${fewErrors ? " few-errors" : ""}`} data-testid="canvas" style={{ "--label-scale": labelScale } as CSSProperties} onDragOver={(e) => { e.preventDefault(); e.dataTransfer.dropEffect = "copy"; }} onDrop={onDrop}>
+    <div ref={box} className={`canvas${fewErrors ? " few-errors" : ""}`} data-testid="canvas" style={{ "--label-scale": labelScale } as CSSProperties} onDragOver={(e) => { e.preventDefault(); e.dataTransfer.dropEffect = "copy"; }} onDrop={onDrop}>
       <ReactFlow
         nodes={nodes} edges={edges} nodeTypes={nodeTypes}
         onNodesChange={onNodesChange} onEdgesChange={onEdgesChange} onConnect={onConnect} onDelete={onDelete}
