@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from playwright.sync_api import Page, expect
 
 from tests.e2e.helpers import (
@@ -10,6 +12,7 @@ from tests.e2e.helpers import (
     centre,
     close_gallery,
     drop,
+    import_scheme,
     open_app,
     run_to_end,
 )
@@ -74,3 +77,30 @@ def test_charts_name_series_by_label_with_units(page: Page, server: str, shot: S
     box = speeds.bounding_box()
     assert box is not None and box["height"] >= 580, box
     shot("01-charts")
+
+
+def test_error_messages_stay_inside_the_canvas(page: Page, server: str, tmp_path: Path) -> None:
+    """An item in error at the right edge opens its message to its left, not cut off."""
+    scheme = {
+        "format": "vsdyn.scheme/1",
+        "name": "edge",
+        "masses": [
+            {"id": "J1", "inertia": 1.0, "x": 0, "y": 0},
+            {"id": "J2", "inertia": 1.0, "x": 600, "y": 0},
+        ],
+        "devices": [{"id": "F1", "kind": "clutch", "links": ["J1", ""], "capacity": 1, "x": 900}],
+        "simulation": {"t_end": 1.0},
+    }
+    open_app(page, server)
+    close_gallery(page)
+    import_scheme(page, tmp_path, scheme, "edge")
+    page.wait_for_function(ALL_NODES_INSIDE)
+    box = page.get_by_test_id("node-F1").get_by_test_id("node-error")
+    expect(box).to_be_visible(timeout=10_000)
+    canvas = page.get_by_test_id("canvas").bounding_box()
+    b = box.bounding_box()
+    assert canvas is not None and b is not None
+    assert b["x"] >= canvas["x"] and b["x"] + b["width"] <= canvas["x"] + canvas["width"], (
+        b,
+        canvas,
+    )

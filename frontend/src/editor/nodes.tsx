@@ -1,5 +1,5 @@
 // Custom nodes of the canvas: masses (upright bars), devices and loads (symbols) with link handles.
-import { Handle, Position, type Node, type NodeProps } from "@xyflow/react";
+import { Handle, Position, useStore, type Node, type NodeProps } from "@xyflow/react";
 import type { CSSProperties, ReactElement } from "react";
 import { DEVICE_KINDS } from "../scheme/catalog";
 import { describeSignal } from "../signals/signal";
@@ -13,12 +13,18 @@ export type LoadNode = Node<LoadData, "load">;
 
 /** A red badge on the item; its messages show when the item is selected or hovered (so that they
  * do not cover the neighbours), and always in the Problems tab. */
-function Errors({ errors }: { errors: string[] | undefined }): ReactElement | null {
+function Errors({ errors, x }: { errors: string[] | undefined; x: number }): ReactElement | null {
   if (!errors?.length) return null;
+  return <ErrorBox errors={errors} x={x} />;
+}
+
+/** The messages open to the right of the item, or to its left near the canvas's right edge. */
+function ErrorBox({ errors, x }: { errors: string[]; x: number }): ReactElement {
+  const left = useStore((s) => x * s.transform[2] + s.transform[0] > s.width - 280);
   return (
     <>
       <span className="node-badge" aria-hidden="true" title={errors.join("\n")}>!{errors.length > 1 ? errors.length : ""}</span>
-      <div className="node-errors" role="alert" data-testid="node-error">
+      <div className={`node-errors${left ? " to-left" : ""}`} role="alert" data-testid="node-error">
         {errors.map((e, i) => <div key={i}>{e}</div>)}
       </div>
     </>
@@ -28,7 +34,7 @@ function Errors({ errors }: { errors: string[] | undefined }): ReactElement | nu
 const fmt = (v: number | null | undefined): string =>
   v === null || v === undefined ? "" : Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(2) : String(+v.toPrecision(4));
 
-export function MassNodeView({ data, selected }: NodeProps<MassNode>): ReactElement {
+export function MassNodeView({ data, selected, positionAbsoluteX }: NodeProps<MassNode>): ReactElement {
   const m = data.item;
   const h = massHeight(m.inertia);
   return (
@@ -41,7 +47,7 @@ export function MassNodeView({ data, selected }: NodeProps<MassNode>): ReactElem
         <Handle type="target" id="B" position={Position.Bottom} className="mass-handle" />
       </div>
       <div className="node-sub" title="moment of inertia">{fmt(m.inertia)} kg·m²</div>
-      <Errors errors={data.errors} />
+      <Errors errors={data.errors} x={positionAbsoluteX} />
     </div>
   );
 }
@@ -67,7 +73,7 @@ function deviceParams(d: DeviceData["item"]): string {
   }
 }
 
-export function DeviceNodeView({ data, selected }: NodeProps<DeviceNode>): ReactElement {
+export function DeviceNodeView({ data, selected, positionAbsoluteX }: NodeProps<DeviceNode>): ReactElement {
   const d = data.item;
   const spec = DEVICE_KINDS[d.kind];
   const hs = handleLayout(spec.links.length, d.kind);
@@ -83,12 +89,12 @@ export function DeviceNodeView({ data, selected }: NodeProps<DeviceNode>): React
         ))}
       </div>
       <div className="node-sub">{deviceParams(d)}</div>
-      <Errors errors={data.errors} />
+      <Errors errors={data.errors} x={positionAbsoluteX} />
     </div>
   );
 }
 
-export function LoadNodeView({ data, selected }: NodeProps<LoadNode>): ReactElement {
+export function LoadNodeView({ data, selected, positionAbsoluteX }: NodeProps<LoadNode>): ReactElement {
   const l = data.item;
   return (
     <div className={`vs-node vs-load${selected ? " selected" : ""}${data.errors?.length ? " has-error" : ""}`} data-testid={`node-${l.id}`} data-kind={l.kind}>
@@ -96,7 +102,7 @@ export function LoadNodeView({ data, selected }: NodeProps<LoadNode>): ReactElem
       <LoadSymbol kind={l.kind} size={54} />
       <div className="node-title">{l.label || l.id}</div>
       <div className="node-sub">{l.kind === "torque" ? `${describeSignal(l.torque)} N·m` : "M(ω)"}</div>
-      <Errors errors={data.errors} />
+      <Errors errors={data.errors} x={positionAbsoluteX} />
     </div>
   );
 }
