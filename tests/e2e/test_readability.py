@@ -86,16 +86,19 @@ def test_error_messages_stay_inside_the_canvas(page: Page, server: str, tmp_path
         "name": "edge",
         "masses": [
             {"id": "J1", "inertia": 1.0, "x": 0, "y": 0},
-            {"id": "J2", "inertia": 1.0, "x": 600, "y": 0},
+            {"id": "J2", "inertia": 0.0, "x": 900, "y": 0},
         ],
-        "devices": [{"id": "F1", "kind": "clutch", "links": ["J1", ""], "capacity": 1, "x": 900}],
+        "devices": [
+            {"id": "F1", "kind": "clutch", "links": ["J1", "J2"], "capacity": 1, "x": 400, "y": 0}
+        ],
         "simulation": {"t_end": 1.0},
     }
     open_app(page, server)
     close_gallery(page)
     import_scheme(page, tmp_path, scheme, "edge")
     page.wait_for_function(ALL_NODES_INSIDE)
-    box = page.get_by_test_id("node-F1").get_by_test_id("node-error")
+    # J2 (J = 0) is the rightmost item; its message is long
+    box = page.get_by_test_id("node-J2").get_by_test_id("node-error")
     expect(box).to_be_visible(timeout=10_000)
     canvas = page.get_by_test_id("canvas").bounding_box()
     b = box.bounding_box()
