@@ -10,7 +10,7 @@ export default defineConfig({
   build: {
     outDir: "dist",
     emptyOutDir: true,
-    chunkSizeWarningLimit: 5000, // plotly.js-basic-dist-min is one ~4.8 MB chunk, loaded on demand
+    chunkSizeWarningLimit: 5000, // plotly.js-dist-min is one ~4.8 MB chunk, loaded on demand
   },
   server: {
     host: "127.0.0.1",
