@@ -219,7 +219,7 @@ export interface components {
         Brake: {
             /**
              * Capacity
-             * @description Kinetic friction moment at engagement 1 (>= 0)
+             * @description Kinetic friction moment at engagement 1
              */
             capacity: number;
             /**
@@ -252,7 +252,7 @@ export interface components {
             links: string[];
             /**
              * Static Factor
-             * @description Static / kinetic capacity (>= 1)
+             * @description Static / kinetic capacity
              * @default 1
              */
             static_factor?: number;
@@ -265,7 +265,7 @@ export interface components {
         Clutch: {
             /**
              * Capacity
-             * @description Kinetic friction moment at engagement 1 (>= 0)
+             * @description Kinetic friction moment at engagement 1
              */
             capacity: number;
             /**
@@ -298,7 +298,7 @@ export interface components {
             links: string[];
             /**
              * Static Factor
-             * @description Static / kinetic capacity (>= 1)
+             * @description Static / kinetic capacity
              * @default 1
              */
             static_factor?: number;
@@ -311,7 +311,7 @@ export interface components {
         Damper: {
             /**
              * Damping
-             * @description Damping d (>= 0): moment -d omega_a to the ground
+             * @description Damping d: moment -d omega_a to the ground
              */
             damping: number;
             /**
@@ -356,7 +356,10 @@ export interface components {
              */
             severity: "error" | "warning";
         };
-        /** Differential */
+        /**
+         * Differential
+         * @description A differential or planetary set (Willis): omega_1 - u omega_2 - (1-u) omega_3 = 0.
+         */
         Differential: {
             /**
              * Id
@@ -445,7 +448,10 @@ export interface components {
              */
             title: string;
         };
-        /** Gear */
+        /**
+         * Gear
+         * @description A gear pair: omega_a = u omega_b.
+         */
         Gear: {
             /**
              * Id
@@ -561,7 +567,7 @@ export interface components {
             id: string;
             /**
              * Inertia
-             * @description Moment of inertia J (> 0)
+             * @description Moment of inertia J
              */
             inertia: number;
             /** Label */
@@ -576,7 +582,10 @@ export interface components {
             /** Y */
             y?: number | null;
         };
-        /** OneWayClutch */
+        /**
+         * OneWayClutch
+         * @description Free while omega_a > omega_b; locks when omega_a reaches omega_b, carries M <= 0.
+         */
         OneWayClutch: {
             /**
              * Id
@@ -736,7 +745,10 @@ export interface components {
              */
             version: number;
         };
-        /** Shaft */
+        /**
+         * Shaft
+         * @description A rigid shaft: omega_a = omega_b.
+         */
         Shaft: {
             /**
              * Id
@@ -764,7 +776,7 @@ export interface components {
         Simulation: {
             /**
              * Atol
-             * @description Absolute tolerance (default 1e-6)
+             * @description Absolute tolerance (default 1e-9)
              */
             atol?: number | null;
             /**
@@ -779,12 +791,12 @@ export interface components {
             output_interval?: number | null;
             /**
              * Rtol
-             * @description Relative tolerance (default 1e-6)
+             * @description Relative tolerance (default 1e-9)
              */
             rtol?: number | null;
             /**
              * T End
-             * @description End time (> 0)
+             * @description End time
              */
             t_end: number;
         };
@@ -931,7 +943,7 @@ export interface components {
         SpringDamper: {
             /**
              * Damping
-             * @description Damping d (>= 0)
+             * @description Damping d
              * @default 0
              */
             damping?: number;
@@ -960,7 +972,7 @@ export interface components {
             ratio?: number;
             /**
              * Stiffness
-             * @description Torsional stiffness c (> 0)
+             * @description Torsional stiffness c
              */
             stiffness: number;
             /**
@@ -1279,44 +1291,44 @@ export interface operations {
                      *       "description": "The paper's Fig. 9-10: clutch F1 (J1-J2), brake F2 (J2 to the ground), differential D (J1 sun, J2 ring, J3 carrier, u = -2) and an elastic shaft E with damper K (J3-J4) to the load mass J4. First gear: F2 holds the ring, so omega_1 = 3 omega_3. At t = 1 s the brake F2 is released (engagement 1 -> 0 over 0.1 s) while the clutch F1 engages (0 -> 1 over 0.15 s): F2 unlocks, F1 slips and then locks when J1 and J2 reach the same speed, giving direct drive omega_1 = omega_3. Watch lambda.F1 and lambda.F2 switch, the friction power of F1 during the slip and the oscillation of the elastic moment torque.E after each event.",
                      *       "masses": [
                      *         {
-                     *           "id": "J1",
-                     *           "inertia": 0.4,
                      *           "label": "engine + sun",
                      *           "x": 0,
-                     *           "y": 0
+                     *           "y": 0,
+                     *           "id": "J1",
+                     *           "inertia": 0.4
                      *         },
                      *         {
-                     *           "id": "J2",
-                     *           "inertia": 0.08,
                      *           "label": "ring",
                      *           "x": 250,
-                     *           "y": -150
+                     *           "y": -150,
+                     *           "id": "J2",
+                     *           "inertia": 0.08
                      *         },
                      *         {
-                     *           "id": "J3",
-                     *           "inertia": 0.3,
                      *           "label": "carrier",
                      *           "x": 250,
-                     *           "y": 150
+                     *           "y": 150,
+                     *           "id": "J3",
+                     *           "inertia": 0.3
                      *         },
                      *         {
-                     *           "id": "J4",
-                     *           "inertia": 6,
-                     *           "omega0": 0,
                      *           "label": "load",
                      *           "x": 550,
-                     *           "y": 150
+                     *           "y": 150,
+                     *           "id": "J4",
+                     *           "inertia": 6,
+                     *           "omega0": 0
                      *         }
                      *       ],
                      *       "devices": [
                      *         {
+                     *           "x": 125,
+                     *           "y": -150,
                      *           "id": "F1",
                      *           "links": [
                      *             "J1",
                      *             "J2"
                      *           ],
-                     *           "x": 125,
-                     *           "y": -150,
                      *           "capacity": 250,
                      *           "engagement": {
                      *             "table": [
@@ -1339,12 +1351,12 @@ export interface operations {
                      *           "kind": "clutch"
                      *         },
                      *         {
+                     *           "x": 380,
+                     *           "y": -150,
                      *           "id": "F2",
                      *           "links": [
                      *             "J2"
                      *           ],
-                     *           "x": 380,
-                     *           "y": -150,
                      *           "capacity": 400,
                      *           "engagement": {
                      *             "table": [
@@ -1367,25 +1379,25 @@ export interface operations {
                      *           "kind": "brake"
                      *         },
                      *         {
+                     *           "x": 125,
+                     *           "y": 50,
                      *           "id": "D",
                      *           "links": [
                      *             "J1",
                      *             "J2",
                      *             "J3"
                      *           ],
-                     *           "x": 125,
-                     *           "y": 50,
                      *           "kind": "differential",
                      *           "ratio": -2
                      *         },
                      *         {
+                     *           "x": 400,
+                     *           "y": 150,
                      *           "id": "E",
                      *           "links": [
                      *             "J3",
                      *             "J4"
                      *           ],
-                     *           "x": 400,
-                     *           "y": 150,
                      *           "kind": "spring_damper",
                      *           "stiffness": 3000,
                      *           "damping": 4,
@@ -1395,20 +1407,20 @@ export interface operations {
                      *       ],
                      *       "loads": [
                      *         {
+                     *           "x": 0,
+                     *           "y": 150,
                      *           "id": "MB1",
                      *           "kind": "torque",
                      *           "mass": "J1",
-                     *           "torque": 60,
-                     *           "x": 0,
-                     *           "y": 150
+                     *           "torque": 60
                      *         },
                      *         {
+                     *           "x": 700,
+                     *           "y": 150,
                      *           "id": "MB4",
                      *           "kind": "torque",
                      *           "mass": "J4",
-                     *           "torque": -120,
-                     *           "x": 700,
-                     *           "y": 150
+                     *           "torque": -120
                      *         }
                      *       ],
                      *       "simulation": {
