@@ -119,6 +119,7 @@ class Model:
     mf: FloatArray
     mi: IntArray
     A_sparse: Any
+    _fric_T: Any = None
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
 
@@ -147,8 +148,9 @@ class Model:
 
     def slip(self, y: FloatArray) -> FloatArray:
         """Slip speed Δω = Σ A_jk ω_j of each friction device."""
-        out: FloatArray = self.A_sparse[:, : self.n_fric].T @ y[: self.n]
-        return np.asarray(out, dtype=np.float64)
+        if self._fric_T is None:
+            self._fric_T = scipy.sparse.csr_array(self.A_sparse[:, : self.n_fric].T)
+        return np.asarray(self._fric_T @ y[: self.n], dtype=np.float64)
 
     def structure(self, lam: tuple[int, ...], s: tuple[int, ...]) -> Structure:
         """The factorised equations (17) for states lam, packed; cached."""
@@ -165,19 +167,28 @@ class Model:
         return st
 
 
-def series_names(model: Model) -> list[str]:
-    """Result series in their order (SCHEME-FORMAT "Results")."""
-    srm = model.srm
-    fric = [srm.devices[c] for c in model.fric]
+def _names(srm: SRM, tc_ids: list[str]) -> list[str]:
+    fric = [d for d, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
     return (
         [f"omega.{m}" for m in srm.masses]
         + [f"torque.{d}" for d in srm.devices]
-        + [f"torque.{d}" for d in model.tc_ids]
-        + [f"torque.{d}.turbine" for d in model.tc_ids]
+        + [f"torque.{d}" for d in tc_ids]
+        + [f"torque.{d}.turbine" for d in tc_ids]
         + [f"lambda.{d}" for d in fric]
         + [f"power.{d}" for d in fric]
         + [f"work.{d}" for d in fric]
     )
+
+
+def series_names(model: Model) -> list[str]:
+    """Result series in their order (SCHEME-FORMAT "Results"); the kernel's row layout."""
+    return _names(model.srm, model.tc_ids)
+
+
+def names_of(scheme: Scheme) -> list[str]:
+    """The series of a valid scheme, from its SRM alone."""
+    tcs = [d.id for d in scheme.devices if isinstance(d, TorqueConverter)]
+    return _names(build_srm(scheme), tcs)
 
 
 # --- packing --------------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from vsdyn.layout import (
     W_LEN,
     FloatArray,
 )
-from vsdyn.model import Model, Structure, compile_model
+from vsdyn.model import Model, Structure, compile_model, names_of
 from vsdyn.model import series_names as model_series
 from vsdyn.recorder import Recorder, StepCallback
 from vsdyn.result import Result, Summary
@@ -53,12 +53,13 @@ class Cancel:
         return bool(self.flag[0])
 
 
-def series_names(scheme: Any) -> list[str]:
-    """Result series of a scheme in their order (SCHEME-FORMAT "Results")."""
+def series_names(scheme: Any, validated: bool = False) -> list[str]:
+    """Result series of a scheme in their order (SCHEME-FORMAT "Results"); from its SRM,
+    without compiling it (``validated=True`` for a :class:`Scheme` already validated)."""
     if isinstance(scheme, Model):
         return model_series(scheme)
-    s, _ = prepare(scheme)
-    return model_series(compile_model(s))
+    s = scheme if validated and isinstance(scheme, Scheme) else prepare(scheme)[0]
+    return names_of(s)
 
 
 def prepare(scheme: Any, **overrides: float | None) -> tuple[Scheme, list[str]]:

@@ -50,7 +50,8 @@ def _do(name: str, args: tuple[Any, ...]) -> Any:
         errors = [d for d in diags if d.severity == "error"]
         if errors:
             raise vsdyn.SchemeInvalid(errors)
-        return vsdyn.series_names(scheme)
+        # validated once here: the run is told so, and gets the warnings from here
+        return vsdyn.series_names(scheme, validated=True), [d.message for d in diags]
     if name == "srm":
         return _clean(vsdyn.srm(args[0]).to_dict())
     if name == "gears":

@@ -367,6 +367,7 @@ class Runner:
         on_step: StepHook | None = None,
         stop: threading.Event | None = None,
         spent: float = 0.0,
+        warnings: list[str] | None = None,
     ) -> Result:
         """Run in the calling thread (a worker). Raises the core's SchemeInvalid and
         SimulationError as they come. ``spent``: seconds already used by the checks of this
@@ -393,7 +394,11 @@ class Runner:
         with self._lock:
             self.active += 1
         try:
-            result = vsdyn.simulate(scheme, step_callback=callback)
+            if warnings is None:  # not validated yet
+                result = vsdyn.simulate(scheme, step_callback=callback)
+            else:  # validated by the checks of this request, once
+                result = vsdyn.simulate(scheme, step_callback=callback, validated=True)
+                result.summary["warnings"] = warnings
         finally:
             with self._lock:
                 self.active -= 1
@@ -407,12 +412,15 @@ class Runner:
         on_step: StepHook | None = None,
         stop: threading.Event | None = None,
         spent: float = 0.0,
+        warnings: list[str] | None = None,
     ) -> Result:
         """Run in a worker thread; waits for a free slot first (bounded queue, else Busy).
         The slot is held until the solver thread has returned."""
         token = object()
         await self._acquire(self.limiter, token, "runs")
         try:
-            return await anyio.to_thread.run_sync(self.run_sync, scheme, on_step, stop, spent)
+            return await anyio.to_thread.run_sync(
+                self.run_sync, scheme, on_step, stop, spent, warnings
+            )
         finally:
             self.limiter.release_on_behalf_of(token)

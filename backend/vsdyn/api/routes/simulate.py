@@ -74,7 +74,7 @@ async def simulate(
     version: int | None = None
     if scheme_id is not None:
         version = await run_in_threadpool(storage.matching_version, scheme_id, scheme.to_dict())
-    names = await runner.check("validation", "prepare", scheme)
+    names, warnings = await runner.check("validation", "prepare", scheme)
     check_result_size(scheme, len(names), settings)
     spent = time.monotonic() - started
 
@@ -94,7 +94,7 @@ async def simulate(
     async with anyio.create_task_group() as tg:
         tg.start_soon(watch_disconnect)
         try:
-            result = await runner.run(scheme, stop=stop, spent=spent)
+            result = await runner.run(scheme, stop=stop, spent=spent, warnings=warnings)
         except Exception as exc:  # re-raised below, outside the task group's ExceptionGroup
             failure = exc
         finally:

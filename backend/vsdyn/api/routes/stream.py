@@ -236,7 +236,7 @@ async def simulate_ws(ws: WebSocket) -> None:
                 # the editor runs its unsaved edits of a saved scheme: run, but store nothing
                 unstored = f"not stored: {exc}"
                 scheme_id = None
-        names = await runner.check("validation", "prepare", scheme)
+        names, warnings = await runner.check("validation", "prepare", scheme)
         check_result_size(scheme, len(names), settings, streamed=True)
         if scheme_id is not None and result_values(scheme, len(names)) > settings.max_result_values:
             unstored = (
@@ -291,7 +291,9 @@ async def simulate_ws(ws: WebSocket) -> None:
     async def producer() -> None:
         final: Message
         try:
-            result = await runner.run(scheme, on_step=batcher.on_step, stop=stop, spent=spent)
+            result = await runner.run(
+                scheme, on_step=batcher.on_step, stop=stop, spent=spent, warnings=warnings
+            )
             # the series went out in the rows messages: no copy of them as lists here
             final = {
                 "type": "summary",
