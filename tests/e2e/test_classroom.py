@@ -242,7 +242,8 @@ AXE_RUN = """async () => {
 
 def axe_violations(page: Page) -> list[str]:
     if not page.evaluate("typeof window.axe !== 'undefined'"):
-        page.add_script_tag(path=str(AXE))
+        # evaluated, not added as an inline <script> (the page's CSP forbids inline scripts)
+        page.evaluate(AXE.read_text(encoding="utf-8") + "\n;true")
     return list(page.evaluate(AXE_RUN))
 
 

@@ -110,19 +110,21 @@ def test_new_and_examples_are_undoable_and_keep_the_previous_scheme(
     expect(page.get_by_label("Scheme name")).to_have_value("My case 3")
 
 
-TIE_UP = {
+# a run that cannot start: a mass of 1e-300 kg·m² (J > 0, so a valid scheme) under 1e10 N·m
+# has an acceleration beyond floating point; the solver names the mass and the time.
+# (The tie-up of the first version is no failure any more: core v2 solves that
+# statically indeterminate locked set.)
+RUN_FAILURE = {
     "format": "vsdyn.scheme/1",
-    "name": "Tie-up",
+    "name": "Too light",
     "masses": [
-        {"id": "A", "inertia": 1.0, "omega0": 0.0, "x": 0, "y": 0},
+        {"id": "A", "inertia": 1e-300, "omega0": 0.0, "x": 0, "y": 0},
         {"id": "B", "inertia": 1.0, "omega0": 0.0, "x": 300, "y": 0},
     ],
     "devices": [
-        {"id": "BA", "kind": "brake", "links": ["A"], "capacity": 10.0, "x": 40, "y": 160},
-        {"id": "BB", "kind": "brake", "links": ["B"], "capacity": 10.0, "x": 340, "y": 160},
         {"id": "C", "kind": "clutch", "links": ["A", "B"], "capacity": 10.0, "x": 150, "y": -140},
     ],
-    "loads": [{"id": "T", "kind": "torque", "mass": "A", "torque": 1.0, "x": -20, "y": 200}],
+    "loads": [{"id": "T", "kind": "torque", "mass": "A", "torque": 1e10, "x": -20, "y": 200}],
     "simulation": {"t_end": 1.0},
 }
 
@@ -132,13 +134,13 @@ def test_a_failed_run_shows_time_outline_and_problem(
 ) -> None:
     open_app(page, server)
     close_gallery(page)
-    import_scheme(page, tmp_path, TIE_UP, "tie-up")
+    import_scheme(page, tmp_path, RUN_FAILURE, "too light")
     expect(page.get_by_test_id("node-C")).to_be_visible()
     run_to_end(page, status="error")
     status = page.get_by_test_id("run-status")
     expect(status).to_contain_text(re.compile(r"at t = \d"))
-    expect(status).to_contain_text("over-constrain")
-    for device in ["BA", "BB", "C"]:
+    expect(status).to_contain_text("not finite")
+    for device in ["A"]:
         node = page.get_by_test_id(f"node-{device}")
         expect(node).to_have_class(HAS_ERROR)
         expect(node.get_by_test_id("node-error")).to_contain_text("the run failed at t =")
