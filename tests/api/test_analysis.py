@@ -78,11 +78,9 @@ def test_gears(client: TestClient) -> None:
     import vsdyn
     from vsdyn import examples
 
+    # J1 and J2 are joined by a clutch alone: no gear train between them
     r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J2"})
-    if not hasattr(vsdyn, "gear_table"):
-        assert r.status_code == 501
-        return
-    assert r.status_code in (200, 422)
+    assert r.status_code == 422 and "not joined to J1" in r.json()["detail"]
     r = client.post("/api/gears", json={"scheme": CLUTCH})
     assert r.status_code == 422
     r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J7"})

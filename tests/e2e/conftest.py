@@ -130,3 +130,13 @@ def shot(request: pytest.FixtureRequest, page: Any) -> Callable[[str], Path]:
         return path
 
     return take
+
+
+@pytest.fixture(autouse=True)
+def _no_page_errors(request: pytest.FixtureRequest) -> Iterator[None]:
+    """Every uncaught error in the page fails the test that caused it."""
+    page = request.getfixturevalue("page") if "page" in request.fixturenames else None
+    yield
+    if page is not None:
+        errors = getattr(page.context, "errors", [])
+        assert errors == [], f"errors in the page: {errors}"

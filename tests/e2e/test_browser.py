@@ -159,10 +159,13 @@ def test_teacher_tabs_save_compare_and_files(
     shot("01-srm")
     page.get_by_test_id("tab-gears").click()
     page.get_by_test_id("gears").get_by_role("button", name="Gear table").click()
-    answer = page.get_by_test_id("gear-table").or_(
-        page.get_by_test_id("gears-message").filter(has_not_text="Computing")
-    )
-    expect(answer).to_be_visible()
+    # case3, input J1 to output J3 through D (w1 + 2 w2 - 3 w3 = 0): F1 locked (w1 = w2)
+    # gives 1, F2 locked (w2 = 0) gives 3
+    expect(page.get_by_test_id("gear-input")).to_have_value("J1")
+    expect(page.get_by_test_id("gear-output")).to_have_value("J3")
+    gears = page.get_by_test_id("gear-table")
+    expect(gears.locator("tr", has_text="F1")).to_contain_text(re.compile(r"gear\s*1\s*$"))
+    expect(gears.locator("tr", has_text="F2")).to_contain_text(re.compile(r"gear\s*3\s*$"))
 
     # save on the server, run twice, overlay the stored first run
     page.get_by_test_id("btn-save").click()
