@@ -1,4 +1,4 @@
-// A run that failed on the server (e.g. a tie-up of locked devices) as problems: one per item the
+// A run that failed on the server (e.g. a step size underflow) as problems: one per item the
 // message names, so that each is outlined on the canvas, with the simulated time of the failure.
 import type { Diagnostic, Scheme } from "../api/types";
 
