@@ -99,6 +99,34 @@ def _factor(err: float) -> float:
     return float(min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)))
 
 
+@njit(cache=True, inline="always")
+def _stage(
+    s: int,
+    t: float,
+    h: float,
+    y: FloatArray,
+    K: FloatArray,
+    ytmp: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+) -> None:
+    """Stage s: its state y + h sum_r a_sr K_r to ytmp, its slope to K[s]."""
+    size = y.size
+    for q in range(size):
+        ytmp[q] = 0.0
+    for r in range(s):
+        a = RK_A[s, r]
+        if a != 0.0:
+            for q in range(size):
+                ytmp[q] += a * K[r, q]
+    for q in range(size):
+        ytmp[q] = y[q] + h * ytmp[q]
+    rhs(t + RK_C[s] * h, ytmp, mf, mi, sf, si, w, K[s])
+
+
 @njit(cache=True)
 def _dense_coefficients(
     t: float,
@@ -118,16 +146,7 @@ def _dense_coefficients(
     DOP853 layout) to Fd."""
     size = y.size
     for s in range(N_STAGES + 1, N_EXTENDED):
-        for q in range(size):
-            ytmp[q] = 0.0
-        for r in range(s):
-            a = RK_A[s, r]
-            if a != 0.0:
-                for q in range(size):
-                    ytmp[q] += a * K[r, q]
-        for q in range(size):
-            ytmp[q] = y_old[q] + h * ytmp[q]
-        rhs(t + RK_C[s] * h, ytmp, mf, mi, sf, si, w, K[s])
+        _stage(s, t, h, y_old, K, ytmp, mf, mi, sf, si, w)
     for q in range(size):
         dy = y[q] - y_old[q]
         Fd[0, q] = dy
@@ -267,16 +286,7 @@ def advance(
         for q in range(size):
             K[0, q] = f[q]
         for s in range(1, N_STAGES):
-            for q in range(size):
-                ytmp[q] = 0.0
-            for r in range(s):
-                a = RK_A[s, r]
-                if a != 0.0:
-                    for q in range(size):
-                        ytmp[q] += a * K[r, q]
-            for q in range(size):
-                ytmp[q] = y[q] + h * ytmp[q]
-            rhs(t + RK_C[s] * h, ytmp, mf, mi, sf, si, w, K[s])
+            _stage(s, t, h, y, K, ytmp, mf, mi, sf, si, w)
         for q in range(size):
             acc = 0.0
             for r in range(N_STAGES):
