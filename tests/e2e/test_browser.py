@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import time
 from pathlib import Path
 
 from playwright.sync_api import Page, expect
@@ -221,3 +222,37 @@ def test_stop_cancels_a_long_run(page: Page, server: str, shot: Shot) -> None:
     expect(status).to_have_attribute("data-status", "stopped", timeout=30_000)
     expect(page.get_by_test_id("btn-run")).to_be_visible()
     shot("02-stopped")
+
+
+# the right end of each drawn line against the right end of its plot area, in pixels
+LINE_ENDS = """() => [...document.querySelectorAll("[data-testid='chart-speeds'],"
+  + "[data-testid='chart-moments']")].map((chart) => {
+    const area = chart.querySelector(".nsewdrag").getBoundingClientRect();
+    const ends = [...chart.querySelectorAll(".scatterlayer path.js-line")]
+      .map((p) => p.getBoundingClientRect().right);
+    const line = Math.max(...ends);
+    return { id: chart.dataset.testid, area: area.right, width: area.width, line };
+  })"""
+
+
+def test_charts_are_drawn_to_the_end_of_the_run(page: Page, server: str) -> None:
+    # the streamed rows grow the same arrays: each redraw must tell Plotly that the data
+    # changed, or the lines stay where they were at an earlier redraw (they stopped at the
+    # F2 lock, 1.67 s of 3 s, on the MZKT shift)
+    open_app(page, server)
+    page.get_by_test_id("example-mzkt7922").click()
+    expect(page.get_by_test_id("node-F1")).to_be_visible()
+    run_to_end(page)
+    ends: list[dict[str, object]] = []
+
+    def reaches_the_end() -> bool:
+        ends[:] = page.evaluate(LINE_ENDS)
+        return len(ends) == 2 and all(
+            float(e["line"]) >= float(e["area"]) - 0.02 * float(e["width"])  # type: ignore[arg-type]
+            for e in ends
+        )
+
+    deadline = time.monotonic() + 10.0
+    while not reaches_the_end() and time.monotonic() < deadline:
+        page.wait_for_timeout(200)
+    assert reaches_the_end(), ends

@@ -48,6 +48,7 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
   const lastCost = useRef(0);
   const timer = useRef<number | null>(null);
   const alive = useRef(true);
+  const revisionCount = useRef(0);
   useEffect(() => () => { alive.current = false; if (timer.current !== null) clearTimeout(timer.current); }, []);
 
   useEffect(() => { loadPlotly().then(setPlotly, (e: unknown) => setFailed(String(e))); }, []);
@@ -91,6 +92,8 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
         shapes: marks.shapes,
         annotations: marks.annotations,
         uirevision: p.id,
+        // the data arrays may be the same objects, grown: tell Plotly.react they changed
+        datarevision: ++revisionCount.current,
         font: { family: "system-ui, sans-serif", size: big ? 16 : 11 },
       };
       if (p.y2Ticks) {
@@ -124,7 +127,7 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
       dirty.current = false;
       busy.current = true;
       const t0 = performance.now();
-      drawAll(plotly).catch(() => undefined).finally(() => {
+      drawAll(plotly).catch((e: unknown) => console.error("chart redraw failed", e)).finally(() => {
         busy.current = false;
         lastEnd.current = performance.now();
         lastCost.current = lastEnd.current - t0;
