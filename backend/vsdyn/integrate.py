@@ -338,7 +338,10 @@ def advance(
         h_next = h * _factor(err)
         if h_lambda > STIFF_LIMIT:  # keep the stages (and the dense output) stable
             h_next = min(h_next, h * STIFF_LIMIT / h_lambda)
-        resolve = guards(t1, ynew, mf, mi, sf, si, w, g1) if nf else False
+        # at a breakpoint the guards see the signals' values just before it (their left
+        # limit): what the breakpoint itself switches on is resolved there, not a crossing
+        tg1 = t1 - 4.4e-16 * abs(t1) if at_stop else t1
+        resolve = guards(tg1, ynew, mf, mi, sf, si, w, g1) if nf else False
         for q in range(size):
             y_old[q] = y[q]
         dense_ready = False
@@ -348,7 +351,7 @@ def advance(
             counters[2] += N_EXTENDED - N_STAGES - 1
             dense_ready = True
             ts[0] = t
-            ts[GUARD_SAMPLES + 1] = t1
+            ts[GUARD_SAMPLES + 1] = tg1
             for i in range(nf):
                 gs[0, i] = g0[i]
                 gs[GUARD_SAMPLES + 1, i] = g1[i]

@@ -82,6 +82,11 @@ class Switching:
         lam = list(st.lam)
         s = list(st.s)
         for i in range(m.n_fric):
+            # a slipping device slips in the direction of its slip (20); an open one may have
+            # reversed unseen, and engaging it must make it slip, not lock with a jump
+            if lam[i] == 1 and i not in try_lock and abs(slip[i]) > still:
+                s[i] = 1 if slip[i] > 0 else -1
+        for i in range(m.n_fric):
             if i in no_lock or lam[i] == 0 or ms[i] <= 0:
                 continue
             if i in try_lock or s[i] * slip[i] <= 0 or abs(slip[i]) <= still:

@@ -247,3 +247,47 @@ def _zero_crossing() -> dict[str, Any]:
         ],
         t_end=3.0,
     )
+
+
+def test_a_clutch_engaged_on_a_slip_that_reversed_while_open_slips_then_locks() -> None:
+    # J1 = J2 = 1; w1 = 10, w2 = 0; 40 N·m on J2: w2 = 40 t passes w1 at 0.25 s while the
+    # clutch is open (no event, no breakpoint). Engaged at 0.5 s (30 N·m) on slip
+    # 10 - 20 = -10 it must slip: w1' = +30, w2' = 40 - 30 = 10, the slip closes at
+    # 20 rad/s^2: lock at 1.0 s at 25 rad/s; then both at 40 / 2 = 20 rad/s^2 (the
+    # clutch carries 20 <= 30). Locking at 0.5 s with a jump was the error.
+    s = scheme(
+        [{"id": "J1", "inertia": 1.0, "omega0": 10.0}, {"id": "J2", "inertia": 1.0, "omega0": 0.0}],
+        [
+            {
+                "id": "C",
+                "kind": "clutch",
+                "links": ["J1", "J2"],
+                "capacity": 30.0,
+                "engagement": {"step": {"time": 0.5}},
+            }
+        ],
+        [torque("T", "J2", 40.0)],
+        t_end=1.5,
+    )
+    r = vsdyn.simulate(s)
+    assert [(e.device, e.event) for e in r.events] == [("C", "lock")]
+    assert r.events[0].time == pytest.approx(1.0, abs=1e-7)
+    assert r.final("omega.J1") == pytest.approx(35.0, rel=1e-9)
+    assert r.summary["energy"]["locking_loss"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_msl_one_way_clutch_example_runs_through_its_indeterminate_locks() -> None:
+    # finding 3c: MSL Rotational.Examples.OneWayClutch (a freewheel in parallel with an
+    # engaged clutch). While both are locked the pair is one constraint held by two
+    # devices: the speeds are equal, the freewheel only pushes (M <= 0), the clutch stays
+    # within its static capacity 25 x 1.5 N·m; the first version stopped with a tie-up.
+    r = vsdyn.simulate("msl_one_way_clutch")
+    both = (r["lambda.W"] == 0) & (r["lambda.C"] == 0)
+    assert both.sum() > 100
+    np.testing.assert_allclose(r["omega.In"][both], r["omega.Out"][both], atol=1e-9)
+    assert np.all(r["torque.W"][r["lambda.W"] == 0] <= 1e-9)
+    assert np.all(np.abs(r["torque.C"][r["lambda.C"] == 0]) <= 37.5 * (1 + 1e-12))
+    # engaged at 0.3 s on a slip, the clutch slips first (kinetic 1.5 N·m), no jump
+    lock = [e.time for e in r.events if e.device == "C" and e.event == "lock"]
+    assert lock and lock[0] > 0.3 + 1e-3
+    assert r.summary["energy"]["locking_loss"] == pytest.approx(0.0, abs=1e-9)
