@@ -112,8 +112,10 @@ def _stage(
     sf: FloatArray,
     si: IntArray,
     w: FloatArray,
+    t_cap: float,
 ) -> None:
-    """Stage s: its state y + h sum_r a_sr K_r to ytmp, its slope to K[s]."""
+    """Stage s: its state y + h sum_r a_sr K_r to ytmp, its slope to K[s]; its time is
+    held below t_cap (a step that ends on a breakpoint sees the signals' left limit)."""
     size = y.size
     for q in range(size):
         ytmp[q] = 0.0
@@ -124,7 +126,7 @@ def _stage(
                 ytmp[q] += a * K[r, q]
     for q in range(size):
         ytmp[q] = y[q] + h * ytmp[q]
-    rhs(t + RK_C[s] * h, ytmp, mf, mi, sf, si, w, K[s])
+    rhs(min(t + RK_C[s] * h, t_cap), ytmp, mf, mi, sf, si, w, K[s])
 
 
 @njit(cache=True)
@@ -141,12 +143,13 @@ def _dense_coefficients(
     sf: FloatArray,
     si: IntArray,
     w: FloatArray,
+    t_cap: float,
 ) -> None:
     """The three extra stages and the 7 coefficient rows of the dense output (scipy's
     DOP853 layout) to Fd."""
     size = y.size
     for s in range(N_STAGES + 1, N_EXTENDED):
-        _stage(s, t, h, y_old, K, ytmp, mf, mi, sf, si, w)
+        _stage(s, t, h, y_old, K, ytmp, mf, mi, sf, si, w, t_cap)
     for q in range(size):
         dy = y[q] - y_old[q]
         Fd[0, q] = dy
@@ -285,15 +288,17 @@ def advance(
         # one Dormand–Prince 8(5,3) step
         for q in range(size):
             K[0, q] = f[q]
+        # a step onto a breakpoint integrates the signals' left limit there
+        t_cap = t_stop - 4.4e-16 * abs(t_stop) if at_stop else math.inf
         for s in range(1, N_STAGES):
-            _stage(s, t, h, y, K, ytmp, mf, mi, sf, si, w)
+            _stage(s, t, h, y, K, ytmp, mf, mi, sf, si, w, t_cap)
         for q in range(size):
             acc = 0.0
             for r in range(N_STAGES):
                 acc += RK_B[r] * K[r, q]
             ynew[q] = y[q] + h * acc
         t1 = t_stop if at_stop else t + h
-        rhs(t1, ynew, mf, mi, sf, si, w, K[N_STAGES])
+        rhs(min(t1, t_cap), ynew, mf, mi, sf, si, w, K[N_STAGES])
         counters[2] += N_STAGES
         # stiffness (Hairer): the last stage is at t + h too, so h |lambda| ~ h |df|/|dy|;
         # trusted only where dy is above rounding (relative to the tolerance)
@@ -340,14 +345,14 @@ def advance(
             h_next = min(h_next, h * STIFF_LIMIT / h_lambda)
         # at a breakpoint the guards see the signals' values just before it (their left
         # limit): what the breakpoint itself switches on is resolved there, not a crossing
-        tg1 = t1 - 4.4e-16 * abs(t1) if at_stop else t1
+        tg1 = min(t1, t_cap)
         resolve = guards(tg1, ynew, mf, mi, sf, si, w, g1) if nf else False
         for q in range(size):
             y_old[q] = y[q]
         dense_ready = False
         first = -1
         if nf:
-            _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w)
+            _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w, t_cap)
             counters[2] += N_EXTENDED - N_STAGES - 1
             dense_ready = True
             ts[0] = t
@@ -404,7 +409,7 @@ def advance(
                 row(tg, ynew, mf, mi, sf, si, w, out, next_out)
             else:
                 if not dense_ready:
-                    _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w)
+                    _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w, t_cap)
                     counters[2] += N_EXTENDED - N_STAGES - 1
                     dense_ready = True
                 _dense((tg - t) / h, y_old, Fd, ytmp)
@@ -421,6 +426,9 @@ def advance(
         for q in range(size):
             y[q] = ynew[q]
             f[q] = K[N_STAGES, q]
+        if at_stop:  # the next step starts from the right limit
+            rhs(t1, y, mf, mi, sf, si, w, f)
+            counters[2] += 1
         for i in range(nf):
             g0[i] = g1[i]
         t = t1

@@ -94,3 +94,21 @@ def test_grid_values_converge_with_the_tolerance() -> None:
     np.testing.assert_allclose(
         [e.time for e in r.events], [e.time for e in ref.events], atol=1e-7, rtol=0
     )
+
+
+def test_a_step_onto_a_breakpoint_where_a_moment_jumps_is_not_rejected() -> None:
+    # J w' = M(t), M = 0 before 0.4 s and 10 after, w0 = 1 on a damper-free mass: the speed
+    # is 1 and then 1 + 10 (t - 0.4) / J. The steps up to 0.4 s must integrate the moment's
+    # left limit there; with its right limit in the last stage every try that lands on the
+    # breakpoint failed its error test and the step crept up to 0.4 s in dozens of tries.
+    s = scheme(
+        [{"id": "A", "inertia": 2.0, "omega0": 1.0}],
+        [],
+        [torque("T", "A", {"step": {"time": 0.4, "before": 0.0, "after": 10.0}})],
+        t_end=1.0,
+        output_interval=0.01,
+    )
+    r = vsdyn.simulate(s)
+    exact = 1.0 + 5.0 * np.maximum(r.time - 0.4, 0.0)
+    np.testing.assert_allclose(r["omega.A"], exact, atol=1e-9 * 4.0)
+    assert r.summary["rejected_steps"] == 0
