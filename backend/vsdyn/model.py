@@ -86,7 +86,7 @@ from vsdyn.layout import (
     IntArray,
 )
 from vsdyn.scheme import Scheme
-from vsdyn.structure import SRM, Factor, build_srm, factorize
+from vsdyn.structure import SMALL_SIZE, SRM, Factor, build_srm, columns, factorize
 
 
 @dataclass
@@ -118,7 +118,7 @@ class Model:
     time_scale: float  # the largest step the signals allow (inf if any)
     mf: FloatArray
     mi: IntArray
-    A_sparse: Any
+    A: Any  # the SRM for factorising: dense when small (scipy.sparse costs more there)
     _fric_T: Any = None
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
@@ -149,7 +149,12 @@ class Model:
     def slip(self, y: FloatArray) -> FloatArray:
         """Slip speed Δω = Σ A_jk ω_j of each friction device."""
         if self._fric_T is None:
-            self._fric_T = scipy.sparse.csr_array(self.A_sparse[:, : self.n_fric].T)
+            ft = self.A[:, : self.n_fric].T
+            self._fric_T = (
+                np.ascontiguousarray(ft)
+                if isinstance(ft, np.ndarray)
+                else (scipy.sparse.csr_array(ft))
+            )
         return np.asarray(self._fric_T @ y[: self.n], dtype=np.float64)
 
     def structure(self, lam: tuple[int, ...], s: tuple[int, ...]) -> Structure:
@@ -161,7 +166,7 @@ class Model:
             if f is None:
                 locked = [c for i, c in enumerate(self.fric) if lam[i] == 0]
                 cols = np.array(list(self.rigid) + locked, dtype=np.int64)
-                f = self._factors[lam] = factorize(self.A_sparse, self.J, cols)
+                f = self._factors[lam] = factorize(self.A, self.J, cols)
             sf, si = _pack_structure(self, f, lam, s)
             st = self._packed[key] = Structure(lam, s, f, sf, si)
         return st
@@ -198,9 +203,7 @@ def _csc(A: Any, cols: list[int] | IntArray) -> tuple[IntArray, IntArray, FloatA
     """SRM columns as sparse (pointers, row indices, coefficients)."""
     if len(cols) == 0:
         return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
-    G = scipy.sparse.csc_array(A[:, [int(c) for c in cols]])
-    G.sort_indices()
-    return G.indptr.astype(np.int64), G.indices.astype(np.int64), G.data.astype(np.float64)
+    return columns(A[:, [int(c) for c in cols]])
 
 
 def _signal(b: Buffers, p: FloatArray) -> tuple[int, int, int]:
@@ -224,9 +227,9 @@ def _tables(b: Buffers, tabs: list[list[list[float]]]) -> tuple[list[int], list[
     return off, lens
 
 
-def compile_model(scheme: Scheme) -> Model:
-    """The kernel's model of a valid scheme (validate it first)."""
-    srm = build_srm(scheme)
+def compile_model(scheme: Scheme, srm: SRM | None = None) -> Model:
+    """The kernel's model of a valid scheme (validate it first; its SRM if built)."""
+    srm = srm or build_srm(scheme)
     index = {m: j for j, m in enumerate(srm.masses)}
     dev = {d.id: d for d in scheme.devices}
     cols = range(len(srm.devices))
@@ -239,7 +242,7 @@ def compile_model(scheme: Scheme) -> Model:
     tcs = [d for d in scheme.devices if isinstance(d, TorqueConverter)]
     tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
     cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
-    A = scipy.sparse.csc_array(srm.A)
+    A = srm.A if srm.A.size <= SMALL_SIZE else scipy.sparse.csc_array(srm.A)
     t_end = float(scheme.simulation.t_end)
 
     load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
@@ -316,7 +319,7 @@ def compile_model(scheme: Scheme) -> Model:
         time_scale=scale,
         mf=mf,
         mi=mi,
-        A_sparse=A,
+        A=A,
     )
 
 

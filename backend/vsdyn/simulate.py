@@ -25,9 +25,9 @@ from vsdyn.model import series_names as model_series
 from vsdyn.recorder import Recorder, StepCallback
 from vsdyn.result import Result, Summary
 from vsdyn.scheme import Scheme, load_scheme
-from vsdyn.structure import kinetic_energy
+from vsdyn.structure import InitialState, kinetic_energy
 from vsdyn.switching import SimulationError, Switching
-from vsdyn.validate import SchemeInvalid, require_valid
+from vsdyn.validate import Checked, SchemeInvalid, check
 
 __all__ = ["Cancel", "SchemeInvalid", "SimulationError", "series_names", "simulate"]
 
@@ -62,14 +62,18 @@ def series_names(scheme: Any, validated: bool = False) -> list[str]:
     return names_of(s)
 
 
-def prepare(scheme: Any, **overrides: float | None) -> tuple[Scheme, list[str]]:
-    """Load and validate a scheme once, with run options applied: (scheme, warnings)."""
+def _checked(scheme: Any, **overrides: float | None) -> tuple[Scheme, Checked]:
     s = load_scheme(scheme)
     upd = {k: v for k, v in overrides.items() if v is not None}
     if upd:
         s = s.model_copy(update={"simulation": s.simulation.model_copy(update=upd)})
-    warnings = require_valid(s)
-    return s, [w.message for w in warnings]
+    return s, check(s)
+
+
+def prepare(scheme: Any, **overrides: float | None) -> tuple[Scheme, list[str]]:
+    """Load and validate a scheme once, with run options applied: (scheme, warnings)."""
+    s, checked = _checked(scheme, **overrides)
+    return s, [w.message for w in checked.warnings]
 
 
 def simulate(
@@ -102,10 +106,12 @@ def simulate(
     }
     warnings: list[str] = []
     if validated and isinstance(scheme, Scheme) and all(v is None for v in opts.values()):
-        s = scheme
-    else:
-        s, warnings = prepare(scheme, **opts)
-    run = _Run(compile_model(s), step_callback, cancel or Cancel())
+        s, model, init = scheme, compile_model(scheme), None
+    else:  # the run reuses what the checks built
+        s, checked = _checked(scheme, **opts)
+        warnings = [w.message for w in checked.warnings]
+        model, init = compile_model(s, checked.srm), checked.initial
+    run = _Run(model, step_callback, cancel or Cancel(), init)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         result = run.execute()
     result.summary["warnings"] = warnings
@@ -115,8 +121,15 @@ def simulate(
 class _Run:
     """Stepper (compiled), switching logic and recorder, tied together."""
 
-    def __init__(self, model: Model, callback: StepCallback | None, cancel: Cancel):
+    def __init__(
+        self,
+        model: Model,
+        callback: StepCallback | None,
+        cancel: Cancel,
+        init: InitialState | None = None,
+    ):
         self.m = model
+        self.init = init
         sim = model.scheme.simulation
         self.t_end = float(sim.t_end)
         self.rtol = sim.rtol or DEFAULT_RTOL
@@ -142,7 +155,7 @@ class _Run:
         wall0 = _time.perf_counter()
         m, sw, rec = self.m, self.switching, self.rec
         t = 0.0
-        y, st = sw.initial()
+        y, st = sw.initial(self.init)
         y_start = y.copy()
         f = self.rhs(t, y, st)
         if not np.all(np.isfinite(f)):

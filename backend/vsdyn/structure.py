@@ -227,7 +227,10 @@ def _follow(
     return omega
 
 
-def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], list[str]]:
+InitialState = tuple[FloatArray, list[int], list[str]]  # speeds, locked columns, broken
+
+
+def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
     """Initial speeds, the friction devices that start locked, and the devices whose
     constraints the given speeds broke.
 
@@ -379,12 +382,24 @@ def _independent(G: FloatArray) -> NDArray[np.bool_]:
     return keep
 
 
+def columns(G: Any) -> tuple[IntArray, IntArray, FloatArray]:
+    """The columns of G (dense or sparse) as (pointers, row indices, coefficients)."""
+    if isinstance(G, np.ndarray):
+        cidx, ridx = np.nonzero(G.T)  # by column, then row
+        ptr = np.zeros(G.shape[1] + 1, dtype=np.int64)
+        np.cumsum(np.count_nonzero(G, axis=0), out=ptr[1:])
+        return ptr, ridx.astype(np.int64), np.ascontiguousarray(G[ridx, cidx], dtype=np.float64)
+    import scipy.sparse
+
+    Gs = scipy.sparse.csc_array(G)
+    Gs.sort_indices()
+    return Gs.indptr.astype(np.int64), Gs.indices.astype(np.int64), Gs.data.astype(np.float64)
+
+
 def factorize(A: Any, J: FloatArray, cols: IntArray) -> Factor:
     """Factor a (16) for the constraint columns ``cols`` of the SRM A (dense or sparse),
     rigid columns first. Dependent columns (a statically indeterminate locked set) are
     split off: found by a QR factorisation in the order given, so rigid ones stay."""
-    import scipy.sparse
-
     cols = np.asarray(cols, dtype=np.int64)
     dependent = np.zeros(0, dtype=np.int64)
     C = np.zeros((0, 0))
@@ -414,14 +429,13 @@ def factorize(A: Any, J: FloatArray, cols: IntArray) -> Factor:
         C = np.ascontiguousarray(Cfull[involved])
     else:
         involved = np.zeros(0, dtype=np.int64)
-    Gs = scipy.sparse.csc_array(G)
-    Gs.sort_indices()
+    g_ptr, g_idx, g_coef = columns(G)
     return Factor(
         basis=np.asarray(basis, dtype=np.int64),
         cb=cb,
-        g_ptr=Gs.indptr.astype(np.int64),
-        g_idx=Gs.indices.astype(np.int64),
-        g_coef=Gs.data.astype(np.float64),
+        g_ptr=g_ptr,
+        g_idx=g_idx,
+        g_coef=g_coef,
         dependent=dependent,
         involved=involved,
         C=C,

@@ -16,7 +16,7 @@ from vsdyn.equations import eval_capacities, eval_guards, eval_moments
 from vsdyn.layout import FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
-from vsdyn.structure import initial_state, kinetic_energy
+from vsdyn.structure import InitialState, initial_state, kinetic_energy
 
 # a slip speed below this fraction of the speeds is none: an engaged device there locks
 SLIP_TOL = 1e-12
@@ -159,10 +159,11 @@ class Switching:
         st = m.structure(tuple(lam), tuple(s))
         return self.resolve(t, y, st, try_lock)
 
-    def initial(self) -> tuple[FloatArray, Structure]:
-        """Speeds and state at t = 0 (see :func:`vsdyn.structure.initial_state`)."""
+    def initial(self, init: InitialState | None = None) -> tuple[FloatArray, Structure]:
+        """Speeds and state at t = 0 (see :func:`vsdyn.structure.initial_state`; ``init``
+        if the checks computed it)."""
         m = self.m
-        omega, locked_cols, _ = initial_state(m.scheme, m.srm)
+        omega, locked_cols, _ = init or initial_state(m.scheme, m.srm)
         y = np.zeros(m.size)
         y[: m.n] = omega
         y[m.n : m.n + m.n_elastic] = m.torque0

@@ -25,6 +25,7 @@ from vsdyn.params import bounds
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import (
     SRM,
+    InitialState,
     build_srm,
     dependent_columns,
     immobilised_masses,
@@ -78,19 +79,29 @@ _RULE: dict[str, tuple[str, Callable[[float, float], bool]]] = {
 }
 
 
+_DECLARED: dict[type[BaseModel], list[tuple[str, dict[str, float]]]] = {}
+
+
+def _declared(cls: type[BaseModel]) -> list[tuple[str, dict[str, float]]]:
+    """(field, its bounds) of a model class, read once."""
+    out = _DECLARED.get(cls)
+    if out is None:
+        out = _DECLARED[cls] = [(name, bounds(fld)) for name, fld in cls.model_fields.items()]
+    return out
+
+
 def _bounds(
     path: str, dev: str | None, obj: BaseModel, skip: tuple[str, ...] = ()
 ) -> Iterator[Diagnostic]:
     """The bounds each field declares (:func:`vsdyn.params.param`), on obj and the signal
     models it holds."""
-    for name, fld in type(obj).model_fields.items():
+    for name, rules in _declared(type(obj)):
         x = getattr(obj, name)
         if isinstance(x, BaseModel):
             yield from _bounds(f"{path}.{name}", dev, x)
             continue
-        if name in skip or not isinstance(x, int | float) or isinstance(x, bool):
+        if not rules or name in skip or not isinstance(x, int | float) or isinstance(x, bool):
             continue
-        rules = bounds(fld)
         broken = [_RULE[k][0].format(v=v) for k, v in rules.items() if not _RULE[k][1](float(x), v)]
         if broken:
             yield Diagnostic(
@@ -247,11 +258,15 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
             f"rigid devices {', '.join(names)} are redundant: their constraints are linearly "
             "dependent (e.g. two shafts between the same masses, or a loop of gears) — remove one",
         )
-    rank = int(np.linalg.matrix_rank(G))
+    # an orthonormal basis of range(G): a column in it adds nothing to G's rank
+    U, sv, _ = np.linalg.svd(G, full_matrices=False)
+    Q = U[:, sv > sv.max(initial=0.0) * max(G.shape) * np.finfo(float).eps]
     for k, g in enumerate(srm_.groups):
         if g == "friction":
             col = srm_.A[:, [k]]
-            if np.any(col) and int(np.linalg.matrix_rank(np.hstack([G, col]))) == rank:
+            norm = float(np.linalg.norm(col))
+            rest = float(np.linalg.norm(col - Q @ (Q.T @ col)))
+            if norm > 0 and rest <= 1e-9 * norm:
                 on = sorted(
                     srm_.devices[rigid[c]]
                     for c in range(len(rigid))
@@ -277,9 +292,9 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
         )
 
 
-def _initial_speeds(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
+def _initial_speeds(scheme: Scheme, srm_: SRM, init: InitialState) -> Iterator[Diagnostic]:
     """Warn when given initial speeds violate a rigid or initially locked device."""
-    new, _, broken = initial_state(scheme, srm_)
+    new, _, broken = init
     if broken:
         given = [m.omega0 for m in scheme.masses]
         changed = [
@@ -296,26 +311,47 @@ def _initial_speeds(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
         )
 
 
-def validate(scheme: Any) -> list[Diagnostic]:
-    """Every diagnostic of a scheme: errors first, then warnings. Raises only for a wrong shape."""
-    s = load_scheme(scheme)
+@dataclass(frozen=True)
+class Checked:
+    """A valid scheme's warnings, and what the checks built that the run reuses."""
+
+    warnings: list[Diagnostic]
+    srm: SRM
+    initial: InitialState
+
+
+def _check(s: Scheme) -> tuple[list[Diagnostic], SRM | None, InitialState | None]:
     diags = list(_links(s)) + list(_parameters(s))
+    srm_: SRM | None = None
+    init: InitialState | None = None
     if not any(d.severity == "error" for d in diags):
         srm_ = build_srm(s)
         diags += list(_rigid_structure(s, srm_))
         if not any(d.severity == "error" for d in diags):
-            diags += list(_initial_speeds(s, srm_))
+            init = initial_state(s, srm_)
+            diags += list(_initial_speeds(s, srm_, init))
     diags.sort(key=lambda d: d.severity != "error")
-    return diags
+    return diags, srm_, init
+
+
+def validate(scheme: Any) -> list[Diagnostic]:
+    """Every diagnostic of a scheme: errors first, then warnings. Raises only for a wrong shape."""
+    return _check(load_scheme(scheme))[0]
+
+
+def check(scheme: Scheme) -> Checked:
+    """Raise :class:`SchemeInvalid` if the scheme has errors; else its :class:`Checked`."""
+    diags, srm_, init = _check(scheme)
+    errors = [d for d in diags if d.severity == "error"]
+    if errors:
+        raise SchemeInvalid(errors)
+    assert srm_ is not None and init is not None
+    return Checked(diags, srm_, init)
 
 
 def require_valid(scheme: Scheme) -> list[Diagnostic]:
     """Raise :class:`SchemeInvalid` if the scheme has errors; return its warnings."""
-    diags = validate(scheme)
-    errors = [d for d in diags if d.severity == "error"]
-    if errors:
-        raise SchemeInvalid(errors)
-    return diags
+    return check(scheme).warnings
 
 
 def srm(scheme: Any) -> SRM:
