@@ -35,7 +35,9 @@ class Recorder:
         self.t_end = float(sim.t_end)
         self.grid = output_grid(sim)
         self.names = names
-        self.out = np.zeros((len(self.grid), len(names)))
+        # column-major: each series is one contiguous column (the kernel fills every row
+        # up to next_out before anything reads it)
+        self.out = np.empty((len(self.grid), len(names)), order="F")
         self.next_out = 0
         self.events = events
         self.callback = callback
@@ -61,5 +63,5 @@ class Recorder:
     def series(self) -> tuple[FloatArray, dict[str, FloatArray]]:
         rows = self.out[: self.next_out]
         return self.grid[: self.next_out].copy(), {
-            name: rows[:, k].copy() for k, name in enumerate(self.names)
+            name: rows[:, k] for k, name in enumerate(self.names)
         }

@@ -345,6 +345,25 @@ def _band_cholesky(
     return cb
 
 
+def _small_band_cholesky(a: FloatArray, check: bool) -> FloatArray | None:
+    """:func:`_band_cholesky` of a small dense a (numpy's Cholesky, then the band layout:
+    the factor keeps within a's band)."""
+    k = a.shape[0]
+    ii, jj = np.nonzero(np.tril(a))
+    bw = int(np.max(ii - jj, initial=0))
+    try:
+        L = np.linalg.cholesky(a)
+    except np.linalg.LinAlgError:
+        return None
+    cb = np.zeros((bw + 1, k))
+    for r in range(bw + 1):
+        cb[r, : k - r] = np.diagonal(L, -r)
+    d = np.abs(cb[0])
+    if not np.all(np.isfinite(cb)) or (check and d.size and d.min() <= PIVOT_TOL * d.max()):
+        return None
+    return cb
+
+
 def _banded(
     A: Any, J: FloatArray, cols: IntArray, check: bool = True
 ) -> tuple[IntArray, Any, FloatArray | None]:
@@ -356,8 +375,7 @@ def _banded(
     if cols.size <= SMALL_K and n * cols.size <= SMALL_SIZE:
         G = np.asarray(A[:, cols].toarray() if hasattr(A, "toarray") else A[:, cols])
         a = G.T @ (G / J[:, None])  # a_ik (16)
-        ii, jj = np.nonzero(np.tril(a))
-        return cols, G, _band_cholesky(cols.size, ii, jj, a[ii, jj], check)
+        return cols, G, _small_band_cholesky(a, check)
     Gs = scipy.sparse.csc_array(A[:, cols])
     a = (Gs.T @ scipy.sparse.diags_array(1.0 / J) @ Gs).tocsr()
     order = scipy.sparse.csgraph.reverse_cuthill_mckee(a, symmetric_mode=True)
