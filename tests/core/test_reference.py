@@ -165,6 +165,54 @@ def test_coupled_clutches() -> None:
     assert_torques(r, h.torque, grid)
 
 
+DYMOLA = Path(__file__).resolve().parents[1] / "data" / "CoupledClutches_Dymola2019FD01_ref.csv"
+
+
+def test_coupled_clutches_against_dymolas_published_result() -> None:
+    # Dymola 2019 FD01's reference of the MSL example (tests/data/README.md). Dymola writes an
+    # event as two rows at one time; besides the switches of the clutches it has rows at the
+    # steps of clutch2 and clutch3 (0.4, 0.9 s), at the zero of clutch1's engagement
+    # cos(0.4 pi t) (exactly 1.25 s; Dymola has 1.25063) and at the end. That 6e-4 s, and its
+    # speeds being 1.2e-3 rad/s off the closed form at t = 0.1 s (test_coupled_clutches_
+    # closed_form_while_one_clutch_slips), are the accuracy of the file: agreement within
+    # 1e-3 s and 1e-3 of the peak speed is what it can show, and it fails for any change of
+    # the physics (a capacity doubled moves omega.J2 by ~1 rad/s).
+    data = np.loadtxt(DYMOLA, delimiter=",", skiprows=1)
+    t = data[:, 0]
+    stamps = sorted({float(x) for x in t[1:][np.diff(t) == 0]})
+    inputs = [0.4, 0.9, 1.25, 1.5]
+    switches = [x for x in stamps if min(abs(x - u) for u in inputs) > 2e-3]
+    r = vsdyn.simulate("coupled_clutches", output_interval=1e-3)
+    ours = [e.time for e in r.events]
+    assert len(ours) == len(switches) == 6
+    np.testing.assert_allclose(ours, switches, rtol=0, atol=1e-3)
+    near = np.min(np.abs(t[:, None] - np.array(stamps)[None, :]), axis=1) < 2e-3
+    for k, name in enumerate(["J1", "J2", "J3", "J4"]):
+        got = np.interp(t, r.time, r.series[f"omega.{name}"])
+        dev = np.abs(got - data[:, k + 1])[~near]
+        assert dev.max() <= 1e-3 * 10.0, f"omega.{name} off Dymola's by {dev.max():.3g} rad/s"
+
+
+def test_coupled_clutches_closed_form_while_one_clutch_slips() -> None:
+    # Until clutch2 engages at 0.4 s only clutch1 acts, slipping (omega1 > omega2) with the
+    # moment 10 cos(0.4 pi t); J1 = J2 = 1 and tau = 10 sin(10 pi t) on J1:
+    # omega2 = 25 sin(0.4 pi t) / pi, omega1 = 10 + (1 - cos(10 pi t)) / pi - omega2.
+    r = vsdyn.simulate("coupled_clutches", output_interval=1e-3)
+    t = r.time[r.time <= 0.4]
+    w2 = 25.0 * np.sin(0.4 * np.pi * t) / np.pi
+    w1 = 10.0 + (1.0 - np.cos(10.0 * np.pi * t)) / np.pi - w2
+    np.testing.assert_allclose(r.series["omega.J1"][: t.size], w1, rtol=0, atol=1e-6 * 10.0)
+    np.testing.assert_allclose(r.series["omega.J2"][: t.size], w2, rtol=0, atol=1e-6 * 10.0)
+    # Dymola's file is 1.2e-3 rad/s off this at 0.1 s (the scale of its agreement above)
+    data = np.loadtxt(DYMOLA, delimiter=",", skiprows=1)
+    i = int(np.argmin(np.abs(data[:, 0] - 0.1)))
+    td = data[i, 0]
+    exact = (
+        10.0 + (1.0 - np.cos(10.0 * np.pi * td)) / np.pi - 25.0 * np.sin(0.4 * np.pi * td) / np.pi
+    )
+    assert 5e-4 < abs(data[i, 1] - exact) < 2e-3
+
+
 # --- a locked brake under a pulsating load -------------------------------------------
 
 J, C, A, F = 1.0, 10.0, 15.0, 1.0  # kg·m², N·m, N·m, Hz
