@@ -1,4 +1,4 @@
-"""The ``vsdyn`` command line: simulate, validate, srm, examples.
+"""The ``vsdyn`` command line: simulate, sweep, validate, srm, examples.
 
 Bad input prints one line on stderr and exits with code 2.
 """
@@ -99,6 +99,55 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+class _StudyProgress:
+    """The study's progress bar on stderr: variants done of the total."""
+
+    def __init__(self) -> None:
+        self.enabled = sys.stderr.isatty()
+        self.last = 0.0
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.monotonic()
+        if self.enabled and (now - self.last > 0.1 or done == total):
+            self.last = now
+            bar = "#" * int(30 * done / max(1, total))
+            sys.stderr.write(f"\r[{bar:<30}] {done} / {total} runs")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled and self.last:
+            sys.stderr.write("\n")
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from vsdyn.studies import load_study, plan, run_plan
+    from vsdyn.studies.execute import SchedulerError
+
+    out = Path(args.output) if args.output else Path(f"{args.scheme_stem}-results.csv")
+    if out.suffix.lower() not in (".csv", ".json"):
+        raise SchemeError(f"-o {out}: the output file must end in .csv or .json")
+    if args.workers is not None and args.workers < 0:
+        raise SchemeError(f"--workers {args.workers}: must be >= 0")
+    p = plan(load_study(args.scheme))
+    progress = _StudyProgress()
+    t0 = time.monotonic()
+    try:
+        table = run_plan(p, workers=args.workers, scheduler=args.scheduler, progress=progress)
+    except SchedulerError as exc:
+        raise SchemeError(f"--scheduler: {exc}") from None
+    finally:
+        progress.close()
+    if out.suffix.lower() == ".json":
+        table.to_json(out)
+    else:
+        table.to_csv(out)
+    wall = time.monotonic() - t0
+    for f in table.failed[:10]:
+        print(f"failed: variant {f['index']}: {f['error']}", file=sys.stderr)
+    print(f"{p.total} runs ({len(table.failed)} failed) in {wall:.2f} s; results written to {out}")
+    return EXIT_RUN_FAILED if table.failed else 0
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     diags = validate(_scheme(args.scheme))
     if args.json:
@@ -178,6 +227,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--atol", type=float)
     s.add_argument("--max-step", type=float, dest="max_step")
     s.set_defaults(func=cmd_simulate)
+    w = sub.add_parser(
+        "sweep", help="run a design study (vsdyn.study/1) and write its table of figures"
+    )
+    w.add_argument("scheme", metavar="STUDY", help="a vsdyn.study/1 JSON file")
+    w.add_argument("-o", "--output", help="results.csv or results.json")
+    w.add_argument(
+        "--workers", type=int, help="local worker processes (0/1: this process; default: cores)"
+    )
+    w.add_argument("--scheduler", help="a Dask scheduler address, e.g. tcp://host:8786")
+    w.set_defaults(func=cmd_sweep)
     v = sub.add_parser("validate", help="check a scheme; exit code 2 if it has errors")
     v.add_argument("scheme", metavar="SCHEME")
     v.add_argument("--json", action="store_true")

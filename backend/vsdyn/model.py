@@ -224,8 +224,10 @@ def _tables(b: Buffers, tabs: list[list[list[float]]]) -> tuple[list[int], list[
     return off, lens
 
 
-def compile_model(scheme: Scheme) -> Model:
-    """The kernel's model of a valid scheme (validate it first)."""
+def compile_model(scheme: Scheme, reuse: Model | None = None) -> Model:
+    """The kernel's model of a valid scheme (validate it first). ``reuse``: a model of the
+    same topology (a study's base) whose factorised structures are shared when the SRM and
+    the inertias are equal, so a batch of variants factorises each structure once."""
     srm = build_srm(scheme)
     index = {m: j for j, m in enumerate(srm.masses)}
     dev = {d.id: d for d in scheme.devices}
@@ -300,6 +302,15 @@ def compile_model(scheme: Scheme) -> Model:
     h[H_NCOLS] = len(srm.devices)
     h[H_NERR] = len(J) + len(elastic)
     mf, mi = b.arrays()
+    shared: dict[str, Any] = {}
+    if (
+        reuse is not None
+        and reuse.srm.masses == srm.masses
+        and reuse.srm.devices == srm.devices
+        and np.array_equal(reuse.srm.A, srm.A)
+        and np.array_equal(reuse.J, J)
+    ):
+        shared = {"_factors": reuse._factors, "_packed": reuse._packed}
     return Model(
         scheme=scheme,
         srm=srm,
@@ -317,6 +328,7 @@ def compile_model(scheme: Scheme) -> Model:
         mf=mf,
         mi=mi,
         A_sparse=A,
+        **shared,
     )
 
 

@@ -90,7 +90,8 @@ def simulate(
     as the run goes on (after every event and every few hundred steps) with the new output
     rows and events; returning ``False`` stops the run (``status == "stopped"``), and so
     does ``cancel.set()``. ``validated=True`` skips validation of a :class:`Scheme` that
-    the caller has already validated (with the options applied).
+    the caller has already validated (with the options applied). A compiled
+    :class:`vsdyn.model.Model` (a study's batch) runs as it is, without options.
     Raises :class:`SchemeInvalid` (with ``diagnostics``) or :class:`SimulationError`.
     """
     opts = {
@@ -101,11 +102,19 @@ def simulate(
         "max_step": max_step,
     }
     warnings: list[str] = []
+    if isinstance(scheme, Model):  # compiled by the caller (a study's batch)
+        return _execute(scheme, step_callback, cancel, warnings)
     if validated and isinstance(scheme, Scheme) and all(v is None for v in opts.values()):
         s = scheme
     else:
         s, warnings = prepare(scheme, **opts)
-    run = _Run(compile_model(s), step_callback, cancel or Cancel())
+    return _execute(compile_model(s), step_callback, cancel, warnings)
+
+
+def _execute(
+    model: Model, callback: StepCallback | None, cancel: Cancel | None, warnings: list[str]
+) -> Result:
+    run = _Run(model, callback, cancel or Cancel())
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         result = run.execute()
     result.summary["warnings"] = warnings

@@ -108,8 +108,10 @@ def _increasing(values: list[float]) -> bool:
     return all(b > a for a, b in zip(values, values[1:], strict=False))
 
 
-def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
+def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagnostic]:
     for i, d in enumerate(scheme.devices):
+        if only is not None and d.id not in only:
+            continue
         p = f"devices[{i}]"
         yield from _bounds(p, d.id, d)
         if isinstance(d, Differential) and d.ratio == 1.0:
@@ -142,6 +144,8 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
                         "warning",
                     )
     for i, ld in enumerate(scheme.loads):
+        if only is not None and ld.id not in only:
+            continue
         p = f"loads[{i}]"
         yield from _bounds(p, ld.id, ld)
         if isinstance(ld, TorqueLoad):
@@ -307,6 +311,13 @@ def validate(scheme: Any) -> list[Diagnostic]:
             diags += list(_initial_speeds(s, srm_))
     diags.sort(key=lambda d: d.severity != "error")
     return diags
+
+
+def value_errors(scheme: Scheme, only: set[str] | None = None) -> list[Diagnostic]:
+    """The errors of the rules on parameter values alone (bounds, table order, the output
+    grid), for a variant of a scheme whose structure was validated (a study's batch);
+    ``only``: the ids of the devices and loads whose values changed."""
+    return [d for d in _parameters(scheme, only) if d.severity == "error"]
 
 
 def require_valid(scheme: Scheme) -> list[Diagnostic]:
