@@ -8,7 +8,7 @@ STAMP   := .venv/.installed
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -q -e '.[api,dev]'
+	$(PIP) install -q -e '.[api,cluster,dev]'
 	touch $(STAMP)
 
 venv: $(STAMP)

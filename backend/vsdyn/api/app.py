@@ -17,11 +17,22 @@ import vsdyn
 from vsdyn.api import errors
 from vsdyn.api.checks import shared_pool
 from vsdyn.api.deps import CLUTCH_SCHEME
-from vsdyn.api.routes import analysis, examples, health, runs, schemes, simulate, stream
+from vsdyn.api.routes import (
+    analysis,
+    examples,
+    health,
+    runs,
+    schemes,
+    simulate,
+    stream,
+    studies,
+)
 from vsdyn.api.runner import Runner
 from vsdyn.api.security import SecurityMiddleware
 from vsdyn.api.settings import Settings
 from vsdyn.api.storage import Storage
+from vsdyn.api.studies import StudyManager
+from vsdyn.api.study_storage import StudyStore
 
 DESCRIPTION = """\
 Simulation of drivetrains (variable-structure dynamics by the method of internal moments).
@@ -123,6 +134,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """The application with its own storage and run limiter, configured by ``settings``."""
     settings = settings or Settings()
     storage = Storage(settings.database_path())
+    study_store = StudyStore(storage)
+    manager = StudyManager(settings, study_store)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -131,9 +144,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             if settings.check_workers == "process":
                 pool = shared_pool(max(1, settings.max_concurrent_checks))
                 threading.Thread(target=pool.warm, name="vsdyn-check-warmup", daemon=True).start()
+        manager.resume()  # studies a previous run of the service left unfinished
         try:
             yield
         finally:
+            manager.close()
             storage.close()
 
     app = FastAPI(
@@ -145,8 +160,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.storage = storage
     app.state.runner = Runner(settings)
+    app.state.study_store = study_store
+    app.state.study_manager = manager
     errors.install(app)
-    for module in (health, examples, analysis, simulate, stream, schemes, runs):
+    for module in (health, examples, analysis, simulate, stream, schemes, runs, studies):
         app.include_router(module.router)
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_request_bytes)
     # added last: the outermost, so that a refused request reaches nothing else

@@ -43,6 +43,16 @@ class Settings(BaseSettings):
     warmup: bool = Field(
         True, description="Run a tiny simulation at start-up so the first request is fast"
     )
+    # --- studies -----------------------------------------------------------------------
+    study_workers: int = Field(
+        2, description="Local worker processes of a study's runs (0 or 1: in the service)"
+    )
+    dask_scheduler: str | None = Field(
+        None,
+        description="Run studies on this dask.distributed scheduler (tcp://host:8786) "
+        "instead of local worker processes",
+    )
+    max_study_runs: int = Field(100_000, description="Most variants of one study (422 above)")
     # --- bounded work ----------------------------------------------------------------
     max_links_per_device: int = Field(3, description="Most links of one device (422 above)")
     max_links: int = Field(3000, description="Most links of all devices together (422 above)")

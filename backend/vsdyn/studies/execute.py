@@ -12,6 +12,7 @@ import json
 import math
 import multiprocessing
 import os
+import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -148,7 +149,7 @@ def _run_dask(
     max_wall_time: float | None,
 ) -> bool:
     try:
-        from distributed import Client, wait
+        from distributed import Client
     except ImportError:
         raise SchedulerError(
             "dask.distributed is not installed (pip install 'vsdyn[cluster]')"
@@ -167,10 +168,12 @@ def _run_dask(
             while pending:
                 if stopped():
                     return False
-                res = wait(pending, timeout=0.5, return_when="FIRST_COMPLETED")  # type: ignore[no-untyped-call]
-                for fut in res.done:
+                finished = [f for f in pending if f.done()]
+                for fut in finished:
                     on_points(_points(fut, by_key[fut.key]))
-                pending = set(res.not_done)
+                pending.difference_update(finished)
+                if not finished:
+                    time.sleep(0.05)
             return True
         finally:
             client.cancel(list(pending))  # type: ignore[no-untyped-call]
