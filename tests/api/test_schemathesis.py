@@ -25,6 +25,8 @@ app = create_app(
         max_wall_time=1.0,
         max_t_end=20.0,
         max_output_points=5001,
+        study_workers=1,
+        max_study_runs=20,
         allowed_hosts="testserver,localhost",
     )
 )

@@ -194,6 +194,110 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/studies": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Every stored study */
+        get: operations["list_studies_api_studies_get"];
+        put?: never;
+        /** Create a study (vsdyn.study/1); it runs in the background */
+        post: operations["create_study_api_studies_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/studies/{study_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A study's status and progress */
+        get: operations["get_study_api_studies__study_id__get"];
+        put?: never;
+        post?: never;
+        /** Delete a study and its results (cancelled first if it runs) */
+        delete: operations["delete_study_api_studies__study_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/studies/{study_id}/cancel": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Cancel a queued or running study (the points done are kept) */
+        post: operations["cancel_study_api_studies__study_id__cancel_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/studies/{study_id}/results": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A study's table: a row per variant (parameter values, then figures) */
+        get: operations["get_results_api_studies__study_id__results_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/studies/{study_id}/results.csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A study's table as CSV: index, the columns, error */
+        get: operations["get_results_csv_api_studies__study_id__results_csv_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/studies/{study_id}/runs/{index}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The full result of one variant, as POST /api/simulate answers (run again) */
+        get: operations["get_study_run_api_studies__study_id__runs__index__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/validate": {
         parameters: {
             query?: never;
@@ -336,6 +440,21 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /** DeviceFigure */
+        DeviceFigure: {
+            /**
+             * Device
+             * @description Unique id
+             */
+            device: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "friction_work" | "peak_specific_power" | "peak_temperature" | "peak_torque" | "rms_torque";
+            /** Name */
+            name?: string | null;
+        };
         /** DiagnosticModel */
         DiagnosticModel: {
             /**
@@ -387,6 +506,16 @@ export interface components {
             x?: number | null;
             /** Y */
             y?: number | null;
+        };
+        /** EnergyFigure */
+        EnergyFigure: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "energy_residual";
+            /** Name */
+            name?: string | null;
         };
         /**
          * ErrorBody
@@ -447,6 +576,13 @@ export interface components {
              * @description The scheme's own name
              */
             title: string;
+        };
+        /** FailedPoint */
+        FailedPoint: {
+            /** Error */
+            error: string;
+            /** Index */
+            index: number;
         };
         /**
          * Gear
@@ -582,6 +718,21 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /** MassFigure */
+        MassFigure: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "final_speed" | "peak_jerk";
+            /**
+             * Mass
+             * @description Unique id
+             */
+            mass: string;
+            /** Name */
+            name?: string | null;
+        };
         /**
          * OneWayClutch
          * @description Free while omega_a > omega_b; locks when omega_a reaches omega_b, carries M <= 0.
@@ -608,6 +759,47 @@ export interface components {
             x?: number | null;
             /** Y */
             y?: number | null;
+        };
+        /** Parameter */
+        Parameter: {
+            /** High */
+            high?: number | null;
+            /** Low */
+            low?: number | null;
+            range?: components["schemas"]["Range"] | null;
+            /**
+             * Ref
+             * @description '<id>.<field>[.<key-or-index>...]'
+             */
+            ref: string;
+            /** Values */
+            values?: number[] | null;
+        };
+        /** RandomDesign */
+        RandomDesign: {
+            random: components["schemas"]["RandomSpec"];
+        };
+        /** RandomSpec */
+        RandomSpec: {
+            /** Samples */
+            samples: number;
+            /**
+             * Seed
+             * @default 0
+             */
+            seed?: number;
+        };
+        /** Range */
+        Range: {
+            /**
+             * Num
+             * @description Points, both ends included
+             */
+            num: number;
+            /** Start */
+            start: number;
+            /** Stop */
+            stop: number;
         };
         /**
          * RunInfo
@@ -771,6 +963,26 @@ export interface components {
             x?: number | null;
             /** Y */
             y?: number | null;
+        };
+        /** ShiftDuration */
+        ShiftDuration: {
+            /**
+             * Apply
+             * @description Friction device that locks after it
+             */
+            apply: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "shift_duration";
+            /** Name */
+            name?: string | null;
+            /**
+             * Release
+             * @description Friction device that unlocks first
+             */
+            release: string;
         };
         /** Simulation */
         Simulation: {
@@ -1122,6 +1334,155 @@ export interface components {
              * @description Output times (s)
              */
             time: number[];
+        };
+        /** Study */
+        Study: {
+            /**
+             * Design
+             * @default grid
+             */
+            design?: ("grid" | "zip") | components["schemas"]["RandomDesign"];
+            /** Figures */
+            figures: (components["schemas"]["ShiftDuration"] | components["schemas"]["DeviceFigure"] | components["schemas"]["MassFigure"] | components["schemas"]["EnergyFigure"])[];
+            /**
+             * Format
+             * @default vsdyn.study/1
+             * @constant
+             */
+            format?: "vsdyn.study/1";
+            /**
+             * Name
+             * @default Untitled study
+             */
+            name?: string;
+            /** Parameters */
+            parameters: components["schemas"]["Parameter"][];
+            scheme: components["schemas"]["Scheme"];
+        };
+        /** StudyCreated */
+        StudyCreated: {
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /**
+             * Done
+             * @description Variants finished (failed ones included)
+             */
+            done: number;
+            /** Id */
+            id: number;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "queued" | "running" | "done" | "failed" | "cancelled";
+            /**
+             * Total
+             * @description Number of variants
+             */
+            total: number;
+        };
+        /** StudyInfo */
+        StudyInfo: {
+            /**
+             * Columns
+             * @description Parameter references, then figure names
+             */
+            columns: string[];
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /**
+             * Done
+             * @description Variants finished (failed ones included)
+             */
+            done: number;
+            /**
+             * Error
+             * @description Why the study as a whole failed, else null
+             */
+            error: string | null;
+            /**
+             * Failed
+             * @description Variants that failed
+             */
+            failed: number;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /**
+             * Scheme Format
+             * @description Format of the study's scheme (vsdyn.scheme/1)
+             */
+            scheme_format: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "queued" | "running" | "done" | "failed" | "cancelled";
+            /**
+             * Total
+             * @description Number of variants
+             */
+            total: number;
+            /**
+             * Vsdyn Version
+             * @description VSDyn version that stored the study
+             */
+            vsdyn_version: string;
+        };
+        /** StudyItem */
+        StudyItem: {
+            /**
+             * Created
+             * Format: date-time
+             */
+            created: string;
+            /**
+             * Done
+             * @description Variants finished (failed ones included)
+             */
+            done: number;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "queued" | "running" | "done" | "failed" | "cancelled";
+            /**
+             * Total
+             * @description Number of variants
+             */
+            total: number;
+        };
+        /** StudyResults */
+        StudyResults: {
+            /** Columns */
+            columns: string[];
+            /** Done */
+            done: number;
+            /** Failed */
+            failed: components["schemas"]["FailedPoint"][];
+            /**
+             * Rows
+             * @description rows[i] is variant i: parameter values, then figures (null: not done, failed or undefined)
+             */
+            rows: (number | null)[][];
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "queued" | "running" | "done" | "failed" | "cancelled";
+            /** Total */
+            total: number;
         };
         /** TableSignal */
         TableSignal: {
@@ -2036,6 +2397,341 @@ export interface operations {
                 };
             };
             /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    list_studies_api_studies_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudyItem"][];
+                };
+            };
+        };
+    };
+    create_study_api_studies_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["Study"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudyCreated"];
+                };
+            };
+            /** @description The body could not be read (e.g. it is not UTF-8) */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request body over VSDYN_MAX_REQUEST_BYTES */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Wrong shape (names the field), a limit passed, or an invalid scheme */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Busy: the queue is full (VSDYN_MAX_QUEUED_*); see Retry-After */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    get_study_api_studies__study_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Study id */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudyInfo"];
+                };
+            };
+            /** @description No study with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_study_api_studies__study_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Study id */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description No study with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    cancel_study_api_studies__study_id__cancel_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Study id */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudyInfo"];
+                };
+            };
+            /** @description No study with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_results_api_studies__study_id__results_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Study id */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudyResults"];
+                };
+            };
+            /** @description No study with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_results_csv_api_studies__study_id__results_csv_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Study id */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description CSV */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/csv": string;
+                };
+            };
+            /** @description No study with that id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_study_run_api_studies__study_id__runs__index__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Variant index (row) */
+                index: number;
+                /** @description Study id */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SimulationResult"];
+                };
+            };
+            /** @description No study with that id, or no such variant */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description The variant is invalid or its run failed */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Busy: see Retry-After */
             503: {
                 headers: {
                     [name: string]: unknown;
