@@ -145,7 +145,66 @@ def measure(case: Case) -> dict[str, Any]:
     }
 
 
+STUDY_RUNS = 40
+STUDY_TARGET = 150.0  # MZKT-7922 shifts per second per core (issue 10)
+
+
+def study_case() -> dict[str, float]:
+    """MZKT-7922 1 -> 2 shifts per second on one core: a study of STUDY_RUNS variants of F2's
+    capacity through the fast batch path (validated and compiled once, re-packed per
+    variant, every figure extracted), in this process; against a loop of plain
+    ``vsdyn.simulate`` calls on the same variants (each validated and compiled anew)."""
+    from vsdyn.studies import Batch, load_study, plan
+
+    doc = {
+        "format": "vsdyn.study/1",
+        "name": "bench",
+        "scheme": vsdyn.load_scheme("mzkt7922").to_dict(),
+        "parameters": [
+            {"ref": "F2.capacity", "range": {"start": 2500, "stop": 4500, "num": STUDY_RUNS}}
+        ],
+        "figures": [
+            {"kind": "shift_duration", "release": "F1", "apply": "F2"},
+            {"kind": "peak_torque", "device": "E3"},
+            {"kind": "peak_jerk", "mass": "J11"},
+            {"kind": "friction_work", "device": "F2"},
+            {"kind": "energy_residual"},
+        ],
+    }
+    p = plan(load_study(doc))
+    batch = Batch(p.payload)
+    variants = p.variants()
+    schemes = [batch.scheme(v) for v in variants]
+    repeat = max(1, REPEAT // 2)
+    t_batch, _ = timed(lambda: [batch.run(v) for v in variants], repeat)
+    cpu_batch = min(CPU.values()) if CPU else t_batch
+    CPU.clear()
+    t_plain, _ = timed(lambda: [vsdyn.simulate(s.to_dict()) for s in schemes], repeat)
+    cpu_plain = min(CPU.values()) if CPU else t_plain
+    CPU.clear()
+    n = len(variants)
+    return {
+        "batch_wall": n / t_batch,
+        "batch_cpu": n / cpu_batch,
+        "plain_wall": n / t_plain,
+        "plain_cpu": n / cpu_plain,
+    }
+
+
+def print_study() -> None:
+    r = study_case()
+    print(
+        f"\nStudy (fast batch path), MZKT-7922 1 -> 2 shift, {STUDY_RUNS} variants of F2.capacity, "
+        f"one core: {r['batch_wall']:.0f} shifts/s wall, {r['batch_cpu']:.0f} per CPU-second "
+        f"(target {STUDY_TARGET:.0f}); plain vsdyn.simulate per variant: {r['plain_wall']:.0f} "
+        f"wall, {r['plain_cpu']:.0f} per CPU-second ({r['batch_cpu'] / r['plain_cpu']:.2f}x)."
+    )
+
+
 def main() -> int:
+    if "--study" in sys.argv:
+        print_study()
+        return 0
     wall0 = time.perf_counter()
     print(
         f"VSDyn {vsdyn.__version__} on {platform.processor() or platform.machine()}, "
@@ -181,8 +240,10 @@ def main() -> int:
         f"{c3['vsdyn_cpu_ms'] / c1['vsdyn_cpu_ms']:.2f}x CPU; hand "
         f"{c3['hand_ms'] / c1['hand_ms']:.2f}x wall, {c3['hand_cpu_ms'] / c1['hand_cpu_ms']:.2f}x "
         f"CPU (linear: 3.0x).\nAn event count that differs from the reference's means a missed "
-        f"or spurious switch. Bench took {time.perf_counter() - wall0:.0f} s."
+        f"or spurious switch."
     )
+    print_study()
+    print(f"Bench took {time.perf_counter() - wall0:.0f} s.")
     return 0
 
 

@@ -120,6 +120,7 @@ class Model:
     mi: IntArray
     A_sparse: Any
     _fric_T: Any = None
+    _columns: Any = None  # the elastic and friction columns packed (reused by a batch)
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
 
@@ -229,6 +230,12 @@ def compile_model(scheme: Scheme, reuse: Model | None = None) -> Model:
     same topology (a study's base) whose factorised structures are shared when the SRM and
     the inertias are equal, so a batch of variants factorises each structure once."""
     srm = build_srm(scheme)
+    same = (
+        reuse is not None
+        and reuse.srm.masses == srm.masses
+        and reuse.srm.devices == srm.devices
+        and np.array_equal(reuse.srm.A, srm.A)
+    )
     index = {m: j for j, m in enumerate(srm.masses)}
     dev = {d.id: d for d in scheme.devices}
     cols = range(len(srm.devices))
@@ -241,7 +248,7 @@ def compile_model(scheme: Scheme, reuse: Model | None = None) -> Model:
     tcs = [d for d in scheme.devices if isinstance(d, TorqueConverter)]
     tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
     cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
-    A = scipy.sparse.csc_array(srm.A)
+    A = reuse.A_sparse if same and reuse is not None else scipy.sparse.csc_array(srm.A)
     t_end = float(scheme.simulation.t_end)
 
     load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
@@ -257,8 +264,11 @@ def compile_model(scheme: Scheme, reuse: Model | None = None) -> Model:
     sigs = [_signal(b, p) for p in load_sigs + eng]
     cv_off, cv_len = _tables(b, [[ld.speed, ld.torque] for ld in cl])
     tc_off, tc_len = _tables(b, [[d.speed_ratio, d.pump_coefficient, d.torque_ratio] for d in tcs])
-    el_ptr, el_idx, el_coef = _csc(A, elastic)
-    fr_ptr, fr_idx, fr_coef = _csc(A, fric)
+    if same and reuse is not None and reuse._columns is not None:
+        columns = reuse._columns
+    else:
+        columns = (_csc(A, elastic), _csc(A, fric))
+    (el_ptr, el_idx, el_coef), (fr_ptr, fr_idx, fr_coef) = columns
     J = srm.inertia.copy()
     area = np.array([getattr(d, "friction_area", None) or np.nan for d in fd], dtype=float)
     stiffness = np.array([d.stiffness for d in ed], dtype=float)
@@ -302,15 +312,11 @@ def compile_model(scheme: Scheme, reuse: Model | None = None) -> Model:
     h[H_NCOLS] = len(srm.devices)
     h[H_NERR] = len(J) + len(elastic)
     mf, mi = b.arrays()
-    shared: dict[str, Any] = {}
-    if (
-        reuse is not None
-        and reuse.srm.masses == srm.masses
-        and reuse.srm.devices == srm.devices
-        and np.array_equal(reuse.srm.A, srm.A)
-        and np.array_equal(reuse.J, J)
-    ):
-        shared = {"_factors": reuse._factors, "_packed": reuse._packed}
+    shared: dict[str, Any] = {"_columns": columns}
+    if same and reuse is not None:  # the factors of (17) depend on the SRM and inertias only
+        shared["_fric_T"] = reuse._fric_T
+        if np.array_equal(reuse.J, J):
+            shared.update(_factors=reuse._factors, _packed=reuse._packed)
     return Model(
         scheme=scheme,
         srm=srm,

@@ -45,12 +45,13 @@ def by_id(data: dict[str, Any], ident: str) -> dict[str, Any]:
 
 
 def test_every_run_equals_a_single_simulate_of_the_variant() -> None:
-    # J11.inertia changes the factorised structures, the others only packed values
+    # J7.inertia (a member of the planetary box) changes the factorised structures of (17),
+    # the others only packed values
     doc = study(
         [
             {"ref": "F2.capacity", "values": [2500.0, 4000.0]},
             {"ref": "F2.engagement.table.2.0", "values": [1.6, 1.8]},
-            {"ref": "J11.inertia", "values": [256.0, 300.0]},
+            {"ref": "J7.inertia", "values": [0.25, 0.35]},
         ]
     )
     table = vsdyn.sweep(doc, workers=1)
@@ -65,7 +66,7 @@ def test_every_run_equals_a_single_simulate_of_the_variant() -> None:
         variant = copy.deepcopy(MZKT)
         by_id(variant, "F2")["capacity"] = cap
         by_id(variant, "F2")["engagement"]["table"][2][0] = t_knot
-        by_id(variant, "J11")["inertia"] = inertia
+        by_id(variant, "J7")["inertia"] = inertia
         single = vsdyn.simulate(variant)
         assert row[3:] == [figures.value(f, single) for f in fig_models], i
         fast = batch.result(row[:3])
@@ -73,7 +74,7 @@ def test_every_run_equals_a_single_simulate_of_the_variant() -> None:
         for name, series in single.series.items():
             np.testing.assert_array_equal(fast.series[name], series, err_msg=f"{i} {name}")
     # the grid's first parameter varies slowest
-    assert [r[:3] for r in table.rows[:2]] == [[2500.0, 1.6, 256.0], [2500.0, 1.6, 300.0]]
+    assert [r[:3] for r in table.rows[:2]] == [[2500.0, 1.6, 0.25], [2500.0, 1.6, 0.35]]
     # the figures move the way the physics says: a larger capacity shortens the shift
     dur = table.column("shift_duration.F1.F2")
     assert dur[4] < dur[0]

@@ -168,7 +168,7 @@ def _run_dask(
             while pending:
                 if stopped():
                     return False
-                finished = [f for f in pending if f.done()]
+                finished = [f for f in pending if f.done()]  # type: ignore[no-untyped-call]
                 for fut in finished:
                     on_points(_points(fut, by_key[fut.key]))
                 pending.difference_update(finished)
