@@ -173,3 +173,41 @@ def test_an_unfinished_study_is_resumed_after_a_restart(
     assert info["done"] == 200 and info["failed"] == 0
     rows = second.get(f"/api/studies/{sid}/results").json()["rows"]
     assert all(r[1] is not None for r in rows)
+
+
+def test_the_service_on_a_dask_cluster_gives_the_local_results(
+    make_client: Callable[..., TestClient], tmp_path: Path
+) -> None:
+    # VSDYN_DASK_SCHEDULER: a real scheduler and two worker processes on 127.0.0.1
+    import signal
+
+    import distributed
+
+    def fail(signum: int, frame: Any) -> None:
+        raise TimeoutError("the Dask service test took longer than 240 s")
+
+    old = signal.signal(signal.SIGALRM, fail)
+    signal.alarm(240)
+    try:
+        local = make_client(study_workers=1)
+        doc = mzkt_study(6)
+        sid = local.post("/api/studies", json=doc).json()["id"]
+        wait_for(local, sid, lambda i: i["status"] == "done")
+        want = local.get(f"/api/studies/{sid}/results").json()
+        with distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster:
+            remote = make_client(
+                dask_scheduler=cluster.scheduler_address, db_path=tmp_path / "remote.sqlite3"
+            )
+            rid = remote.post("/api/studies", json=doc).json()["id"]
+            wait_for(remote, rid, lambda i: i["status"] == "done")
+            got = remote.get(f"/api/studies/{rid}/results").json()
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    assert got["rows"] == want["rows"] and got["failed"] == want["failed"] == []

@@ -3,8 +3,12 @@ loopback interface, started here) gives the same table as the local run."""
 
 from __future__ import annotations
 
+import json
 import signal
+import subprocess
+import sys
 from collections.abc import Iterator
+from pathlib import Path
 from types import FrameType
 
 import distributed  # installed by make (the 'cluster' extra): a missing install fails here
@@ -29,7 +33,7 @@ def deadline() -> Iterator[None]:
         signal.signal(signal.SIGALRM, old)
 
 
-def test_dask_cluster_gives_the_local_table(deadline: None) -> None:
+def test_dask_cluster_gives_the_local_table(deadline: None, tmp_path: Path) -> None:
     study = {
         "format": "vsdyn.study/1",
         "name": "F2 capacity and ramp",
@@ -47,6 +51,8 @@ def test_dask_cluster_gives_the_local_table(deadline: None) -> None:
         ],
     }
     local = vsdyn.sweep(study, workers=1)
+    path = tmp_path / "study.json"
+    path.write_text(json.dumps(study))
     with distributed.LocalCluster(
         n_workers=2,
         threads_per_worker=1,
@@ -60,6 +66,14 @@ def test_dask_cluster_gives_the_local_table(deadline: None) -> None:
         remote = vsdyn.sweep(
             study, scheduler=cluster.scheduler_address, progress=lambda d, t: done.append(d)
         )
+        # the command line with --scheduler, against the same cluster
+        out = tmp_path / "remote.csv"
+        p = subprocess.run(
+            [sys.executable, "-m", "vsdyn", "sweep", str(path), "-o", str(out),
+             "--scheduler", cluster.scheduler_address],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert p.returncode == 0, p.stderr
         with distributed.Client(cluster.scheduler_address, timeout="10s") as client:
             workers = client.scheduler_info(n_workers=-1)["workers"]
             assert len(workers) == 2
@@ -71,3 +85,4 @@ def test_dask_cluster_gives_the_local_table(deadline: None) -> None:
     assert local.failed == remote.failed == []
     assert remote.rows == local.rows  # the same numbers, bit for bit
     assert done[-1] == 12
+    assert out.read_bytes() == local.csv_text().encode()
