@@ -196,3 +196,11 @@ def test_cancel_stops_the_study_and_keeps_what_was_done() -> None:
     assert len(done) == seen[0]
     # dw/dt = T / J: w(1) = 1 + T
     assert all(r[1] == pytest.approx(1 + r[0], rel=1e-12) for r in done)
+
+
+def test_a_run_past_the_wall_time_limit_fails_alone() -> None:
+    t = vsdyn.sweep(
+        study([{"ref": "F2.capacity", "values": [3000.0]}]), workers=1, max_wall_time=1e-9
+    )
+    assert [f["index"] for f in t.failed] == [0]
+    assert "the wall-time limit of 1e-09 s per run was reached" in t.failed[0]["error"]

@@ -103,7 +103,8 @@ class StudyManager:
             return
         if info.status not in ACTIVE or stop.is_set() or self.closed.is_set():
             return
-        self.store.set_status(sid, "running", None, ACTIVE)
+        if not self.store.set_status(sid, "running", None, ACTIVE):
+            return  # cancelled or deleted meanwhile
         p = plan(load_study(self.store.document(sid)), validated=True)
         have = self.store.points(sid)
         items = [(i, v) for i, v in enumerate(p.variants()) if i not in have]

@@ -18,7 +18,7 @@ from pydantic import TypeAdapter
 from vsdyn.model import Model, compile_model
 from vsdyn.result import Result, StepInfo
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
-from vsdyn.simulate import Cancel, SchemeInvalid, SimulationError, series_names, simulate
+from vsdyn.simulate import SchemeInvalid, SimulationError, series_names, simulate
 from vsdyn.studies import design, figures, refs
 from vsdyn.studies.study import Figure, Study, StudyError, figure_name
 from vsdyn.validate import require_valid, validate, value_errors
@@ -116,35 +116,40 @@ class Batch:
             raise SchemeInvalid(errors)
         return s
 
-    def result(self, values: list[float], cancel: Cancel | None = None) -> Result:
-        """The full result of a variant (equal to ``vsdyn.simulate`` of its scheme)."""
+    def result(self, values: list[float], stop: Any = None) -> Result:
+        """The full result of a variant (equal to ``vsdyn.simulate`` of its scheme);
+        ``stop.is_set()`` (a threading.Event, a vsdyn.Cancel) stops it."""
         model: Model = compile_model(self.scheme(values), reuse=self.base)
         deadline = None if self.max_wall_time is None else time.monotonic() + self.max_wall_time
 
         def callback(info: StepInfo) -> bool:
+            if stop is not None and stop.is_set():
+                return False
             return deadline is None or time.monotonic() < deadline
 
-        r = simulate(model, step_callback=callback, cancel=cancel)
+        r = simulate(model, step_callback=callback)
         if r.status == "stopped":
             why = (
                 "cancelled"
-                if cancel is not None and cancel.is_set()
-                else (f"the wall-time limit of {self.max_wall_time:g} s per run was reached")
+                if stop is not None and stop.is_set()
+                else f"the wall-time limit of {self.max_wall_time:g} s per run was reached"
             )
             raise SimulationError(f"stopped at t = {r.summary['t_reached']:.6g} s: {why}")
         return r
 
-    def run(self, values: list[float], cancel: Cancel | None = None) -> list[float | None]:
+    def run(self, values: list[float], stop: Any = None) -> list[float | None]:
         """The figures of a variant."""
-        r = self.result(values, cancel)
+        r = self.result(values, stop)
         return [figures.value(f, r) for f in self.figures]
 
 
-def run_point(batch: Batch, values: list[float]) -> tuple[list[float | None] | None, str | None]:
+def run_point(
+    batch: Batch, values: list[float], stop: Any = None
+) -> tuple[list[float | None] | None, str | None]:
     """(figures, None) or (None, the error) for one variant: a failed variant never stops
     the study."""
     try:
-        return batch.run(values), None
+        return batch.run(values, stop), None
     except (SchemeError, SimulationError, StudyError) as exc:
         return None, str(exc)
     except (ArithmeticError, ValueError) as exc:

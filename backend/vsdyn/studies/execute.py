@@ -28,15 +28,29 @@ Point = tuple[int, list[float | None] | None, str | None]
 Chunk = list[tuple[int, list[float]]]
 # fewer variants than this run in the calling process by default (workers cost a start)
 IN_PROCESS_BELOW = 32
-MAX_CHUNK = 16  # variants per task: small enough for prompt progress and cancel
+# variants per task: few enough for prompt progress and cancel (a running task finishes)
+MAX_CHUNK = 8
+
+
+class SchedulerError(RuntimeError):
+    """The Dask scheduler cannot be used (unreachable, distributed not installed)."""
+
+
+class Stop(Protocol):
+    def is_set(self) -> bool: ...
+
 
 _BATCHES: dict[str, Batch] = {}  # per process: a study's compiled batch, built once
 
 
 def run_chunk(
-    payload: dict[str, Any], chunk: Chunk, max_wall_time: float | None = None
+    payload: dict[str, Any],
+    chunk: Chunk,
+    max_wall_time: float | None = None,
+    stop: Stop | None = None,
 ) -> list[Point]:
-    """The points of ``chunk`` (in a worker process, a Dask worker or here)."""
+    """The points of ``chunk`` (in a worker process, a Dask worker or here). ``stop`` (in
+    this process only) ends the chunk at once: the run it interrupts is left out."""
     key = hashlib.sha256(json.dumps([payload, max_wall_time], sort_keys=True).encode()).hexdigest()
     batch = _BATCHES.get(key)
     if batch is None:
@@ -49,17 +63,13 @@ def run_chunk(
         _BATCHES[key] = batch
     out: list[Point] = []
     for i, values in chunk:
-        figs, err = run_point(batch, values)
+        if stop is not None and stop.is_set():
+            break
+        figs, err = run_point(batch, values, stop)
+        if stop is not None and stop.is_set():
+            break
         out.append((i, figs, err))
     return out
-
-
-class SchedulerError(RuntimeError):
-    """The Dask scheduler cannot be used (unreachable, distributed not installed)."""
-
-
-class Stop(Protocol):
-    def is_set(self) -> bool: ...
 
 
 def chunks(items: list[tuple[int, list[float]]], workers: int) -> list[Chunk]:
@@ -106,7 +116,7 @@ def run_points(
         for c in chunks(items, 1):
             if stopped():
                 return False
-            on_points(run_chunk(payload, c, max_wall_time))
+            on_points(run_chunk(payload, c, max_wall_time, stop))
         return not stopped()
     own = pool is None
     executor = pool if pool is not None else local_pool(workers)
