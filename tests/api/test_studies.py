@@ -211,3 +211,38 @@ def test_the_service_on_a_dask_cluster_gives_the_local_results(
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
     assert got["rows"] == want["rows"] and got["failed"] == want["failed"] == []
+
+
+def test_a_failed_variant_is_listed_and_its_run_is_422(
+    make_client: Callable[..., TestClient],
+) -> None:
+    client = make_client(study_workers=1)
+    # output_interval 2 > t_end 1 breaks a rule of two fields in variant 1 only
+    doc = {
+        **torque_study([0.0]),
+        "parameters": [{"ref": "simulation.output_interval", "values": [0.5, 2.0]}],
+    }
+    sid = client.post("/api/studies", json=doc).json()["id"]
+    info = wait_for(client, sid, lambda i: i["status"] == "done")
+    assert info["done"] == 2 and info["failed"] == 1
+    res = client.get(f"/api/studies/{sid}/results").json()
+    assert [f["index"] for f in res["failed"]] == [1]
+    assert "output_interval must not exceed t_end" in res["failed"][0]["error"]
+    assert res["rows"][1] == [2.0, None]
+    r = client.get(f"/api/studies/{sid}/runs/1")
+    assert r.status_code == 422 and "output_interval" in r.json()["message"]
+    assert client.get(f"/api/studies/{sid}/runs/0").status_code == 200
+    csv_rows = list(csv.reader(io.StringIO(client.get(f"/api/studies/{sid}/results.csv").text)))
+    assert csv_rows[2][:3] == ["1", "2.0", ""] and "output_interval" in csv_rows[2][3]
+
+
+def test_delete_a_running_study(make_client: Callable[..., TestClient]) -> None:
+    client = make_client(study_workers=1)
+    sid = client.post("/api/studies", json=mzkt_study(400)).json()["id"]
+    wait_for(client, sid, lambda i: i["status"] == "running" and i["done"] > 0)
+    assert client.delete(f"/api/studies/{sid}").status_code == 204
+    assert client.get(f"/api/studies/{sid}").status_code == 404
+    assert client.delete(f"/api/studies/{sid}").status_code == 404
+    # the service goes on: the next study runs
+    nid = client.post("/api/studies", json=torque_study([1.0])).json()["id"]
+    assert wait_for(client, nid, lambda i: i["status"] == "done")["done"] == 1

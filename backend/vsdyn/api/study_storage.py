@@ -34,6 +34,9 @@ ACTIVE = ("queued", "running")
 
 class StudyRow(Base):
     __tablename__ = "studies"
+    # ids are never reused: a client (or a cancel) holding a deleted study's id never meets
+    # another study under it
+    __table_args__ = {"sqlite_autoincrement": True}
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     name: Mapped[str] = mapped_column(String(200))
