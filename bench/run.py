@@ -176,6 +176,7 @@ def study_case() -> dict[str, float]:
     variants = p.variants()
     schemes = [batch.scheme(v) for v in variants]
     repeat = max(1, REPEAT // 2)
+    CPU.clear()
     t_batch, _ = timed(lambda: [batch.run(v) for v in variants], repeat)
     cpu_batch = min(CPU.values()) if CPU else t_batch
     CPU.clear()
