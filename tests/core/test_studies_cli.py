@@ -87,3 +87,16 @@ def test_a_failed_variant_exits_1_and_the_rest_is_written(tmp_path: Path) -> Non
         and rows[2][2] == ""
         and "output_interval" in rows[2][3]
     )
+
+
+def test_the_progress_bar_counts_runs_on_stderr(capsys: Any) -> None:
+    from vsdyn.cli import _StudyProgress
+
+    bar = _StudyProgress()
+    bar.enabled = True  # stderr is a terminal for a user; not under pytest
+    bar(5, 20)
+    bar(20, 20)
+    bar.close()
+    err = capsys.readouterr().err
+    assert "[" + "#" * 7 + " " * 23 + "] 5 / 20 runs" in err  # 30 * 5 / 20 = 7.5 -> 7
+    assert "[" + "#" * 30 + "] 20 / 20 runs" in err and err.endswith("\n")
