@@ -49,9 +49,11 @@ class StudyManager:
             self.submit(sid)
 
     def cancel(self, study_id: int) -> None:
+        """Stop a submitted study (one not submitted here is stopped by its status)."""
         with self._lock:
-            ev = self._stops.setdefault(study_id, threading.Event())
-        ev.set()
+            ev = self._stops.get(study_id)
+        if ev is not None:
+            ev.set()
 
     def close(self) -> None:
         """Stop at once; a running study stays 'running' in the database and is resumed

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import functools
+import json
 import math
 import time
 from datetime import datetime
@@ -192,14 +193,10 @@ async def delete_study(study_id: IdPath, store: StoreDep, manager: ManagerDep) -
 
 @functools.lru_cache(maxsize=16)
 def _variants(study_id: int, created: datetime, doc_json: str) -> list[list[float]]:
-    import json
-
     return plan(load_study(json.loads(doc_json)), validated=True).variants()
 
 
 def _table(store: StudyStore, study_id: int) -> dict[str, Any]:
-    import json
-
     info = store.get(study_id)
     doc = store.document(study_id)
     variants = _variants(study_id, info.created, json.dumps(doc, sort_keys=True))
@@ -269,8 +266,6 @@ async def get_study_run(
     settings: SettingsDep,
     runner: RunnerDep,
 ) -> Any:
-    import json
-
     started = time.monotonic()
     info = await run_in_threadpool(store.get, study_id)
     doc = await run_in_threadpool(store.document, study_id)
