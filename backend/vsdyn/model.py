@@ -124,6 +124,7 @@ class Model:
     mi: IntArray
     A: Any  # the SRM for factorising: dense when small (scipy.sparse costs more there)
     _fric_T: Any = None
+    _columns: Any = None  # the elastic and friction columns packed (reused by a batch)
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
 
@@ -231,9 +232,18 @@ def _tables(b: Buffers, tabs: list[list[list[float]]]) -> tuple[list[int], list[
     return off, lens
 
 
-def compile_model(scheme: Scheme, srm: SRM | None = None) -> Model:
-    """The kernel's model of a valid scheme (validate it first; its SRM if built)."""
+def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = None) -> Model:
+    """The kernel's model of a valid scheme (validate it first; its SRM if built).
+    ``reuse``: a model of the same topology (a study's base) whose packed columns and
+    factorised structures are shared when the SRM (and for the factors the inertias) are
+    equal, so a batch of variants factorises each structure once."""
     srm = srm or build_srm(scheme)
+    same = (
+        reuse is not None
+        and reuse.srm.masses == srm.masses
+        and reuse.srm.devices == srm.devices
+        and np.array_equal(reuse.srm.A, srm.A)
+    )
     index = {m: j for j, m in enumerate(srm.masses)}
     dev = {d.id: d for d in scheme.devices}
     cols = range(len(srm.devices))
@@ -247,7 +257,10 @@ def compile_model(scheme: Scheme, srm: SRM | None = None) -> Model:
     tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
     cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
     rl = [ld for ld in scheme.loads if isinstance(ld, RoadLoad)]
-    A = srm.A if srm.A.size <= SMALL_SIZE else scipy.sparse.csc_array(srm.A)
+    if same and reuse is not None:
+        A = reuse.A
+    else:
+        A = srm.A if srm.A.size <= SMALL_SIZE else scipy.sparse.csc_array(srm.A)
     t_end = float(scheme.simulation.t_end)
 
     load_sigs = (
@@ -267,8 +280,11 @@ def compile_model(scheme: Scheme, srm: SRM | None = None) -> Model:
     sigs = [_signal(b, p) for p in load_sigs + eng]
     cv_off, cv_len = _tables(b, [[ld.speed, ld.torque] for ld in cl])
     tc_off, tc_len = _tables(b, [[d.speed_ratio, d.pump_coefficient, d.torque_ratio] for d in tcs])
-    el_ptr, el_idx, el_coef = _csc(A, elastic)
-    fr_ptr, fr_idx, fr_coef = _csc(A, fric)
+    if same and reuse is not None and reuse._columns is not None:
+        columns = reuse._columns
+    else:
+        columns = (_csc(A, elastic), _csc(A, fric))
+    (el_ptr, el_idx, el_coef), (fr_ptr, fr_idx, fr_coef) = columns
     J = srm.inertia.copy()
     area = np.array([getattr(d, "friction_area", None) or np.nan for d in fd], dtype=float)
     stiffness = np.array([d.stiffness for d in ed], dtype=float)
@@ -316,6 +332,11 @@ def compile_model(scheme: Scheme, srm: SRM | None = None) -> Model:
     h[H_NCOLS] = len(srm.devices)
     h[H_NERR] = len(J) + len(elastic)
     mf, mi = b.arrays()
+    shared: dict[str, Any] = {"_columns": columns}
+    if same and reuse is not None:  # the factors of (17) depend on the SRM and inertias only
+        shared["_fric_T"] = reuse._fric_T
+        if np.array_equal(reuse.J, J):
+            shared.update(_factors=reuse._factors, _packed=reuse._packed)
     return Model(
         scheme=scheme,
         srm=srm,
@@ -333,6 +354,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None) -> Model:
         mf=mf,
         mi=mi,
         A=A,
+        **shared,
     )
 
 

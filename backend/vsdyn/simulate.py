@@ -94,7 +94,8 @@ def simulate(
     as the run goes on (after every event and every few hundred steps) with the new output
     rows and events; returning ``False`` stops the run (``status == "stopped"``), and so
     does ``cancel.set()``. ``validated=True`` skips validation of a :class:`Scheme` that
-    the caller has already validated (with the options applied).
+    the caller has already validated (with the options applied). A compiled
+    :class:`vsdyn.model.Model` (a study's batch) runs as it is, without options.
     Raises :class:`SchemeInvalid` (with ``diagnostics``) or :class:`SimulationError`.
     """
     opts = {
@@ -105,7 +106,9 @@ def simulate(
         "max_step": max_step,
     }
     warnings: list[str] = []
-    if validated and isinstance(scheme, Scheme) and all(v is None for v in opts.values()):
+    if isinstance(scheme, Model):  # compiled by the caller (a study's batch)
+        s, model, init = scheme.scheme, scheme, None
+    elif validated and isinstance(scheme, Scheme) and all(v is None for v in opts.values()):
         s, model, init = scheme, compile_model(scheme), None
     else:  # the run reuses what the checks built
         s, checked = _checked(scheme, **opts)

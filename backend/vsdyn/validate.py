@@ -135,8 +135,10 @@ def _increasing(values: list[float]) -> bool:
     return all(b > a for a, b in zip(values, values[1:], strict=False))
 
 
-def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
+def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagnostic]:
     for i, d in enumerate(scheme.devices):
+        if only is not None and d.id not in only:
+            continue
         p = f"devices[{i}]"
         yield from _bounds(p, d.id, d)
         if isinstance(d, Differential) and d.ratio == 1.0:
@@ -169,6 +171,8 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
                         "warning",
                     )
     for i, ld in enumerate(scheme.loads):
+        if only is not None and ld.id not in only:
+            continue
         p = f"loads[{i}]"
         yield from _bounds(p, ld.id, ld)
         if isinstance(ld, TorqueLoad):
@@ -373,6 +377,13 @@ def check(scheme: Scheme) -> Checked:
         raise SchemeInvalid(errors)
     assert srm_ is not None and init is not None
     return Checked(diags, srm_, init)
+
+
+def value_errors(scheme: Scheme, only: set[str] | None = None) -> list[Diagnostic]:
+    """The errors of the rules on parameter values alone (bounds, table order, the output
+    grid), for a variant of a scheme whose structure was validated (a study's batch);
+    ``only``: the ids of the devices and loads whose values changed."""
+    return [d for d in _parameters(scheme, only) if d.severity == "error"]
 
 
 def require_valid(scheme: Scheme) -> list[Diagnostic]:
