@@ -62,6 +62,8 @@ def test_dask_cluster_gives_the_local_table(deadline: None, tmp_path: Path) -> N
         memory_limit="1GiB",
     ) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        with distributed.Client(cluster.scheduler_address, timeout="10s") as client:
+            client.wait_for_workers(2, timeout=120)
         done: list[int] = []
         remote = vsdyn.sweep(
             study, scheduler=cluster.scheduler_address, progress=lambda d, t: done.append(d)
