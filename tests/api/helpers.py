@@ -37,6 +37,11 @@ def clutch(**simulation: Any) -> dict[str, Any]:
     return s
 
 
+# an answer "at once": far below the long run's minutes and a slow check's 30 s, with room
+# for a loaded machine (tight bounds of 2-3 s failed now and then while other suites ran)
+PROMPT = 10.0  # s
+
+
 def long_run() -> dict[str, Any]:
     """A spring-mass oscillator forced by a sine, with a tiny max_step: many seconds of CPU."""
     return {

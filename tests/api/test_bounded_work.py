@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
-from tests.api.helpers import CLUTCH, clutch, long_run
+from tests.api.helpers import CLUTCH, PROMPT, clutch, long_run
 from vsdyn.api.checks import shared_pool
 
 
@@ -48,7 +48,7 @@ def test_links_per_device_and_in_all_are_limited(make_client) -> None:  # type: 
         assert r.status_code == 422, route
         assert "VSDYN_MAX_LINKS_PER_DEVICE" in r.json()["message"]
         assert "devices[0].links" in r.json()["message"]
-        assert time.monotonic() - t0 < 2
+        assert time.monotonic() - t0 < PROMPT
     c = make_client(max_links=3)
     s = clutch()
     s["devices"].append({"id": "F2", "kind": "clutch", "links": ["J1", "J2"], "capacity": 1.0})
@@ -81,11 +81,13 @@ def test_check_time_budget_kills_the_work(make_client) -> None:  # type: ignore[
         t0 = time.monotonic()
         with pytest.raises(LimitExceeded, match="VSDYN_MAX_CHECK_TIME"):
             c.portal.call(runner.check, "a slow check", "sleep", 30.0)  # type: ignore[union-attr]
-        assert time.monotonic() - t0 < 2.5
+        # answered at the 1 s budget, far before the 30 s sleep ends (the slack is for a
+        # loaded machine: this failed once at 2.5 s while four test suites ran)
+        assert time.monotonic() - t0 < PROMPT
         assert not proc.is_alive()  # killed: it burns no more CPU
     t0 = time.monotonic()
     assert c.post("/api/validate", json=CLUTCH).json()["valid"]
-    assert time.monotonic() - t0 < 5
+    assert time.monotonic() - t0 < PROMPT
     assert worker.started == started + 2  # a new process after each kill
 
 
@@ -149,7 +151,7 @@ def test_full_run_queue_is_503_with_retry_after(make_client) -> None:  # type: i
         ws.receive_json()
         t0 = time.monotonic()
         r = c.post("/api/simulate", json=CLUTCH)
-        assert time.monotonic() - t0 < 2
+        assert time.monotonic() - t0 < PROMPT
         assert r.status_code == 503
         assert "VSDYN_MAX_QUEUED_RUNS" in r.json()["message"]
         assert int(r.headers["retry-after"]) >= 1
@@ -174,7 +176,7 @@ def test_queue_timeout_is_503(make_client) -> None:  # type: ignore[no-untyped-d
         t0 = time.monotonic()
         r = c.post("/api/simulate", json=CLUTCH)
         assert r.status_code == 503 and "VSDYN_QUEUE_TIMEOUT" in r.json()["message"]
-        assert 0.4 < time.monotonic() - t0 < 3
+        assert 0.4 < time.monotonic() - t0 < PROMPT
         ws.send_json({"type": "cancel"})
         while ws.receive_json()["type"] != "summary":
             pass

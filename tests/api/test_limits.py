@@ -8,7 +8,7 @@ import json
 import pytest
 from fastapi.testclient import TestClient
 
-from tests.api.helpers import CLUTCH, clutch
+from tests.api.helpers import CLUTCH, PROMPT, clutch
 
 
 def many_masses(n: int) -> dict:  # type: ignore[type-arg]
@@ -98,7 +98,7 @@ def test_server_keeps_answering_during_runs(make_client) -> None:  # type: ignor
         t0 = time.monotonic()
         assert c.get("/api/health").status_code == 200
         assert c.post("/api/validate", json=CLUTCH).status_code == 200
-        assert time.monotonic() - t0 < 2
+        assert time.monotonic() - t0 < PROMPT
         ws.send_json({"type": "cancel"})
         while ws.receive_json()["type"] != "summary":
             pass

@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from starlette.testclient import WebSocketTestSession
 from starlette.websockets import WebSocketDisconnect
 
-from tests.api.helpers import CLUTCH, clutch, long_run
+from tests.api.helpers import CLUTCH, PROMPT, clutch, long_run
 from vsdyn import examples
 
 
@@ -92,7 +92,7 @@ def test_stream_cancel(client: TestClient) -> None:
         t0 = time.monotonic()
         ws.send_json({"type": "cancel"})
         msgs = collect(ws)
-        assert time.monotonic() - t0 < 3
+        assert time.monotonic() - t0 < PROMPT
     summary = msgs[-1]
     assert summary["type"] == "summary"
     assert summary["status"] == "stopped"

@@ -13,7 +13,7 @@ import pytest
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
-from tests.api.helpers import CLUTCH, clutch
+from tests.api.helpers import CLUTCH, PROMPT, clutch
 
 SCHEME_ROUTES = ["/api/validate", "/api/srm", "/api/simulate", "/api/schemes", "/api/gears"]
 
@@ -167,6 +167,6 @@ def test_websocket_without_a_first_message_is_closed(make_client) -> None:  # ty
         t0 = time.monotonic()
         m = ws.receive_json()
         assert m["type"] == "error" and "VSDYN_HEADER_TIMEOUT" in m["message"]
-        assert time.monotonic() - t0 < 3
+        assert time.monotonic() - t0 < PROMPT
         with pytest.raises(WebSocketDisconnect):
             ws.receive_json()
