@@ -56,12 +56,8 @@ IntArray = NDArray[np.int64]
     I_FRI,
     I_FRS,  # friction: engagement signal, one-way clutch flag
     I_OWC,
-    H_NRL,  # road loads: their count, numbers in mf, mass, grade signal
-    F_RL,
-    I_RLM,
-    I_RLS,
     MODEL_HEADER,
-) = range(43)
+) = range(39)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

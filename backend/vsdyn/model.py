@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse
 
 from vsdyn import signals
-from vsdyn.devices import Damper, RoadLoad, SpeedCurveLoad, TorqueConverter, TorqueLoad
+from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad
 from vsdyn.layout import (
     F_AREA,
     F_CAP,
@@ -20,7 +20,6 @@ from vsdyn.layout import (
     F_ELC,
     F_FRC,
     F_J,
-    F_RL,
     F_SF,
     F_STIFF,
     H_E,
@@ -30,7 +29,6 @@ from vsdyn.layout import (
     H_NDM,
     H_NERR,
     H_NF,
-    H_NRL,
     H_NTC,
     H_NTL,
     I_CVL,
@@ -44,8 +42,6 @@ from vsdyn.layout import (
     I_FRP,
     I_FRS,
     I_OWC,
-    I_RLM,
-    I_RLS,
     I_SK,
     I_SL,
     I_SO,
@@ -256,18 +252,13 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     tcs = [d for d in scheme.devices if isinstance(d, TorqueConverter)]
     tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
     cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
-    rl = [ld for ld in scheme.loads if isinstance(ld, RoadLoad)]
     if same and reuse is not None:
         A = reuse.A
     else:
         A = srm.A if srm.A.size <= SMALL_SIZE else scipy.sparse.csc_array(srm.A)
     t_end = float(scheme.simulation.t_end)
 
-    load_sigs = (
-        [signals.pack(ld.torque) for ld in tl]
-        + [signals.pack(ld.scale) for ld in cl]
-        + [signals.pack(ld.grade) for ld in rl]
-    )
+    load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
     eng = [signals.pack(getattr(d, "engagement", 1.0)) for d in fd]
     bps: set[float] = set()
     for p in load_sigs:
@@ -315,10 +306,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     b.ints(I_TCL, tc_len)
     b.ints(I_FRP, fr_ptr)
     b.ints(I_FRI, fr_idx)
-    b.ints(I_FRS, len(load_sigs) + np.arange(len(fd)))
-    b.floats(F_RL, [x for ld in rl for x in ld.packed()])
-    b.ints(I_RLM, [index[ld.mass] for ld in rl])
-    b.ints(I_RLS, len(tl) + len(cl) + np.arange(len(rl)))
+    b.ints(I_FRS, len(tl) + len(cl) + np.arange(len(fd)))
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
     h = b.head
     h[H_N] = len(J)
@@ -326,7 +314,6 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     h[H_NF] = len(fric)
     h[H_NTL] = len(tl)
     h[H_NCV] = len(cl)
-    h[H_NRL] = len(rl)
     h[H_NDM] = len(dampers)
     h[H_NTC] = len(tcs)
     h[H_NCOLS] = len(srm.devices)

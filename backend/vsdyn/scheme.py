@@ -118,7 +118,7 @@ def format_loc(loc: tuple[int | str, ...]) -> str:
             prev_int = True
             continue
         # pydantic puts the discriminator tag or union member after an index: skip it
-        if prev_int and (part in LINK_COUNT or part in ("torque", "speed_curve", "road_load")):
+        if prev_int and (part in LINK_COUNT or part in ("torque", "speed_curve")):
             prev_int = False
             continue
         if part in ("float", "TableSignal", "StepSignal", "SineSignal"):

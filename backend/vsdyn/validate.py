@@ -18,7 +18,6 @@ from vsdyn.devices import (
     Brake,
     Clutch,
     Differential,
-    RoadLoad,
     TorqueConverter,
     TorqueLoad,
 )
@@ -116,21 +115,6 @@ def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
         yield Diagnostic(path, dev, "table times must not decrease")
 
 
-def _signal_range(sig: Any) -> tuple[float, float]:
-    """The least and the largest value a signal takes."""
-    if isinstance(sig, int | float):
-        return float(sig), float(sig)
-    if getattr(sig, "table", None) is not None:
-        vals = [float(v) for _, v in sig.table]
-        return min(vals), max(vals)
-    if getattr(sig, "step", None) is not None:
-        a, b = float(sig.step.before), float(sig.step.after)
-        return min(a, b), max(a, b)
-    sine = sig.sine
-    amp = abs(float(sine.amplitude))
-    return float(sine.offset) - amp, float(sine.offset) + amp
-
-
 def _increasing(values: list[float]) -> bool:
     return all(b > a for a, b in zip(values, values[1:], strict=False))
 
@@ -177,16 +161,6 @@ def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagno
         yield from _bounds(p, ld.id, ld)
         if isinstance(ld, TorqueLoad):
             yield from _signal(f"{p}.torque", ld.id, ld.torque)
-        elif isinstance(ld, RoadLoad):
-            yield from _signal(f"{p}.grade", ld.id, ld.grade)
-            lo, hi = _signal_range(ld.grade)
-            if not (-math.pi / 2 < lo and hi < math.pi / 2):
-                yield Diagnostic(
-                    f"{p}.grade",
-                    ld.id,
-                    f"grade is an angle in rad and must stay within (-pi/2, pi/2) "
-                    f"(got {lo:g} to {hi:g})",
-                )
         else:
             n = len(ld.speed)
             if n < 1 or len(ld.torque) != n:

@@ -5,7 +5,7 @@ bounds, help), its SRM column (``coefficients``), its links and its law in the k
 * :mod:`.friction` — clutch, brake, one-way clutch (laws and guards of (20)–(22))
 * :mod:`.elastic` — spring-damper (18), damper
 * :mod:`.converter` — torque converter
-* :mod:`.loads` — external moments (moment, speed curve, road load)
+* :mod:`.loads` — external moments
 
 Adding a kind: a model here with ``kind``, ``GROUP``, ``LINKS`` (and ``coefficients`` if it
 has an SRM column), its law in the kernel's moment sum, its tests and its editor symbol.
@@ -20,7 +20,7 @@ from pydantic import Field
 from vsdyn.devices.converter import TorqueConverter
 from vsdyn.devices.elastic import Damper, SpringDamper
 from vsdyn.devices.friction import Brake, Clutch, OneWayClutch
-from vsdyn.devices.loads import RoadLoad, SpeedCurveLoad, TorqueLoad
+from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
 DEVICE_TYPES: tuple[Any, ...] = (
@@ -34,7 +34,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     Damper,
     TorqueConverter,
 )
-LOAD_TYPES: tuple[Any, ...] = (TorqueLoad, SpeedCurveLoad, RoadLoad)
+LOAD_TYPES: tuple[Any, ...] = (TorqueLoad, SpeedCurveLoad)
 
 
 def _kind(t: Any) -> str:
@@ -61,7 +61,7 @@ Device = Annotated[
     | TorqueConverter,
     Field(discriminator="kind"),
 ]
-Load = Annotated[TorqueLoad | SpeedCurveLoad | RoadLoad, Field(discriminator="kind")]
+Load = Annotated[TorqueLoad | SpeedCurveLoad, Field(discriminator="kind")]
 
 __all__ = [
     "ELASTIC_KINDS",
@@ -79,7 +79,6 @@ __all__ = [
     "Gear",
     "Load",
     "OneWayClutch",
-    "RoadLoad",
     "Shaft",
     "SpeedCurveLoad",
     "SpringDamper",

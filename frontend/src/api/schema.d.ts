@@ -802,89 +802,6 @@ export interface components {
             stop: number;
         };
         /**
-         * RoadLoad
-         * @description Rolling resistance, grade and aerodynamic drag of a vehicle, as a moment on the mass
-         *     whose speed is the vehicle's (the wheels, or the vehicle reduced to rotation):
-         *     v = omega r / ratio, F = m g (sin grade + f_r cos grade sat(v / v_roll)) + rho c_dA v|v| / 2,
-         *     M_B = -F r / ratio. Rolling resistance is regularised below rolling_speed (so a vehicle
-         *     can stand); to hold one on a grade use a brake.
-         */
-        RoadLoad: {
-            /**
-             * Air Density
-             * @description Air density rho
-             * @default 1.2
-             */
-            air_density?: number;
-            /**
-             * Drag Area
-             * @description Drag coefficient times frontal area c_d·A
-             * @default 0
-             */
-            drag_area?: number;
-            /**
-             * Grade
-             * @description Road grade angle over time (uphill > 0)
-             * @default 0
-             */
-            grade?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
-            /**
-             * Gravity
-             * @description Gravitational acceleration g
-             * @default 9.81
-             */
-            gravity?: number;
-            /**
-             * Id
-             * @description Unique id
-             */
-            id: string;
-            /**
-             * @description discriminator enum property added by openapi-typescript
-             * @enum {string}
-             */
-            kind: "road_load";
-            /** Label */
-            label?: string | null;
-            /**
-             * Mass
-             * @description Mass whose speed is the vehicle's (wheels, or vehicle reduced to rotation)
-             */
-            mass: string;
-            /**
-             * Ratio
-             * @description Speed of the mass per wheel speed (e.g. a final drive)
-             * @default 1
-             */
-            ratio?: number;
-            /**
-             * Rolling Resistance
-             * @description Rolling resistance coefficient f_r
-             * @default 0
-             */
-            rolling_resistance?: number;
-            /**
-             * Rolling Speed
-             * @description Vehicle speed below which rolling resistance fades linearly to 0
-             * @default 0.01
-             */
-            rolling_speed?: number;
-            /**
-             * Vehicle Mass
-             * @description Vehicle mass m
-             */
-            vehicle_mass: number;
-            /**
-             * Wheel Radius
-             * @description Rolling radius r of the wheels
-             */
-            wheel_radius: number;
-            /** X */
-            x?: number | null;
-            /** Y */
-            y?: number | null;
-        };
-        /**
          * RunInfo
          * @example {
          *       "created": "2026-01-01T12:00:00Z",
@@ -939,7 +856,7 @@ export interface components {
              */
             format?: "vsdyn.scheme/1";
             /** Loads */
-            loads?: (components["schemas"]["TorqueLoad"] | components["schemas"]["SpeedCurveLoad"] | components["schemas"]["RoadLoad"])[];
+            loads?: (components["schemas"]["TorqueLoad"] | components["schemas"]["SpeedCurveLoad"])[];
             /** Masses */
             masses?: components["schemas"]["Mass"][];
             /**

@@ -101,7 +101,7 @@ export function LoadNodeView({ data, selected, positionAbsoluteX }: NodeProps<Lo
       <Handle type="source" id={LOAD_HANDLE} position={Position.Top} className={`link-handle${l.mass ? "" : " open"}`} data-testid={`handle-${l.id}-0`} />
       <LoadSymbol kind={l.kind} size={54} />
       <div className="node-title">{l.label || l.id}</div>
-      <div className="node-sub">{l.kind === "torque" ? `${describeSignal(l.torque)} N·m` : l.kind === "road_load" ? `${l.vehicle_mass} kg` : "M(ω)"}</div>
+      <div className="node-sub">{l.kind === "torque" ? `${describeSignal(l.torque)} N·m` : "M(ω)"}</div>
       <Errors errors={data.errors} x={positionAbsoluteX} />
     </div>
   );

@@ -111,15 +111,6 @@ const loadSymbols: Record<LoadKind, () => ReactElement> = {
       <text x={44} y={40} fontSize={8} fill="currentColor">ω</text>
     </g>
   ),
-  road_load: () => (
-    <g>
-      <line x1={8} y1={42} x2={64} y2={30} {...S} />
-      <rect x={22} y={18} width={26} height={12} transform="rotate(-12 35 24)" {...S} />
-      <circle cx={28} cy={36} r={4} {...S} />
-      <circle cx={44} cy={33} r={4} {...S} />
-      <path d="M58 16 L48 16 M52 12 L48 16 L52 20" {...S} />
-    </g>
-  ),
 };
 
 export function DeviceSymbol({ kind, size = 72 }: { kind: DeviceKind; size?: number }): ReactElement {

@@ -125,21 +125,6 @@ export const LOAD_KINDS: Record<LoadKind, KindSpec> = {
     ]),
     help: "Moment as a function of speed: engine full-load curve, fan, air drag",
   },
-  road_load: {
-    title: "Road load", links: ["mass"], group: "other",
-    fields: kindFields("road_load", [
-      { key: "vehicle_mass", label: "Vehicle mass m", type: "number" },
-      { key: "wheel_radius", label: "Wheel radius r", type: "number" },
-      { key: "ratio", label: "Ratio to the wheels", type: "number" },
-      { key: "rolling_resistance", label: "Rolling resistance f_r", type: "number" },
-      { key: "grade", label: "Grade", type: "signal" },
-      { key: "drag_area", label: "Drag area c_d·A", type: "number" },
-      { key: "air_density", label: "Air density ρ", type: "number" },
-      { key: "gravity", label: "Gravity g", type: "number" },
-      { key: "rolling_speed", label: "Rolling speed", type: "number" },
-    ]),
-    help: "Rolling resistance, grade and air drag of a vehicle, on the mass that turns with its wheels",
-  },
 };
 
 export const MASS_FIELDS: FieldSpec[] = fieldsFrom(model("Mass"), [
@@ -214,14 +199,8 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
 }
 
 export function newLoad(scheme: Scheme, kind: LoadKind, x = 0, y = 0): Load {
-  const id = freshId(scheme, kind === "torque" ? "T" : kind === "road_load" ? "R" : "C");
+  const id = freshId(scheme, kind === "torque" ? "T" : "C");
   if (kind === "torque") return { id, kind, mass: "", torque: 10, x, y };
-  if (kind === "road_load") {
-    return {
-      id, kind, mass: "", vehicle_mass: 1500, wheel_radius: 0.3, ratio: 1, rolling_resistance: 0.012,
-      grade: 0, drag_area: 0.7, air_density: 1.2, gravity: 9.81, rolling_speed: 0.01, x, y,
-    };
-  }
   return { id, kind, mass: "", speed: [0, 100, 200], torque: [100, 120, 0], scale: 1, x, y };
 }
 

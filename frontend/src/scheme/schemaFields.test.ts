@@ -16,8 +16,6 @@ describe("facts from the scheme's JSON Schema", () => {
     expect(DEVICE_KINDS.spring_damper.fields.find((f) => f.key === "damping")).toMatchObject({ unit: "N·m·s/rad", default: 0 });
     expect(SIMULATION_FIELDS.find((f) => f.key === "t_end")).toMatchObject({ unit: "s", required: true });
     expect(modelOfKind(schemas, "brake")).toBe(schemas.Brake);
-    expect(LOAD_KINDS.road_load.fields.find((f) => f.key === "vehicle_mass")).toMatchObject({ unit: "kg", required: true, gt: 0 });
-    expect(LOAD_KINDS.road_load.fields.find((f) => f.key === "grade")).toMatchObject({ unit: "rad" });
   });
 
   it("every field of the editor is a property of its model (no drift from the backend)", () => {
