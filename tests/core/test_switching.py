@@ -71,6 +71,8 @@ def test_a_locked_brake_under_a_pulsating_load_breaks_away_every_half_period() -
 def test_a_huge_brake_switched_on_by_a_step_at_tight_tolerances_ends() -> None:
     # finding 2: a rejected step next to a breakpoint used to restore h for ever. J = 1
     # at 10 rad/s; brake 5000 N·m from t = 0.5: stops at 0.5 + 10/5000 = 0.502 s
+    # the kernel is compiled before the clock starts (cold, under load, that takes tens of s)
+    vsdyn.simulate(scheme([{"id": "J", "inertia": 1.0, "omega0": 1.0}], t_end=0.01))
     for cap, tol in ((5000.0, 1e-10), (5e7, None)):
         s = scheme(
             [{"id": "J", "inertia": 1.0, "omega0": 10.0}],
