@@ -400,6 +400,8 @@ def advance(
         # output rows on the grid inside (t, t_new]
         while next_out < grid.size and grid[next_out] <= t_new * (1.0 + 1e-15) + 1e-300:
             tg = grid[next_out]
+            if at_stop and first < 0 and tg >= t1 * (1.0 - 1e-15) - 1e-300:
+                break  # a row at a breakpoint is written after its switch (right limit)
             if tg >= t1:
                 row(tg, ynew, mf, mi, sf, si, w, out, next_out)
             else:

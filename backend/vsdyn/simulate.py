@@ -185,6 +185,11 @@ class _Run:
                 if y2 is not y or st2.lam != st.lam or st2.s != st.s:
                     y, st = y2, st2
                     f = self.rhs(t, y, st)
+                if code == AT_STOP:  # the grid's row at a breakpoint, after the switch
+                    while rec.next_out < len(rec.grid) and rec.grid[rec.next_out] <= t * (
+                        1.0 + 1e-15
+                    ) + 1e-300:
+                        self.write_row(float(rec.grid[rec.next_out]), y, st)
             if not rec.notify(t):
                 status, message = "stopped", f"stopped by the caller at t = {t:.6g} s"
                 break

@@ -291,3 +291,45 @@ def test_the_msl_one_way_clutch_example_runs_through_its_indeterminate_locks() -
     lock = [e.time for e in r.events if e.device == "C" and e.event == "lock"]
     assert lock and lock[0] > 0.3 + 1e-3
     assert r.summary["energy"]["locking_loss"] == pytest.approx(0.0, abs=1e-9)
+
+
+def _parallel_brakes(engagement: Any, load: float) -> dict[str, Any]:
+    return scheme(
+        [{"id": "A", "inertia": 2.0, "omega0": 0.0}],
+        [
+            {"id": "B1", "kind": "brake", "links": ["A"], "capacity": 30.0},
+            {
+                "id": "B2",
+                "kind": "brake",
+                "links": ["A"],
+                "capacity": 10.0,
+                "engagement": engagement,
+            },
+        ],
+        [torque("T", "A", load)],
+        output_interval=0.1,
+    )
+
+
+@pytest.mark.parametrize("released", [True, False])
+def test_a_zero_capacity_member_of_a_locked_parallel_group_is_not_reported_locked(
+    released: bool,
+) -> None:
+    # issue 9 item 8: A at rest under 5 N·m held by brakes 30 and 10, shares 3.75 : 1.25 (in
+    # proportion to capacity). B2's engagement steps 1 -> 0 at 0.5 s (or 0 -> 1): from 0.5 s
+    # on (the grid point itself included, the right limit of the step) an open B2 is λ = 1
+    # and carries nothing, B1 all 5; an engaged one is locked and carries its 1.25.
+    before, after = (1.0, 0.0) if released else (0.0, 1.0)
+    r = vsdyn.simulate(
+        _parallel_brakes({"step": {"time": 0.5, "before": before, "after": after}}, 5.0)
+    )
+    assert [(e.time, e.device, e.event) for e in r.events] == [
+        (pytest.approx(0.5, abs=1e-12), "B2", "unlock" if released else "lock")
+    ]
+    lam_b2 = np.where(r.time >= 0.5 - 1e-12, after == 0.0, before == 0.0).astype(float)
+    np.testing.assert_array_equal(r["lambda.B2"], lam_b2)
+    share = np.where(lam_b2 == 1.0, 0.0, 1.25)
+    np.testing.assert_allclose(r["torque.B2"], share, atol=1e-9)
+    np.testing.assert_allclose(r["torque.B1"], 5.0 - share, atol=1e-9)
+    np.testing.assert_array_equal(r["lambda.B1"], 0.0)
+    np.testing.assert_allclose(r["omega.A"], 0.0, atol=1e-12)
