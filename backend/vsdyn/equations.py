@@ -4,7 +4,8 @@ motion (19), elastic moments (18), the guards of (21)–(22) and the output row.
 This is the only implementation of the physics. Each device family adds its own law
 (:mod:`vsdyn.devices`); the functions here sum them and solve (17) with the band
 Cholesky factor of the structure. State vector y = [ω (masses) | M_Y (elastic devices) |
-W_F (friction work per friction device) | W_ext, W_diss, W_conv].
+T (temperatures of thermal friction devices) | W_F (friction work per friction device) |
+W_ext, W_diss, W_conv].
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from vsdyn.layout import (
     H_N,
     H_NCOLS,
     H_NF,
+    H_NT,
     H_NTC,
     I_TCL,
     I_TCO,
@@ -87,8 +89,8 @@ def moments(
     p_diss = elastic.add_moments(y, mf, mi, w, oF, si[W_REL])
     p_conv = converter.add_moments(y, mf, mi, w, oF)
     if mi[H_NF]:
-        friction.capacities(t, mf, mi, w, si)
-        friction.add_slipping(mf, mi, sf, si, w, oF)
+        friction.capacities(t, y, mf, mi, w, si)
+        friction.add_slipping(y, mf, mi, sf, si, w, oF)
     k = si[S_K]
     oJ, ob = mi[F_J], si[W_B]
     ogp, ogi, ogc = si[S_GP], si[S_GI], si[S_GC]
@@ -129,8 +131,11 @@ def rhs(
     ostiff = mi[F_STIFF]
     for q in range(e):
         dy[n + q] = mf[ostiff + q] * w[orel + q]  # (18)
+    nt = mi[H_NT]
     for i in range(nf):
-        dy[n + e + i] = w[oMf + i] * friction.slip(i, y, mf, mi)
+        dy[n + e + nt + i] = w[oMf + i] * friction.slip(i, y, mf, mi)
+    if nt:
+        friction.add_heat(y, mf, mi, w, oMf, dy)
     dy[-3] = p_ext
     dy[-2] = p_diss
     dy[-1] = p_conv
@@ -153,7 +158,7 @@ def guards(
     if friction.any_locked(mi, si):
         moments(t, y, mf, mi, sf, si, w)
     else:
-        friction.capacities(t, mf, mi, w, si)
+        friction.capacities(t, y, mf, mi, w, si)
     return friction.guard_values(y, mf, mi, sf, si, w, g)
 
 
@@ -215,13 +220,16 @@ def row(
         lam = si[olam + i]
         out[r, base + i] = float(lam)
         pw = out[r, n + i] * friction.slip(i, y, mf, mi) if lam == 1 else 0.0
-        wk = y[n + e + i]
+        wk = y[n + e + mi[H_NT] + i]
         area = mf[oarea + i]
         if math.isfinite(area):
             pw /= area
             wk /= area
         out[r, base + nf + i] = pw
         out[r, base + 2 * nf + i] = wk
+    base += 3 * nf
+    for q in range(mi[H_NT]):
+        out[r, base + q] = y[n + e + q]
 
 
 # --- entry points for Python (the switching logic and tests) -----------------------------
@@ -255,9 +263,11 @@ def eval_rhs(
 
 
 @njit(cache=True)
-def eval_capacities(t: float, mf: FloatArray, mi: IntArray, si: IntArray) -> FloatArray:
-    """Static capacities at t (inf for one-way clutches)."""
+def eval_capacities(
+    t: float, y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray
+) -> FloatArray:
+    """Static capacities at (t, y) (inf for one-way clutches)."""
     w = np.empty(si[W_LEN])
-    friction.capacities(t, mf, mi, w, si)
+    friction.capacities(t, y, mf, mi, w, si)
     o = si[W_MS]
     return w[o : o + mi[H_NF]].copy()

@@ -56,8 +56,18 @@ IntArray = NDArray[np.int64]
     I_FRI,
     I_FRS,  # friction: engagement signal, one-way clutch flag
     I_OWC,
+    H_NT,  # friction devices with a temperature state
+    I_MUO,  # friction: mu(|slip|) table offset in mf and length (0: none, mu = 1)
+    I_MUL,
+    I_MTO,  # friction: mu_T(T) table offset and length
+    I_MTL,
+    I_THS,  # friction: index of the device's temperature in the state (-1: none)
+    I_THF,  # thermal devices: their friction device
+    F_HC,  # thermal devices: heat capacity, conductance, ambient temperature
+    F_HG,
+    F_TA,
     MODEL_HEADER,
-) = range(39)
+) = range(49)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

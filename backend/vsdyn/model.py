@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse
 
 from vsdyn import signals
-from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad
+from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction
 from vsdyn.layout import (
     F_AREA,
     F_CAP,
@@ -119,6 +119,8 @@ class Model:
     mf: FloatArray
     mi: IntArray
     A_sparse: Any
+    thermal_ids: list[str] = field(default_factory=list)  # friction devices with a temperature
+    temperature0: FloatArray = field(default_factory=lambda: np.zeros(0))
     _fric_T: Any = None
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
@@ -136,8 +138,13 @@ class Model:
         return len(self.fric)
 
     @property
+    def n_err(self) -> int:
+        """States in the error norm: speeds, elastic moments, temperatures."""
+        return self.n + self.n_elastic + len(self.thermal_ids)
+
+    @property
     def size(self) -> int:
-        return self.n + self.n_elastic + self.n_fric + 3
+        return self.n_err + self.n_fric + 3
 
     @property
     def structures(self) -> int:
@@ -167,7 +174,7 @@ class Model:
         return st
 
 
-def _names(srm: SRM, tc_ids: list[str]) -> list[str]:
+def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
     fric = [d for d, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
     return (
         [f"omega.{m}" for m in srm.masses]
@@ -177,18 +184,22 @@ def _names(srm: SRM, tc_ids: list[str]) -> list[str]:
         + [f"lambda.{d}" for d in fric]
         + [f"power.{d}" for d in fric]
         + [f"work.{d}" for d in fric]
+        + [f"temperature.{d}" for d in th_ids]
     )
 
 
 def series_names(model: Model) -> list[str]:
     """Result series in their order (SCHEME-FORMAT "Results"); the kernel's row layout."""
-    return _names(model.srm, model.tc_ids)
+    return _names(model.srm, model.tc_ids, model.thermal_ids)
 
 
 def names_of(scheme: Scheme) -> list[str]:
     """The series of a valid scheme, from its SRM alone."""
     tcs = [d.id for d in scheme.devices if isinstance(d, TorqueConverter)]
-    return _names(build_srm(scheme), tcs)
+    srm = build_srm(scheme)
+    dev: dict[str, Any] = {d.id: d for d in scheme.devices}
+    th = [k for k, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
+    return _names(srm, tcs, [k for k in th if dev[k].thermal()])
 
 
 # --- packing --------------------------------------------------------------------------------
@@ -243,7 +254,7 @@ def compile_model(scheme: Scheme) -> Model:
     t_end = float(scheme.simulation.t_end)
 
     load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
-    eng = [signals.pack(getattr(d, "engagement", 1.0)) for d in fd]
+    eng = [signals.pack(d.actuation()) for d in fd]
     bps: set[float] = set()
     for p in load_sigs:
         bps.update(signals.breakpoints(p, t_end))
@@ -266,8 +277,8 @@ def compile_model(scheme: Scheme) -> Model:
     b.floats(F_DAMP, [d.damping for d in ed])
     b.floats(F_DMD, [d.damping for d in dampers])
     b.floats(F_FRC, fr_coef)
-    b.floats(F_CAP, [getattr(d, "capacity", 0.0) for d in fd])
-    b.floats(F_SF, [getattr(d, "static_factor", 1.0) for d in fd])
+    b.floats(F_CAP, [d.base_moment() for d in fd])
+    b.floats(F_SF, [d.static_multiplier() for d in fd])
     b.floats(F_AREA, area)
     b.ints(I_SK, [s[0] for s in sigs])
     b.ints(I_SO, [s[1] for s in sigs])
@@ -289,6 +300,7 @@ def compile_model(scheme: Scheme) -> Model:
     b.ints(I_FRI, fr_idx)
     b.ints(I_FRS, len(tl) + len(cl) + np.arange(len(fd)))
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
+    thermal = friction.pack(b, fd, len(J) + len(elastic))
     h = b.head
     h[H_N] = len(J)
     h[H_E] = len(elastic)
@@ -298,7 +310,7 @@ def compile_model(scheme: Scheme) -> Model:
     h[H_NDM] = len(dampers)
     h[H_NTC] = len(tcs)
     h[H_NCOLS] = len(srm.devices)
-    h[H_NERR] = len(J) + len(elastic)
+    h[H_NERR] = len(J) + len(elastic) + len(thermal)
     mf, mi = b.arrays()
     return Model(
         scheme=scheme,
@@ -317,6 +329,8 @@ def compile_model(scheme: Scheme) -> Model:
         mf=mf,
         mi=mi,
         A_sparse=A,
+        thermal_ids=[fd[i].id for i in thermal],
+        temperature0=np.array([fd[i].t_start() for i in thermal], dtype=float),
     )
 
 

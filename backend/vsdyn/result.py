@@ -62,6 +62,8 @@ class FrictionSummary(TypedDict):
     peak_power: float
     peak_specific_work: float
     per_area: bool
+    peak_temperature: float | None  # K, on the output grid; None without heat_capacity
+    final_temperature: float | None
 
 
 class Summary(TypedDict):

@@ -186,9 +186,10 @@ class _Run:
                     y, st = y2, st2
                     f = self.rhs(t, y, st)
                 if code == AT_STOP:  # the grid's row at a breakpoint, after the switch
-                    while rec.next_out < len(rec.grid) and rec.grid[rec.next_out] <= t * (
-                        1.0 + 1e-15
-                    ) + 1e-300:
+                    while (
+                        rec.next_out < len(rec.grid)
+                        and rec.grid[rec.next_out] <= t * (1.0 + 1e-15) + 1e-300
+                    ):
                         self.write_row(float(rec.grid[rec.next_out]), y, st)
             if not rec.notify(t):
                 status, message = "stopped", f"stopped by the caller at t = {t:.6g} s"
@@ -223,6 +224,7 @@ class _Run:
     ) -> Result:
         m = self.m
         n, e, nf = m.n, m.n_elastic, m.n_fric
+        ow = m.n_err  # friction works follow the temperatures
         time, series = self.rec.series()
 
         def pe(z: FloatArray) -> float:
@@ -230,7 +232,7 @@ class _Run:
 
         w_lock = self.switching.w_lock
         w_ext, w_diss, w_conv = (float(v) for v in y[-3:])
-        w_fric = float(np.sum(y[n + e : n + e + nf]))
+        w_fric = float(np.sum(y[ow : ow + nf]))
         dke = kinetic_energy(y[:n], m.J) - kinetic_energy(y0[:n], m.J)
         dpe = pe(y) - pe(y0)
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + w_lock)
@@ -262,10 +264,12 @@ class _Run:
             },
             "friction": {
                 d: {
-                    "work": float(y[n + e + i]),
+                    "work": float(y[ow + i]),
                     "peak_power": float(np.max(series[f"power.{d}"], initial=0.0)),
                     "peak_specific_work": float(series[f"work.{d}"][-1]),
                     "per_area": bool(np.isfinite(m.area[i])),
+                    "peak_temperature": _peak(series.get(f"temperature.{d}")),
+                    "final_temperature": _last(series.get(f"temperature.{d}")),
                 }
                 for i, d in enumerate(fric_ids)
             },
@@ -280,3 +284,11 @@ class _Run:
             status="stopped" if status == "stopped" else "finished",
             message=message,
         )
+
+
+def _peak(x: FloatArray | None) -> float | None:
+    return None if x is None or x.size == 0 else float(np.max(x))
+
+
+def _last(x: FloatArray | None) -> float | None:
+    return None if x is None or x.size == 0 else float(x[-1])

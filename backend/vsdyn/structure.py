@@ -260,7 +260,10 @@ def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], lis
         if d.kind == "one_way_clutch":
             if slip <= 1e-9 * scale:
                 locked.append(k)
-        elif d.capacity * value(pack(d.engagement), 0.0) > 0 and abs(slip) <= 1e-9 * scale:
+        elif (
+            d.base_moment() * value(pack(d.actuation()), 0.0) * d.static_multiplier() > 0
+            and abs(slip) <= 1e-9 * scale
+        ):
             locked.append(k)
     cols = rigid + locked
     if len(cols) > len(rigid):

@@ -32,8 +32,8 @@ class Switching:
     events: list[Event] = field(default_factory=list)
     w_lock: float = 0.0  # kinetic energy removed by projections at locking
 
-    def capacities(self, t: float, st: Structure) -> FloatArray:
-        out: FloatArray = eval_capacities(t, self.m.mf, self.m.mi, st.si)
+    def capacities(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
+        out: FloatArray = eval_capacities(t, y, self.m.mf, self.m.mi, st.si)
         return out
 
     def guards(self, t: float, y: FloatArray, st: Structure) -> tuple[FloatArray, bool]:
@@ -76,7 +76,7 @@ class Switching:
         that has no slip), then release the locked device most over its static capacity,
         one at a time, until every locked one holds (21); project the speeds."""
         m = self.m
-        ms = self.capacities(t, st)
+        ms = self.capacities(t, y, st)
         slip = m.slip(y)
         still = SLIP_TOL * (1.0 + float(np.max(np.abs(y[: m.n]), initial=0.0)))
         lam = list(st.lam)
@@ -103,7 +103,7 @@ class Switching:
             if not over:
                 break
             moments = self.moments(t, y, new)
-            caps = self.capacities(t, new)
+            caps = self.capacities(t, y, new)
             # the least margin: the largest moment relative to the capacity
             ratio = {
                 i: (np.inf if not np.isfinite(caps[i]) or caps[i] <= 0 else -g[i] / caps[i])
@@ -139,7 +139,7 @@ class Switching:
         m = self.m
         lam = list(st.lam)
         s = list(st.s)
-        ms = self.capacities(t, st)
+        ms = self.capacities(t, y, st)
         try_lock: set[int] = set()
         release = [i for i in crossed if lam[i] == 0]
         for i in crossed:
@@ -166,6 +166,7 @@ class Switching:
         y = np.zeros(m.size)
         y[: m.n] = omega
         y[m.n : m.n + m.n_elastic] = m.torque0
+        y[m.n + m.n_elastic : m.n_err] = m.temperature0
         locked = set(locked_cols)
         lam = tuple(0 if c in locked else 1 for c in m.fric)
         slip = m.slip(y)

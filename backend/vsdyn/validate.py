@@ -116,8 +116,12 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
             yield Diagnostic(
                 f"{p}.ratio", d.id, "ratio 1 leaves the carrier (link 3) out of the constraint"
             )
+        for name, message in getattr(d, "rules", lambda: ())():  # the device's own rules
+            yield Diagnostic(f"{p}.{name}", d.id, message)
         if isinstance(d, Clutch | Brake):
             yield from _signal(f"{p}.engagement", d.id, d.engagement)
+            if d.f_normalized is not None:
+                yield from _signal(f"{p}.f_normalized", d.id, d.f_normalized)
         if isinstance(d, TorqueConverter):
             tc = d
             n = len(tc.speed_ratio)

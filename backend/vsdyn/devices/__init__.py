@@ -2,7 +2,8 @@
 bounds, help), its SRM column (``coefficients``), its links and its law in the kernel.
 
 * :mod:`.rigid` — shaft, gear, differential (constraints only)
-* :mod:`.friction` — clutch, brake, one-way clutch (laws and guards of (20)–(22))
+* :mod:`.friction` — clutch, brake, one-way clutch, bearing friction (laws, heat and
+  guards of (20)–(22))
 * :mod:`.elastic` — spring-damper (18), damper
 * :mod:`.converter` — torque converter
 * :mod:`.loads` — external moments
@@ -19,7 +20,7 @@ from pydantic import Field
 
 from vsdyn.devices.converter import TorqueConverter
 from vsdyn.devices.elastic import Damper, SpringDamper
-from vsdyn.devices.friction import Brake, Clutch, OneWayClutch
+from vsdyn.devices.friction import BearingFriction, Brake, Clutch, OneWayClutch
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
@@ -30,6 +31,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     Clutch,
     Brake,
     OneWayClutch,
+    BearingFriction,
     SpringDamper,
     Damper,
     TorqueConverter,
@@ -56,6 +58,7 @@ Device = Annotated[
     | Clutch
     | Brake
     | OneWayClutch
+    | BearingFriction
     | SpringDamper
     | Damper
     | TorqueConverter,
@@ -71,6 +74,7 @@ __all__ = [
     "LINK_COUNT",
     "LOAD_KINDS",
     "RIGID_KINDS",
+    "BearingFriction",
     "Brake",
     "Clutch",
     "Damper",

@@ -1,9 +1,18 @@
 """Friction devices of variable structure: clutch (two links), brake (one link, to the
-ground), one-way clutch. Each adds only its law; the lock/slip machine that uses the
-guards below lives once, in :mod:`vsdyn.switching`.
+ground), one-way clutch, bearing friction (to the ground). Each adds only its law; the
+lock/slip machine that uses the guards below lives once, in :mod:`vsdyn.switching`.
 
-* Slipping (λ = 1): M_F = capacity * max(0, engagement(t)) * s on the first link, s the
-  sign of the slip speed (20). A one-way clutch slips with no moment.
+* The friction law (20), M_F(t, |Δω|, T): a base moment C (``capacity``, or MSL's
+  ``cgeo * fn_max``) times the actuation e(t) (``engagement`` or MSL's ``f_normalized``,
+  values below 0 mean 0) times μ(|Δω|) (``mu_pos``, piecewise linear, held at the ends;
+  1 with ``capacity``, MSL's 0.5 with ``fn_max`` when not given) times μ_T(T) (a table over
+  the device's temperature, 1 without). Static (lock, breakaway):
+  C e μ(0) μ_T(T) * static_factor * peak.
+* Slipping (λ = 1): M_F * s on the first link, s the sign of the slip speed. A law with
+  no static moment (μ(0) = 0) is continuous through zero slip: it takes the slip's own
+  sign and never sticks. A one-way clutch slips with no moment.
+* Heat (optional, ``heat_capacity``): C_th dT/dt = M_F Δω - G (T - T_ambient), a state per
+  device (``temperature.<id>``).
 * Locked (λ = 0): a rigid constraint whose moment comes from (17). A locked set may be
   statically indeterminate (two brakes joined by a shaft, a one-way clutch beside a
   friction clutch): its moments are split by least squares weighted by the static
@@ -16,20 +25,32 @@ guards below lives once, in :mod:`vsdyn.switching`.
 from __future__ import annotations
 
 import math
-from typing import ClassVar, Literal
+from collections.abc import Iterator
+from typing import Any, ClassVar, Literal, TypeAlias
 
+import numpy as np
 from numba import njit
 
 from vsdyn.devices.loads import signal
 from vsdyn.layout import (
     F_CAP,
     F_FRC,
+    F_HC,
+    F_HG,
     F_SF,
+    F_TA,
     H_NF,
+    H_NT,
     I_FRI,
     I_FRP,
     I_FRS,
+    I_MTL,
+    I_MTO,
+    I_MUL,
+    I_MUO,
     I_OWC,
+    I_THF,
+    I_THS,
     S_C,
     S_DEP,
     S_INV,
@@ -48,10 +69,12 @@ from vsdyn.layout import (
     W_ML,
     W_MS,
     W_SPL,
+    Buffers,
     FloatArray,
     IntArray,
 )
 from vsdyn.params import DeviceBase, Num, Signal, param
+from vsdyn.signals import interp
 
 # a locked moment may exceed the static capacity by this fraction before it slips
 CAPACITY_TOL = 1e-12
@@ -60,14 +83,136 @@ CAPACITY_TOL = 1e-12
 OWC_WEIGHT = 1e6
 
 
-class _Friction(DeviceBase):
-    capacity: Num = param("Kinetic friction moment at engagement 1", "N·m", ge=0.0)
+Table = list[tuple[Num, Num]]
+# MSL's default friction coefficient of Clutch and Brake (mu_pos = [0, 0.5])
+MSL_MU = 0.5
+
+
+def table_value(tab: Table | None, x: float, default: float = 1.0) -> float:
+    """A [x, value] table at x, piecewise linear and held at the ends (the kernel's)."""
+    if not tab:
+        return default
+    xs, vs = zip(*tab, strict=True)
+    return float(np.interp(x, xs, vs))
+
+
+def _table_rules(name: str, tab: Table | None, what: str) -> Iterator[tuple[str, str]]:
+    if tab is None:
+        return
+    if len(tab) < 1:
+        yield name, f"{name} needs at least one row [x, value]"
+    elif any(b[0] <= a[0] for a, b in zip(tab, tab[1:], strict=False)):
+        yield name, f"{name}: the first column ({what}) must increase"
+    elif min(v for _, v in tab) < 0:
+        yield name, f"{name}: values must be >= 0 (a negative friction would drive)"
+
+
+class _Thermal(DeviceBase):
+    heat_capacity: Num | None = param(
+        "Heat capacity of the friction plates; enables the temperature temperature.<id>",
+        "J/K",
+        gt=0.0,
+        default=None,
+    )
+    thermal_conductance: Num = param(
+        "Thermal conductance to the ambient: heat flow G (T - T_ambient)",
+        "W/K",
+        ge=0.0,
+        default=0.0,
+    )
+    ambient_temperature: Num = param("Ambient temperature", "K", ge=0.0, default=293.15)
+    temperature0: Num | None = param(
+        "Initial temperature (default: the ambient)", "K", ge=0.0, default=None
+    )
+    mu_temperature: Table | None = param(
+        "Factor on the friction coefficient over temperature: rows [T (K), factor]",
+        default=None,
+    )
+
+    def thermal(self) -> bool:
+        return self.heat_capacity is not None
+
+    def t_start(self) -> float:
+        return self.ambient_temperature if self.temperature0 is None else self.temperature0
+
+    def thermal_rules(self) -> Iterator[tuple[str, str]]:
+        if self.heat_capacity is None:
+            for f in (
+                "thermal_conductance",
+                "ambient_temperature",
+                "temperature0",
+                "mu_temperature",
+            ):
+                if f in self.model_fields_set:
+                    yield f, f"{f} needs heat_capacity (the device has no thermal mass)"
+        yield from _table_rules("mu_temperature", self.mu_temperature, "temperature")
+
+
+class _Friction(_Thermal):
+    capacity: Num | None = param(
+        "Kinetic friction moment at engagement 1 (per unit mu if mu_pos is given); or give fn_max",
+        "N·m",
+        ge=0.0,
+        default=None,
+    )
     engagement: Signal = param("Engagement 0..1 over time (values below 0 mean 0)", default=1.0)
     static_factor: Num = param("Static / kinetic capacity", ge=1.0, default=1.0)
     friction_area: Num | None = param(
         "Friction area; enables specific friction power and work", "m²", gt=0.0, default=None
     )
+    fn_max: Num | None = param(
+        "Maximum normal force (MSL): moment cgeo mu fn_max f_normalized; instead of capacity",
+        "N",
+        ge=0.0,
+        default=None,
+    )
+    cgeo: Num = param(
+        "Geometry constant (MSL): friction surfaces x mean radius, with fn_max",
+        "m",
+        ge=0.0,
+        default=1.0,
+    )
+    f_normalized: Signal | None = param(
+        "Normalised normal force 0..1 over time (MSL's name for engagement)", default=None
+    )
+    mu_pos: Table | None = param(
+        "Friction coefficient over slip speed: rows [|Δω| (rad/s), mu] "
+        "(default 1 with capacity, 0.5 with fn_max as in MSL)",
+        default=None,
+    )
+    peak: Num = param("Static mu0 = peak * mu(0) (MSL)", ge=1.0, default=1.0)
     GROUP: ClassVar[str] = "friction"
+
+    def base_moment(self) -> float:
+        """C: capacity, or cgeo * fn_max."""
+        if self.capacity is not None:
+            return float(self.capacity)
+        return float(self.cgeo * (self.fn_max or 0.0))
+
+    def actuation(self) -> Signal:
+        return self.f_normalized if self.f_normalized is not None else self.engagement
+
+    def mu_table(self) -> Table | None:
+        if self.mu_pos is None and self.capacity is None:
+            return [(0.0, MSL_MU)]
+        return self.mu_pos
+
+    def static_multiplier(self) -> float:
+        """Static capacity / (C e) at the start temperature's factor 1: factor * peak * mu(0)."""
+        return self.static_factor * self.peak * table_value(self.mu_table(), 0.0)
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        """Rules between fields (validate reports them with the device's path)."""
+        if (self.capacity is None) == (self.fn_max is None):
+            yield "capacity", "give either capacity or fn_max (with cgeo), not both or none"
+        if self.capacity is not None and "cgeo" in self.model_fields_set:
+            yield "cgeo", "cgeo applies with fn_max only"
+        if self.f_normalized is not None and "engagement" in self.model_fields_set:
+            yield "f_normalized", "give engagement or f_normalized (the same signal), not both"
+        if self.peak != 1.0 and self.static_factor != 1.0:
+            yield "peak", "give static_factor or peak (the same factor), not both"
+        yield from _table_rules("mu_pos", self.mu_pos, "slip speed")
+        yield from self.thermal_rules()
 
 
 class Clutch(_Friction):
@@ -86,6 +231,42 @@ class Brake(_Friction):
         return [1.0]
 
 
+class BearingFriction(DeviceBase):
+    """MSL BearingFriction: a moment tau(|ω|) against the rotation of its mass (to the
+    ground), sticking at zero speed up to peak * tau(0)."""
+
+    kind: Literal["bearing_friction"]
+    tau_pos: Table = param(
+        "Friction moment over speed: rows [|ω| (rad/s), tau (N·m)], piecewise linear, "
+        "held at the ends",
+        min_length=1,
+    )
+    peak: Num = param("Static moment = peak * tau(0)", ge=1.0, default=1.0)
+    GROUP: ClassVar[str] = "friction"
+    LINKS: ClassVar[tuple[str, ...]] = ("a",)
+
+    def coefficients(self) -> list[float]:
+        return [1.0]
+
+    def base_moment(self) -> float:
+        return 1.0
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return self.tau_pos
+
+    def static_multiplier(self) -> float:
+        return self.peak * table_value(self.tau_pos, 0.0)
+
+    def thermal(self) -> bool:
+        return False
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        yield from _table_rules("tau_pos", self.tau_pos, "speed")
+
+
 class OneWayClutch(DeviceBase):
     """Free while omega_a > omega_b; locks when omega_a reaches omega_b, carries M <= 0."""
 
@@ -96,13 +277,92 @@ class OneWayClutch(DeviceBase):
     def coefficients(self) -> list[float]:
         return [1.0, -1.0]
 
+    def base_moment(self) -> float:
+        return 0.0
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return None
+
+    def static_multiplier(self) -> float:
+        return 1.0
+
+    def thermal(self) -> bool:
+        return False
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        return iter(())
+
+
+FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | OneWayClutch
+
+
+def pack(b: Buffers, fd: list[FrictionDevice], n_err: int) -> list[int]:
+    """The friction laws' tables and thermal data into the model buffers; returns the
+    indices (in the friction devices) of those with a temperature state. Temperatures
+    are states n_err, n_err + 1, ... (after the speeds and elastic moments)."""
+    thermal = [i for i, d in enumerate(fd) if d.thermal()]
+    mu_o: list[int] = []
+    mu_l: list[int] = []
+    mt_o: list[int] = []
+    mt_l: list[int] = []
+    for d in fd:
+        for tab, o, ln in (
+            (d.mu_table(), mu_o, mu_l),
+            (getattr(d, "mu_temperature", None), mt_o, mt_l),
+        ):
+            if tab:
+                xs, vs = zip(*tab, strict=True)
+                o.append(b.floats(-1, xs))
+                b.floats(-1, vs)
+                ln.append(len(tab))
+            else:
+                o.append(0)
+                ln.append(0)
+    state = np.full(len(fd), -1, dtype=np.int64)
+    for q, i in enumerate(thermal):
+        state[i] = n_err + q
+    th: list[Any] = [fd[i] for i in thermal]
+    b.ints(I_MUO, mu_o)
+    b.ints(I_MUL, mu_l)
+    b.ints(I_MTO, mt_o)
+    b.ints(I_MTL, mt_l)
+    b.ints(I_THS, state)
+    b.ints(I_THF, thermal)
+    b.floats(F_HC, [d.heat_capacity for d in th])
+    b.floats(F_HG, [d.thermal_conductance for d in th])
+    b.floats(F_TA, [d.ambient_temperature for d in th])
+    b.head[H_NT] = len(thermal)
+    return thermal
+
 
 # --- kernel laws -----------------------------------------------------------------------
 
 
 @njit(cache=True, inline="always")
-def capacities(t: float, mf: FloatArray, mi: IntArray, w: FloatArray, si: IntArray) -> None:
-    """Kinetic capacities at t to w[W_KIN:], static ones to w[W_MS:] (inf: one-way)."""
+def _table(x: float, mf: FloatArray, o: int, n: int) -> float:
+    """A friction table [x, factor] at x; 1 when the device has none (n = 0)."""
+    return interp(x, mf, o, o + n, n) if n > 0 else 1.0
+
+
+@njit(cache=True, inline="always")
+def _mu_t(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
+    """Factor of device i's temperature on its friction coefficient."""
+    n = mi[mi[I_MTL] + i]
+    q = mi[mi[I_THS] + i]
+    if n == 0 or q < 0:
+        return 1.0
+    return _table(y[q], mf, mi[mi[I_MTO] + i], n)
+
+
+@njit(cache=True, inline="always")
+def capacities(
+    t: float, y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, si: IntArray
+) -> None:
+    """C e(t) mu_T(T) to w[W_KIN:] (times mu(|Δω|) it is the kinetic moment), the static
+    capacities C e mu_T * static_factor * peak * mu(0) to w[W_MS:] (inf: one-way)."""
     okin, oms = si[W_KIN], si[W_MS]
     ocap, ofrs, oowc, osf = mi[F_CAP], mi[I_FRS], mi[I_OWC], mi[F_SF]
     for i in range(mi[H_NF]):
@@ -111,7 +371,7 @@ def capacities(t: float, mf: FloatArray, mi: IntArray, w: FloatArray, si: IntArr
             w[oms + i] = math.inf
         else:
             e = signal(mi[ofrs + i], t, mf, mi)
-            w[okin + i] = mf[ocap + i] * (e if e > 0.0 else 0.0)
+            w[okin + i] = mf[ocap + i] * (e if e > 0.0 else 0.0) * _mu_t(i, y, mf, mi)
             w[oms + i] = w[okin + i] * mf[osf + i]
 
 
@@ -127,20 +387,47 @@ def slip(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
 
 @njit(cache=True, inline="always")
 def add_slipping(
-    mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray, oF: int
+    y: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    oF: int,
 ) -> None:
     """Friction moments of slipping devices (20) to w[W_MF:] and into M_(j) at w[oF:]."""
-    olam, os_, okin, oMf = si[S_LAM], si[S_S], si[W_KIN], si[W_MF]
+    olam, os_, okin, oms, oMf = si[S_LAM], si[S_S], si[W_KIN], si[W_MS], si[W_MF]
     ofrp, ofri, ofrc = mi[I_FRP], mi[I_FRI], mi[F_FRC]
+    omuo, omul = mi[I_MUO], mi[I_MUL]
     for i in range(mi[H_NF]):
         if si[olam + i] == 1:
-            m = w[okin + i] * sf[os_ + i]
+            m = w[okin + i]
+            if m != 0.0:
+                v = slip(i, y, mf, mi)
+                m *= _table(abs(v), mf, mi[omuo + i], mi[omul + i])
+                if w[oms + i] > 0.0:
+                    m *= sf[os_ + i]
+                else:  # no static moment: continuous through zero slip, never sticks
+                    m = m if v > 0.0 else (-m if v < 0.0 else 0.0)
             w[oMf + i] = m
             if m != 0.0:
                 for p in range(mi[ofrp + i], mi[ofrp + i + 1]):
                     w[oF + mi[ofri + p]] -= mf[ofrc + p] * m
         else:
             w[oMf + i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def add_heat(
+    y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oMf: int, dy: FloatArray
+) -> None:
+    """Temperatures: C_th dT/dt = M_F Δω - G (T - T_ambient)."""
+    othf, oths, ohc, ohg, ota = mi[I_THF], mi[I_THS], mi[F_HC], mi[F_HG], mi[F_TA]
+    for q in range(mi[H_NT]):
+        i = mi[othf + q]
+        k = mi[oths + i]
+        p = w[oMf + i] * slip(i, y, mf, mi) - mf[ohg + q] * (y[k] - mf[ota + q])
+        dy[k] = p / mf[ohc + q]
 
 
 @njit(cache=True, inline="always")

@@ -1,0 +1,265 @@
+"""Friction laws of devices/friction.py (issue 9, items 1, 2 and 5), each against a closed
+form: MSL's fn_max/cgeo/f_normalized form equals today's capacity, a slipping moment that
+follows mu(|Δω|) with the static value peak * mu(0), clutch heat (adiabatic and with a
+conductance), fade by mu(T), bearing friction to the ground, and the rules between fields."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+import vsdyn
+from tests.core.conftest import scheme, torque
+
+
+def _i(r: vsdyn.Result, t: float) -> int:
+    return int(np.searchsorted(r.time, t - 1e-12))
+
+
+def _engagement(**law: Any) -> dict[str, Any]:
+    # J1 0.5 at 100 rad/s driven by 50, J2 2.0 braked by 20: a 60 N·m clutch locks at ~2.5 s
+    return scheme(
+        [{"id": "J1", "inertia": 0.5, "omega0": 100.0}, {"id": "J2", "inertia": 2.0}],
+        [{"id": "F1", "kind": "clutch", "links": ["J1", "J2"], **law}],
+        [torque("T1", "J1", 50.0), torque("T2", "J2", -20.0)],
+        t_end=3.0,
+        output_interval=0.001,
+    )
+
+
+@pytest.mark.parametrize(
+    "msl",
+    [
+        # cgeo fn_max mu = 0.15 * 1000 * 0.4 = 60, f_normalized the same ramp
+        {"fn_max": 1000.0, "cgeo": 0.15, "mu_pos": [[0.0, 0.4]]},
+        # MSL's default mu_pos [0, 0.5]: 120 * 0.5 = 60
+        {"fn_max": 120.0},
+        # a constant table over slip is a constant mu
+        {"fn_max": 400.0, "cgeo": 0.3, "mu_pos": [[0.0, 0.5], [50.0, 0.5], [200.0, 0.5]]},
+    ],
+)
+def test_constant_mu_gives_todays_capacity_exactly(msl: dict[str, Any]) -> None:
+    ramp = {"table": [[0, 0], [0.1, 1]]}
+    old = vsdyn.simulate(_engagement(capacity=60.0, engagement=ramp, static_factor=1.2))
+    new = vsdyn.simulate(_engagement(**msl, f_normalized=ramp, peak=1.2))
+    assert old.series_names == new.series_names
+    assert [(e.device, e.event) for e in old.events] == [("F1", "lock")]
+    assert [(e.device, e.event) for e in new.events] == [("F1", "lock")]
+    assert new.events[0].time == pytest.approx(old.events[0].time, rel=1e-12)
+    for name in old.series_names:
+        np.testing.assert_allclose(new[name], old[name], rtol=1e-12, atol=1e-9, err_msg=name)
+
+
+def _stribeck(peak: float) -> dict[str, Any]:
+    # J 1 at 10 rad/s, brake C = 100 with mu(w) = 0.5 - 0.02 w (w in [0, 10]); a load
+    # 100 (t - 0.5) from 0.5 s on
+    return scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 10.0}],
+        [
+            {
+                "id": "B",
+                "kind": "brake",
+                "links": ["A"],
+                "capacity": 100.0,
+                "mu_pos": [[0.0, 0.5], [10.0, 0.3]],
+                "peak": peak,
+            }
+        ],
+        [torque("T", "A", {"table": [[0, 0], [0.5, 0], [2.5, 200]]})],
+        t_end=1.3,
+        output_interval=0.001,
+    )
+
+
+def test_slipping_moment_follows_mu_of_slip_and_breakaway_uses_peak_mu0() -> None:
+    # slipping: w' = -100 (0.5 - 0.02 w) = 2 w - 50 -> w = 25 - 15 e^{2t}, at rest at
+    # t_s = ln(5/3)/2 with the friction work J w0^2 / 2 = 50 J. Held, it breaks away when
+    # 100 (t - 0.5) = peak mu(0) C = 1.2 * 50 = 60, at 1.1 s; then (kinetic 50 < 60)
+    # w' - 2 w = 100 t - 100 -> w = 25 - 50 t + 30 e^{2 (t - 1.1)}.
+    r = vsdyn.simulate(_stribeck(1.2))
+    ev = [(e.device, e.event) for e in r.events]
+    assert ev == [("B", "lock"), ("B", "unlock")]
+    t_s = math.log(5.0 / 3.0) / 2.0
+    assert r.events[0].time == pytest.approx(t_s, abs=1e-9)
+    assert r.events[1].time == pytest.approx(1.1, abs=1e-9)
+    t = r.time
+    before = t < t_s - 1e-9
+    np.testing.assert_allclose(r["omega.A"][before], 25 - 15 * np.exp(2 * t[before]), atol=1e-7)
+    after = t > 1.1 + 1e-9
+    want = 25 - 50 * t[after] + 30 * np.exp(2 * (t[after] - 1.1))
+    np.testing.assert_allclose(r["omega.A"][after], want, atol=1e-7)
+    np.testing.assert_allclose(
+        r["torque.B"][before], 100 * (0.5 - 0.02 * r["omega.A"][before]), rtol=1e-9
+    )
+    assert r["work.B"][_i(r, 1.0)] == pytest.approx(50.0, rel=1e-9)
+    e = r.summary["energy"]
+    assert abs(e["relative_residual"]) < 1e-9, e
+
+
+def test_without_peak_the_brake_breaks_away_at_mu0() -> None:
+    # static = mu(0) C = 50: the load 100 (t - 0.5) reaches it at 1.0 s
+    r = vsdyn.simulate(_stribeck(1.0))
+    assert r.events[1].event == "unlock"
+    assert r.events[1].time == pytest.approx(1.0, abs=1e-9)
+
+
+def _heated(heat: dict[str, Any], **kw: Any) -> dict[str, Any]:
+    return scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 10.0}],
+        [{"id": "B", "kind": "brake", "links": ["A"], "capacity": 20.0, **heat}],
+        **kw,
+    )
+
+
+def test_adiabatic_temperature_rise_is_friction_work_over_heat_capacity() -> None:
+    # J 1 at 10 rad/s stopped by 20 N·m at 0.5 s: friction work J w0^2 / 2 = 50 J, so with
+    # C_th = 25 J/K and no conductance T rises by W(t) / C_th, 2 K in all
+    r = vsdyn.simulate(_heated({"heat_capacity": 25.0, "temperature0": 300.0}, t_end=1.0))
+    w = 10.0 - 20.0 * np.minimum(r.time, 0.5)
+    work = (100.0 - w**2) / 2.0
+    np.testing.assert_allclose(r["temperature.B"], 300.0 + work / 25.0, atol=1e-9)
+    f = r.summary["friction"]["B"]
+    assert f["peak_temperature"] == pytest.approx(302.0, abs=1e-9)
+    assert f["final_temperature"] == pytest.approx(302.0, abs=1e-9)
+    assert f["work"] == pytest.approx(50.0, rel=1e-9)
+
+
+def test_temperature_with_conductance_is_the_first_order_lag() -> None:
+    # A turns at 10 rad/s against the brake, held there by a 20 N·m drive: friction power
+    # P = 200 W. C_th dT/dt = P - G (T - T_a), T(0) = T_a: T = T_a + (P / G)(1 - e^{-t/tau}),
+    # tau = C_th / G = 2 s, P / G = 4 K
+    s = _heated(
+        {"heat_capacity": 100.0, "thermal_conductance": 50.0, "ambient_temperature": 290.0},
+        loads=[torque("T", "A", 20.0)],
+        t_end=4.0,
+        output_interval=0.01,
+    )
+    r = vsdyn.simulate(s)
+    np.testing.assert_allclose(r["omega.A"], 10.0, rtol=1e-12)
+    want = 290.0 + 4.0 * (1.0 - np.exp(-r.time / 2.0))
+    np.testing.assert_allclose(r["temperature.B"], want, atol=1e-8)
+    assert r.summary["friction"]["B"]["peak_temperature"] == pytest.approx(want[-1], abs=1e-8)
+    # no thermal model: no temperature series, None in the summary
+    r0 = vsdyn.simulate(_heated({}, t_end=0.1))
+    assert not [n for n in r0.series_names if n.startswith("temperature.")]
+    assert r0.summary["friction"]["B"]["peak_temperature"] is None
+
+
+def test_fade_by_mu_of_temperature_stops_the_mass_later() -> None:
+    # mu_T = 1 - k (T - T0), k = 0.005 /K; adiabatic, T - T0 = (J w0^2 - J w^2) / (2 C_th).
+    # So w' = -(C/J)(1 - a w0^2 + a w^2), a = k J / (2 C_th): with b^2 = (1 - a w0^2)/a,
+    # w(t) = b tan(atan(w0/b) - C a b t / J), at rest at t_s = J atan(w0/b) / (C a b)
+    J, w0, C, cth, k = 1.0, 20.0, 50.0, 20.0, 0.005
+    s = scheme(
+        [{"id": "A", "inertia": J, "omega0": w0}],
+        [
+            {
+                "id": "B",
+                "kind": "brake",
+                "links": ["A"],
+                "capacity": C,
+                "heat_capacity": cth,
+                "temperature0": 300.0,
+                "mu_temperature": [[300.0, 1.0], [400.0, 0.5]],
+            }
+        ],
+        t_end=0.5,
+        output_interval=0.001,
+    )
+    r = vsdyn.simulate(s)
+    a = k * J / (2 * cth)
+    b = math.sqrt((1 - a * w0**2) / a)
+    t_s = J * math.atan(w0 / b) / (C * a * b)
+    assert t_s > w0 * J / C  # later than without fade (0.4 s)
+    assert [(e.device, e.event) for e in r.events] == [("B", "lock")]
+    assert r.events[0].time == pytest.approx(t_s, abs=1e-9)
+    t = r.time[r.time < t_s]
+    want = b * np.tan(math.atan(w0 / b) - C * a * b * t / J)
+    np.testing.assert_allclose(r["omega.A"][: t.size], want, atol=1e-8)
+    assert r.summary["friction"]["B"]["peak_temperature"] == pytest.approx(
+        300.0 + J * w0**2 / (2 * cth), abs=1e-8
+    )
+
+
+def _bearing(w0: float, tau: list[list[float]], peak: float = 1.0, **kw: Any) -> dict[str, Any]:
+    return scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": w0}],
+        [{"id": "BF", "kind": "bearing_friction", "links": ["A"], "tau_pos": tau, "peak": peak}],
+        **kw,
+    )
+
+
+@pytest.mark.parametrize("sense", [1.0, -1.0])
+def test_bearing_friction_slows_sticks_and_breaks_away_at_peak_tau0(sense: float) -> None:
+    # tau(|w|) = 2 + 0.2 |w| against the rotation: from 10 rad/s w = 20 e^{-t/5} - 10, at rest
+    # at 5 ln 2. Held, a load (t - 4) breaks it away at peak tau(0) = 3, t = 7; then
+    # w' + 0.2 w = t - 6 -> w = 5 t - 55 + 20 e^{-(t - 7)/5}. Mirrored for the other sense.
+    s = _bearing(
+        10.0 * sense,
+        [[0.0, 2.0], [10.0, 4.0]],
+        peak=1.5,
+        loads=[torque("T", "A", {"table": [[0, 0], [4, 0], [9, 5 * sense]]})],
+        t_end=8.0,
+        output_interval=0.01,
+    )
+    r = vsdyn.simulate(s)
+    assert [(e.device, e.event) for e in r.events] == [("BF", "lock"), ("BF", "unlock")]
+    assert r.events[0].time == pytest.approx(5 * math.log(2), abs=1e-9)
+    assert r.events[1].time == pytest.approx(7.0, abs=1e-9)
+    t = r.time
+    early = t < 5 * math.log(2) - 1e-9
+    np.testing.assert_allclose(
+        r["omega.A"][early], sense * (20 * np.exp(-t[early] / 5) - 10), atol=1e-7
+    )
+    held = (t > 3.5) & (t < 7.0 - 1e-9)
+    np.testing.assert_allclose(r["omega.A"][held], 0.0, atol=1e-12)
+    late = t > 7.0 + 1e-9
+    want = 5 * t[late] - 55 + 20 * np.exp(-(t[late] - 7) / 5)
+    np.testing.assert_allclose(r["omega.A"][late], sense * want, atol=1e-7)
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-9
+
+
+def test_bearing_friction_without_static_moment_passes_zero_speed_smoothly() -> None:
+    # tau(|w|) = |w| (|w| <= 1), no moment at rest, so it never sticks: with a load -0.5
+    # w' = -0.5 - w on both sides of zero, w = -0.5 + e^{-t} through 0 at ln 2, no event
+    s = _bearing(0.5, [[0.0, 0.0], [1.0, 1.0]], loads=[torque("T", "A", -0.5)], t_end=3.0)
+    r = vsdyn.simulate(s)
+    assert r.events == []
+    np.testing.assert_allclose(r["omega.A"], -0.5 + np.exp(-r.time), atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    ("law", "path", "words"),
+    [
+        ({"capacity": 10.0, "fn_max": 100.0}, "capacity", "either capacity or fn_max"),
+        ({}, "capacity", "either capacity or fn_max"),
+        ({"capacity": 10.0, "cgeo": 0.2}, "cgeo", "with fn_max only"),
+        ({"capacity": 10.0, "engagement": 1.0, "f_normalized": 1.0}, "f_normalized", "not both"),
+        ({"capacity": 10.0, "peak": 1.5, "static_factor": 1.2}, "peak", "not both"),
+        ({"capacity": 10.0, "mu_pos": [[1.0, 0.3], [0.5, 0.4]]}, "mu_pos", "must increase"),
+        ({"capacity": 10.0, "mu_pos": [[0.0, -0.1]]}, "mu_pos", ">= 0"),
+        ({"capacity": 10.0, "thermal_conductance": 5.0}, "thermal_conductance", "heat_capacity"),
+        ({"capacity": 10.0, "heat_capacity": 0.0}, "heat_capacity", "> 0"),
+        ({"fn_max": -1.0}, "fn_max", ">= 0"),
+        ({"capacity": 10.0, "peak": 0.5}, "peak", ">= 1"),
+    ],
+)
+def test_friction_rules_name_the_device_and_field(
+    law: dict[str, Any], path: str, words: str
+) -> None:
+    s = _engagement(**law)
+    errors = [d for d in vsdyn.validate(s) if d.severity == "error"]
+    assert [(d.path, d.device) for d in errors] == [(f"devices[0].{path}", "F1")], errors
+    assert words in errors[0].message
+    with pytest.raises(vsdyn.SchemeInvalid):
+        vsdyn.simulate(s)
+
+
+def test_bearing_friction_table_rules() -> None:
+    errors = vsdyn.validate(_bearing(1.0, [[0.0, 1.0], [0.0, 2.0]]))
+    assert [(d.path, d.device) for d in errors] == [("devices[0].tau_pos", "BF")]
+    errors = vsdyn.validate(_bearing(1.0, [[0.0, -1.0]]))
+    assert [(d.path, d.device) for d in errors] == [("devices[0].tau_pos", "BF")]
