@@ -215,13 +215,67 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * BearingFriction
+         * @description MSL BearingFriction: a moment tau(|ω|) against the rotation of its mass (to the
+         *     ground), sticking at zero speed up to peak * tau(0).
+         */
+        BearingFriction: {
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "bearing_friction";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Peak
+             * @description Static moment = peak * tau(0)
+             * @default 1
+             */
+            peak?: number;
+            /**
+             * Tau Pos
+             * @description Friction moment over speed: rows [|ω| (rad/s), tau (N·m)], piecewise linear, held at the ends
+             */
+            tau_pos: [
+                number,
+                number
+            ][];
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
         /** Brake */
         Brake: {
             /**
-             * Capacity
-             * @description Kinetic friction moment at engagement 1
+             * Ambient Temperature
+             * @description Ambient temperature
+             * @default 293.15
              */
-            capacity: number;
+            ambient_temperature?: number;
+            /**
+             * Capacity
+             * @description Kinetic friction moment at engagement 1 (per unit mu if mu_pos is given); or give fn_max
+             */
+            capacity?: number | null;
+            /**
+             * Cgeo
+             * @description Geometry constant (MSL): friction surfaces x mean radius, with fn_max
+             * @default 1
+             */
+            cgeo?: number;
             /**
              * Engagement
              * @description Engagement 0..1 over time (values below 0 mean 0)
@@ -229,10 +283,25 @@ export interface components {
              */
             engagement?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
             /**
+             * F Normalized
+             * @description Normalised normal force 0..1 over time (MSL's name for engagement)
+             */
+            f_normalized?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"] | null;
+            /**
+             * Fn Max
+             * @description Maximum normal force (MSL): moment cgeo mu fn_max f_normalized; instead of capacity
+             */
+            fn_max?: number | null;
+            /**
              * Friction Area
              * @description Friction area; enables specific friction power and work
              */
             friction_area?: number | null;
+            /**
+             * Heat Capacity
+             * @description Heat capacity of the friction plates; enables the temperature temperature.<id>
+             */
+            heat_capacity?: number | null;
             /**
              * Id
              * @description Unique id
@@ -251,11 +320,44 @@ export interface components {
              */
             links: string[];
             /**
+             * Mu Pos
+             * @description Friction coefficient over slip speed: rows [|Δω| (rad/s), mu] (default 1 with capacity, 0.5 with fn_max as in MSL)
+             */
+            mu_pos?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Mu Temperature
+             * @description Factor on the friction coefficient over temperature: rows [T (K), factor]
+             */
+            mu_temperature?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Peak
+             * @description Static mu0 = peak * mu(0) (MSL)
+             * @default 1
+             */
+            peak?: number;
+            /**
              * Static Factor
              * @description Static / kinetic capacity
              * @default 1
              */
             static_factor?: number;
+            /**
+             * Temperature0
+             * @description Initial temperature (default: the ambient)
+             */
+            temperature0?: number | null;
+            /**
+             * Thermal Conductance
+             * @description Thermal conductance to the ambient: heat flow G (T - T_ambient)
+             * @default 0
+             */
+            thermal_conductance?: number;
             /** X */
             x?: number | null;
             /** Y */
@@ -264,10 +366,22 @@ export interface components {
         /** Clutch */
         Clutch: {
             /**
-             * Capacity
-             * @description Kinetic friction moment at engagement 1
+             * Ambient Temperature
+             * @description Ambient temperature
+             * @default 293.15
              */
-            capacity: number;
+            ambient_temperature?: number;
+            /**
+             * Capacity
+             * @description Kinetic friction moment at engagement 1 (per unit mu if mu_pos is given); or give fn_max
+             */
+            capacity?: number | null;
+            /**
+             * Cgeo
+             * @description Geometry constant (MSL): friction surfaces x mean radius, with fn_max
+             * @default 1
+             */
+            cgeo?: number;
             /**
              * Engagement
              * @description Engagement 0..1 over time (values below 0 mean 0)
@@ -275,10 +389,25 @@ export interface components {
              */
             engagement?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
             /**
+             * F Normalized
+             * @description Normalised normal force 0..1 over time (MSL's name for engagement)
+             */
+            f_normalized?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"] | null;
+            /**
+             * Fn Max
+             * @description Maximum normal force (MSL): moment cgeo mu fn_max f_normalized; instead of capacity
+             */
+            fn_max?: number | null;
+            /**
              * Friction Area
              * @description Friction area; enables specific friction power and work
              */
             friction_area?: number | null;
+            /**
+             * Heat Capacity
+             * @description Heat capacity of the friction plates; enables the temperature temperature.<id>
+             */
+            heat_capacity?: number | null;
             /**
              * Id
              * @description Unique id
@@ -297,11 +426,44 @@ export interface components {
              */
             links: string[];
             /**
+             * Mu Pos
+             * @description Friction coefficient over slip speed: rows [|Δω| (rad/s), mu] (default 1 with capacity, 0.5 with fn_max as in MSL)
+             */
+            mu_pos?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Mu Temperature
+             * @description Factor on the friction coefficient over temperature: rows [T (K), factor]
+             */
+            mu_temperature?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Peak
+             * @description Static mu0 = peak * mu(0) (MSL)
+             * @default 1
+             */
+            peak?: number;
+            /**
              * Static Factor
              * @description Static / kinetic capacity
              * @default 1
              */
             static_factor?: number;
+            /**
+             * Temperature0
+             * @description Initial temperature (default: the ambient)
+             */
+            temperature0?: number | null;
+            /**
+             * Thermal Conductance
+             * @description Thermal conductance to the ambient: heat flow G (T - T_ambient)
+             * @default 0
+             */
+            thermal_conductance?: number;
             /** X */
             x?: number | null;
             /** Y */
@@ -656,7 +818,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["SpringDamper"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["SpringDamper"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
             /**
              * Format
              * @default vsdyn.scheme/1
@@ -1329,6 +1491,8 @@ export interface operations {
                      *             "J1",
                      *             "J2"
                      *           ],
+                     *           "thermal_conductance": 0,
+                     *           "ambient_temperature": 293.15,
                      *           "capacity": 250,
                      *           "engagement": {
                      *             "table": [
@@ -1348,6 +1512,8 @@ export interface operations {
                      *           },
                      *           "static_factor": 1.1,
                      *           "friction_area": 0.02,
+                     *           "cgeo": 1,
+                     *           "peak": 1,
                      *           "kind": "clutch"
                      *         },
                      *         {
@@ -1357,6 +1523,8 @@ export interface operations {
                      *           "links": [
                      *             "J2"
                      *           ],
+                     *           "thermal_conductance": 0,
+                     *           "ambient_temperature": 293.15,
                      *           "capacity": 400,
                      *           "engagement": {
                      *             "table": [
@@ -1376,6 +1544,8 @@ export interface operations {
                      *           },
                      *           "static_factor": 1.1,
                      *           "friction_area": 0.03,
+                     *           "cgeo": 1,
+                     *           "peak": 1,
                      *           "kind": "brake"
                      *         },
                      *         {

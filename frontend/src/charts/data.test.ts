@@ -151,6 +151,14 @@ describe("decimation for drawing", () => {
   });
 });
 
+describe("temperatures", () => {
+  it("temperature.<id> of a friction element goes to its own panel in K", () => {
+    const s4: Scheme = { masses: [{ id: "J1", inertia: 1 }], devices: [{ id: "B", kind: "brake", links: ["J1"], capacity: 1, heat_capacity: 10 }], simulation: { t_end: 1 } };
+    const ps = buildPanels({ time: [0, 1], series: { "temperature.B": [293.15, 300] }, events: [] }, s4);
+    expect(ps.map((p) => [p.id, p.yTitle, p.traces.map((t) => [t.name, t.unit])])).toEqual([["temperatures", "T, K", [["T B", "K"]]]]);
+  });
+});
+
 describe("readability", () => {
   it("event labels close together step down; speeds in rpm", () => {
     const m = eventMarks([{ time: 1, device: "F1", event: "lock" }, { time: 1.01, device: "F2", event: "unlock" }, { time: 5, device: "F1", event: "unlock" }], 10);

@@ -67,7 +67,7 @@ export class RunAccumulator {
 export const seriesOwner = (name: string): string => name.split(".")[1] ?? "";
 export const seriesQuantity = (name: string): string => name.slice(0, name.indexOf("."));
 
-export type PanelId = "speeds" | "moments" | "clutches" | "friction" | "specific";
+export type PanelId = "speeds" | "moments" | "clutches" | "friction" | "specific" | "temperatures";
 
 export interface Trace {
   /** what the legend shows: quantity, id and label ("ω J4 gearbox input") */
@@ -110,9 +110,10 @@ const PANEL_META: Record<PanelId, { title: string; yTitle: string; y2Title?: str
   clutches: { title: "Friction elements: moment and state λ", yTitle: "M, N·m", y2Title: "λ: low locked, high slipping" },
   friction: { title: "Friction power and work", yTitle: "power, W", y2Title: "work, J" },
   specific: { title: "Specific friction power and work (per unit area)", yTitle: "power, W/m²", y2Title: "work, J/m²" },
+  temperatures: { title: "Temperatures of friction elements", yTitle: "T, K" },
 };
 
-const SYMBOL: Record<string, string> = { omega: "ω", torque: "M", lambda: "λ", power: "P", work: "W" };
+const SYMBOL: Record<string, string> = { omega: "ω", torque: "M", lambda: "λ", power: "P", work: "W", temperature: "T" };
 
 function panelOf(name: string, frictionIds: Set<string>, perArea: Set<string>): { panel: PanelId; y2: boolean; unit: string } | null {
   const q = seriesQuantity(name), owner = seriesOwner(name);
@@ -123,6 +124,7 @@ function panelOf(name: string, frictionIds: Set<string>, perArea: Set<string>): 
     case "lambda": return { panel: "clutches", y2: true, unit: "" };
     case "power": return { panel: specific ? "specific" : "friction", y2: false, unit: specific ? "W/m²" : "W" };
     case "work": return { panel: specific ? "specific" : "friction", y2: true, unit: specific ? "J/m²" : "J" };
+    case "temperature": return { panel: "temperatures", y2: false, unit: "K" };
     default: return null;
   }
 }
@@ -203,7 +205,7 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
   };
   for (const name of Object.keys(run.series)) add(run, name, false);
   if (opts.overlay) for (const name of Object.keys(opts.overlay.series)) add(opts.overlay, name, true);
-  const order: PanelId[] = ["speeds", "moments", "clutches", "friction", "specific"];
+  const order: PanelId[] = ["speeds", "moments", "clutches", "friction", "specific", "temperatures"];
   return order.map((id) => panels.get(id)).filter((p): p is Panel => !!p && p.traces.length > 0);
 }
 

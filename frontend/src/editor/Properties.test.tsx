@@ -27,6 +27,21 @@ describe("Properties", () => {
     expect((next as Scheme).devices![0]).toMatchObject({ capacity: 250 });
   });
 
+  it("edits a friction table (mu over slip speed) row by row; empty leaves it out", () => {
+    const onChange = vi.fn();
+    const withMu: Scheme = { ...scheme, devices: [{ ...scheme.devices![0]!, mu_pos: [[0, 0.4]] } as NonNullable<Scheme["devices"]>[number]] };
+    render(<Properties scheme={withMu} selected={["F1"]} diagnostics={[]} onChange={onChange} onSelect={() => {}} />);
+    const mu = screen.getByTestId("f-mu_pos") as HTMLTextAreaElement;
+    expect(mu.value).toBe("0 0.4");
+    fireEvent.change(mu, { target: { value: "0 0.5\n10 x" } });
+    expect(mu.getAttribute("aria-invalid")).toBe("true");
+    expect(onChange).not.toHaveBeenCalled();
+    fireEvent.change(mu, { target: { value: "0 0.5\n10 0.3" } });
+    expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).toMatchObject({ mu_pos: [[0, 0.5], [10, 0.3]] });
+    fireEvent.change(mu, { target: { value: "" } });
+    expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).not.toHaveProperty("mu_pos");
+  });
+
   it("shows server diagnostics beside the field they name", () => {
     render(<Properties scheme={scheme} selected={["F1"]} onChange={() => {}} onSelect={() => {}}
       diagnostics={[{ path: "devices[0].links[1]", device: "F1", message: "clutch F1 links to unknown mass ''", severity: "error" }]} />);

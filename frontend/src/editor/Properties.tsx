@@ -2,7 +2,7 @@
 import { useState, type ReactElement } from "react";
 import type { Device, Diagnostic, Load, Mass, Scheme, Signal } from "../api/types";
 import { DEVICE_KINDS, ID_RE, LOAD_KINDS, MASS_FIELDS, SIMULATION_FIELDS, allIds, type FieldSpec } from "../scheme/catalog";
-import { NumberField, NumbersField, TextField } from "./fields";
+import { NumberField, NumbersField, TableField, TextField } from "./fields";
 import { findItem, replaceItem } from "./graph";
 import { DraftScope } from "./drafts";
 import { SignalEditor } from "./SignalEditor";
@@ -97,6 +97,7 @@ function ItemProperties({ scheme, item, kind, diagnostics, onChange, onSelect }:
 function Field({ f, item, set, tEnd, error }: { f: FieldSpec; item: Item; set: (k: string, v: unknown) => void; tEnd: number; error: string | undefined }): ReactElement {
   const value = (item as unknown as Record<string, unknown>)[f.key];
   if (f.type === "signal") return <SignalEditor spec={f} value={value as Signal | undefined} tEnd={tEnd} onChange={(s) => set(f.key, s)} serverError={error} />;
+  if (f.type === "table") return <TableField spec={f} value={value as number[][] | undefined} onChange={(v) => set(f.key, v)} serverError={error} />;
   if (f.type === "numbers") return <NumbersField spec={f} value={value as number[] | undefined} onChange={(v) => set(f.key, v)} serverError={error} />;
   return <NumberField spec={f} value={value as number | undefined} onChange={(v) => set(f.key, v)} serverError={error} />;
 }

@@ -2,7 +2,7 @@
 import { useEffect, useRef, useState, type ReactElement } from "react";
 import { checkNumber, type FieldSpec } from "../scheme/catalog";
 import { describeBounds } from "../scheme/schemaFields";
-import { formatTable, parseNumber, parseNumbers } from "../signals/signal";
+import { formatTable, parseNumber, parseNumbers, parseTable } from "../signals/signal";
 import { useDraft } from "./drafts";
 
 interface NumberFieldProps {
@@ -85,6 +85,45 @@ export function NumbersField({ spec, value, onChange, serverError }: NumbersFiel
           else { setErr(p.error); registry.set(draftKey, { item, label: spec.label, field: spec.key, text: e.target.value, error: p.error }); }
         }} />
         {spec.unit && <span className="unit">{spec.unit}</span>}
+      </span>
+      {error && <span className="field-error" role="alert">{error}</span>}
+    </label>
+  );
+}
+
+interface TableFieldProps { spec: FieldSpec; value: number[][] | undefined; onChange: (v: number[][] | undefined) => void; serverError?: string | undefined }
+
+/** Rows [x, value], one per line; empty leaves the field out (its default). */
+export function TableField({ spec, value, onChange, serverError }: TableFieldProps): ReactElement {
+  const shown = value ? formatTable(value) : "";
+  const { key: draftKey, item, registry } = useDraft(spec.key);
+  const draft = registry.get(draftKey);
+  const [text, setText] = useState(draft?.text ?? shown);
+  const [err, setErr] = useState<string | null>(draft?.error ?? null);
+  const first = useRef(true);
+  useEffect(() => {
+    if (first.current) { first.current = false; return; }
+    setText((t) => { const p = parseTable(t); return p.ok && formatTable(p.value) === shown ? t : shown; });
+  }, [shown]);
+  const error = err ?? serverError ?? null;
+  return (
+    <label className={`field${error ? " invalid" : ""}`} title={spec.help}>
+      <span className="field-label">{spec.label}{spec.required ? " *" : ""}</span>
+      <span className="field-input">
+        <textarea data-testid={`f-${spec.key}`} rows={3} value={text} placeholder="x value (one row per line)" aria-invalid={!!error} onChange={(e) => {
+          const t = e.target.value;
+          setText(t);
+          if (t.trim() === "") {
+            const req = spec.required ? "required" : null;
+            setErr(req);
+            registry.set(draftKey, req ? { item, label: spec.label, field: spec.key, text: t, error: req } : null);
+            if (!req) onChange(undefined);
+            return;
+          }
+          const p = parseTable(t);
+          if (p.ok) { setErr(null); registry.set(draftKey, null); onChange(p.value); }
+          else { setErr(p.error); registry.set(draftKey, { item, label: spec.label, field: spec.key, text: t, error: p.error }); }
+        }} />
       </span>
       {error && <span className="field-error" role="alert">{error}</span>}
     </label>

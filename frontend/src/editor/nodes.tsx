@@ -54,7 +54,7 @@ export function MassNodeView({ data, selected, positionAbsoluteX }: NodeProps<Ma
 
 /** Where each link handle of a device sits, and its label. */
 function handleLayout(n: number, kind: string): { pos: Position; style: CSSProperties }[] {
-  if (n === 1) return [{ pos: Position.Left, style: { top: kind === "brake" ? 28 : 22 } }];
+  if (n === 1) return [{ pos: Position.Left, style: { top: kind === "brake" || kind === "bearing_friction" ? 28 : 22 } }];
   if (n === 3) return [
     { pos: Position.Left, style: { top: 30 } },
     { pos: Position.Right, style: { top: 30 } },
@@ -66,7 +66,8 @@ function handleLayout(n: number, kind: string): { pos: Position; style: CSSPrope
 function deviceParams(d: DeviceData["item"]): string {
   switch (d.kind) {
     case "gear": case "differential": return `u = ${fmt(d.ratio)}`;
-    case "clutch": case "brake": return `${fmt(d.capacity)} N·m`;
+    case "clutch": case "brake": return d.capacity != null ? `${fmt(d.capacity)} N·m` : `fn ${fmt(d.fn_max)} N`;
+    case "bearing_friction": return `τ(0) ${fmt(d.tau_pos[0]?.[1])} N·m`;
     case "spring_damper": return `c ${fmt(d.stiffness)}`;
     case "damper": return `d ${fmt(d.damping)}`;
     default: return "";

@@ -59,6 +59,19 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <line x1={50} y1={24} x2={70} y2={24} {...S} />
     </g>
   ),
+  bearing_friction: () => (
+    <g>
+      <line x1={2} y1={20} x2={22} y2={20} {...S} />
+      <circle cx={34} cy={20} r={12} {...S} />
+      <circle cx={34} cy={20} r={5} {...S} />
+      <circle cx={34} cy={11.5} r={2} {...S} strokeWidth={1} />
+      <circle cx={34} cy={28.5} r={2} {...S} strokeWidth={1} />
+      <circle cx={25.5} cy={20} r={2} {...S} strokeWidth={1} />
+      <circle cx={42.5} cy={20} r={2} {...S} strokeWidth={1} />
+      <line x1={34} y1={32} x2={34} y2={40} {...S} />
+      <Ground x={20} y={40} w={30} />
+    </g>
+  ),
   spring_damper: () => (
     <g>
       <line x1={2} y1={24} x2={12} y2={24} {...S} />

@@ -5,7 +5,8 @@ import { components } from "../api/openapi.json";
 import type { Device, DeviceKind, Load, LoadKind, Mass, Scheme } from "../api/types";
 import { modelFacts, modelOfKind, type SchemaNode } from "./schemaFields";
 
-export type FieldType = "number" | "signal" | "numbers";
+/** "table": rows [x, value] (a friction coefficient over slip speed, over temperature) */
+export type FieldType = "number" | "signal" | "numbers" | "table";
 
 /** A parameter field as the editor shows it. `label` and `type` are the editor's; unit, help,
  * bounds, default and required come from the scheme's JSON Schema (schemaFields.ts). */
@@ -67,6 +68,17 @@ const FRICTION_UI: UiField[] = [
   { key: "engagement", label: "Engagement", type: "signal" },
   { key: "static_factor", label: "Static factor", type: "number" },
   { key: "friction_area", label: "Friction area", type: "number" },
+  // the MSL form of the friction law (instead of capacity)
+  { key: "fn_max", label: "Normal force fn_max", type: "number" },
+  { key: "cgeo", label: "Geometry cgeo", type: "number" },
+  { key: "mu_pos", label: "μ over slip |Δω|", type: "table" },
+  { key: "peak", label: "Peak (static μ₀/μ(0))", type: "number" },
+  // heat
+  { key: "heat_capacity", label: "Heat capacity", type: "number" },
+  { key: "thermal_conductance", label: "Conductance to ambient", type: "number" },
+  { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
+  { key: "temperature0", label: "Initial temperature", type: "number" },
+  { key: "mu_temperature", label: "μ factor over T", type: "table" },
 ];
 
 export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
@@ -84,6 +96,14 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
   clutch: { title: "Friction clutch", links: ["a", "b"], group: "friction", fields: kindFields("clutch", FRICTION_UI), help: "Locks or slips between two masses" },
   brake: { title: "Friction brake", links: ["a"], group: "friction", fields: kindFields("brake", FRICTION_UI), help: "Clutch to the ground" },
   one_way_clutch: { title: "One-way clutch", links: ["a", "b"], group: "friction", fields: [], help: "a may overrun b; locks when ω_a would fall below ω_b" },
+  bearing_friction: {
+    title: "Bearing friction", links: ["a"], group: "friction",
+    fields: kindFields("bearing_friction", [
+      { key: "tau_pos", label: "τ over speed |ω|", type: "table" },
+      { key: "peak", label: "Peak (static / τ(0))", type: "number" },
+    ]),
+    help: "Friction moment τ(|ω|) to the ground; sticks at rest up to peak·τ(0)",
+  },
   spring_damper: {
     title: "Elastic shaft", links: ["a", "b"], group: "elastic",
     fields: kindFields("spring_damper", [
@@ -171,7 +191,7 @@ export function allIds(scheme: Scheme): Set<string> {
 }
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
-  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O",
+  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF",
   spring_damper: "E", damper: "K", torque_converter: "TC",
 };
 
@@ -191,6 +211,7 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "clutch": return { ...base, kind, capacity: 100, engagement: 1, static_factor: 1 };
     case "brake": return { ...base, kind, capacity: 100, engagement: 1, static_factor: 1 };
     case "one_way_clutch": return { ...base, kind };
+    case "bearing_friction": return { ...base, kind, tau_pos: [[0, 1]], peak: 1 };
     case "spring_damper": return { ...base, kind, stiffness: 1000, damping: 1 };
     case "damper": return { ...base, kind, damping: 0.1 };
     case "torque_converter":

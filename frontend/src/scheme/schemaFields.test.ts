@@ -16,6 +16,12 @@ describe("facts from the scheme's JSON Schema", () => {
     expect(DEVICE_KINDS.spring_damper.fields.find((f) => f.key === "damping")).toMatchObject({ unit: "N·m·s/rad", default: 0 });
     expect(SIMULATION_FIELDS.find((f) => f.key === "t_end")).toMatchObject({ unit: "s", required: true });
     expect(modelOfKind(schemas, "brake")).toBe(schemas.Brake);
+    // the MSL friction law and heat: units from the schema, bearing friction a kind of its own
+    expect(DEVICE_KINDS.clutch.fields.find((f) => f.key === "fn_max")).toMatchObject({ unit: "N", min: 0 });
+    expect(DEVICE_KINDS.brake.fields.find((f) => f.key === "heat_capacity")).toMatchObject({ unit: "J/K", gt: 0 });
+    expect(DEVICE_KINDS.clutch.fields.find((f) => f.key === "peak")).toMatchObject({ min: 1, default: 1 });
+    expect(DEVICE_KINDS.bearing_friction.fields.map((f) => [f.key, f.type])).toEqual([["tau_pos", "table"], ["peak", "number"]]);
+    expect(DEVICE_KINDS.bearing_friction.fields[0]!.required).toBe(true);
   });
 
   it("every field of the editor is a property of its model (no drift from the backend)", () => {
