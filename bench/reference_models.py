@@ -996,3 +996,80 @@ def chain_scheme(m: ElasticChain, output_interval: float = 0.001) -> dict[str, A
         ],
         "simulation": {"t_end": m.t_end, "output_interval": output_interval},
     }
+
+
+# --- MSL Rotational.Examples.Backlash ------------------------------------------------------
+
+
+@dataclass
+class MSLBacklash:
+    """Two inertias J turned by phi0 against a fixed flange and released: one on a
+    spring-damper, one on an ElastoBacklash (MSL's characteristic, written from its
+    documentation in MSL's own sign: phi_rel = phi_b - phi_a, the flange a fixed). The
+    contact state changes at events phi_rel = +-b/2."""
+
+    J: float = 5.0
+    c: float = 20e3
+    d: float = 50.0
+    b: float = math.pi / 4
+    phi0: float = math.pi / 2
+    t_end: float = 1.0
+    masses: list[str] = field(default_factory=lambda: ["I1", "I2"])
+    devices: list[str] = field(default_factory=lambda: ["SD", "BL"])
+
+    def breakpoints(self) -> list[float]:
+        return []
+
+    def _state(self, phi: float) -> int:
+        h = self.b / 2
+        return 1 if phi > h else (-1 if phi < -h else 0)
+
+    def initial(self) -> tuple[FloatArray, Mode, list[EventRecord]]:
+        return np.array([self.phi0, 0.0, self.phi0, 0.0]), (self._state(self.phi0),), []
+
+    def tau_backlash(self, phi: float, w: float, state: int) -> float:
+        """MSL ElastoBacklash: torque on flange_b in contact state +1 / -1 / 0."""
+        h = self.b / 2
+        if state == 0:
+            return 0.0
+        tc = self.c * (phi - h) if state == 1 else self.c * (phi + h)
+        td = self.d * w
+        if state == 1:
+            return 0.0 if tc + td <= 0 else tc + min(tc, td)
+        return 0.0 if tc + td >= 0 else tc + max(tc, td)
+
+    def rhs(self, mode: Mode, t_mid: float) -> Rhs:
+        st = int(mode[0])
+
+        def f(t: float, y: FloatArray) -> FloatArray:
+            tau1 = self.c * y[0] + self.d * y[1]
+            tau2 = self.tau_backlash(float(y[2]), float(y[3]), st)
+            return np.array([y[1], -tau1 / self.J, y[3], -tau2 / self.J])
+
+        return f
+
+    def guards(self, mode: Mode, t_mid: float) -> list[tuple[int, Guard]]:
+        st, h = int(mode[0]), self.b / 2
+        if st == 1:
+            return [(0, lambda t, y: float(y[2] - h))]
+        if st == -1:
+            return [(0, lambda t, y: float(-y[2] - h))]
+        return [(0, lambda t, y: float(min(h - y[2], h + y[2])))]
+
+    def switch(
+        self, t: float, y: FloatArray, mode: Mode, fired: int | None, t_mid: float
+    ) -> tuple[FloatArray, Mode, list[EventRecord]]:
+        if fired is None:
+            return y, mode, []
+        if int(mode[0]) == 0:
+            return y, (1 if y[2] > 0 else -1,), [(t, "BL", "contact")]
+        return y, (0,), [(t, "BL", "free")]
+
+    def speeds(self, Y: FloatArray) -> FloatArray:
+        return np.asarray(Y[[1, 3]].T, dtype=np.float64)
+
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        """In vsdyn's sign (the moment on the first link, the fixed flange): the spring's
+        elastic moment -c phi1 and the backlash's moment -tau."""
+        tau2 = self.tau_backlash(float(y[2]), float(y[3]), int(mode[0]))
+        return np.array([-self.c * y[0], -tau2])

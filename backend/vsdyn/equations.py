@@ -22,8 +22,10 @@ from vsdyn.layout import (
     F_STIFF,
     H_E,
     H_N,
+    H_NBL,
     H_NCOLS,
     H_NF,
+    H_NG,
     H_NT,
     H_NTC,
     I_TCL,
@@ -153,6 +155,8 @@ def guards(
     g: FloatArray,
 ) -> bool:
     """The guards of (21)–(22) at (t, y) to g; returns whether the state must be resolved."""
+    if mi[H_NBL]:
+        elastic.guard_values(y, mf, mi, g)
     if mi[H_NF] == 0:
         return False
     if friction.any_locked(mi, si):
@@ -174,8 +178,8 @@ def device_moments(
     out: FloatArray,
 ) -> None:
     """The moment on the first link of every SRM column to out: friction (20) or locked
-    (17, split if statically indeterminate), rigid (17), elastic M_Y."""
-    n, e, nf, ncols = mi[H_N], mi[H_E], mi[H_NF], mi[H_NCOLS]
+    (17, split if statically indeterminate), rigid (17), elastic (M_Y; a backlash's moment)."""
+    e, nf, ncols = mi[H_E], mi[H_NF], mi[H_NCOLS]
     moments(t, y, mf, mi, sf, si, w)
     friction.split(mf, mi, sf, si, w)
     for c in range(ncols):
@@ -187,7 +191,7 @@ def device_moments(
     for i in range(nf):
         out[i] = w[oML + i]
     for q in range(e):
-        out[ncols - e + q] = y[n + q]
+        out[ncols - e + q] = elastic.moment(q, y, mf, mi)
 
 
 @njit(cache=True)
@@ -248,7 +252,7 @@ def eval_moments(
 def eval_guards(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
 ) -> tuple[FloatArray, bool]:
-    g = np.zeros(mi[H_NF])
+    g = np.zeros(mi[H_NG])
     resolve = guards(t, y, mf, mi, sf, si, np.empty(si[W_LEN]), g)
     return g, resolve
 

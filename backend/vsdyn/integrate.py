@@ -23,7 +23,7 @@ from vsdyn.layout import (
     CANCELLED,
     CROSSING,
     H_NERR,
-    H_NF,
+    H_NG,
     RESOLVE,
     UNDERFLOW,
     W_LEN,
@@ -254,7 +254,7 @@ def advance(
     counters += [steps, rejected, nfev, worst state at underflow].
     Returns (status, t, h, next_out)."""
     size = y.size
-    nf = mi[H_NF]
+    nf = mi[H_NG]  # guards: friction devices', then the other devices' (backlash)
     ne = mi[H_NERR]
     w = np.empty(si[W_LEN])
     K = np.empty((N_EXTENDED, size))

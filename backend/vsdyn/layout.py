@@ -66,8 +66,13 @@ IntArray = NDArray[np.int64]
     F_HC,  # thermal devices: heat capacity, conductance, ambient temperature
     F_HG,
     F_TA,
+    H_NG,  # guards: friction devices, then backlash devices
+    H_NBL,  # backlash devices (elastic devices with a gap)
+    I_BLQ,  # backlash devices: their elastic device
+    I_BLM,  # backlash devices: contact state (+1, -1, 0 free), set by the switching logic
+    F_GAP,  # elastic devices: half gap c b / 2 in moment units (-1: no backlash)
     MODEL_HEADER,
-) = range(49)
+) = range(54)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

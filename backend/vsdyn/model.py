@@ -12,6 +12,7 @@ import scipy.sparse
 
 from vsdyn import signals
 from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction
+from vsdyn.devices import elastic as elastic_law
 from vsdyn.layout import (
     F_AREA,
     F_CAP,
@@ -19,6 +20,7 @@ from vsdyn.layout import (
     F_DMD,
     F_ELC,
     F_FRC,
+    F_GAP,
     F_J,
     F_SF,
     F_STIFF,
@@ -121,6 +123,8 @@ class Model:
     A_sparse: Any
     thermal_ids: list[str] = field(default_factory=list)  # friction devices with a temperature
     temperature0: FloatArray = field(default_factory=lambda: np.zeros(0))
+    half_gap: FloatArray = field(default_factory=lambda: np.zeros(0))  # elastic; -1: no gap
+    backlash: list[int] = field(default_factory=list)  # elastic devices with a gap
     _fric_T: Any = None
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
@@ -136,6 +140,11 @@ class Model:
     @property
     def n_fric(self) -> int:
         return len(self.fric)
+
+    @property
+    def n_guards(self) -> int:
+        """Guards: one per friction device, then one per backlash device."""
+        return self.n_fric + len(self.backlash)
 
     @property
     def n_err(self) -> int:
@@ -301,6 +310,7 @@ def compile_model(scheme: Scheme) -> Model:
     b.ints(I_FRS, len(tl) + len(cl) + np.arange(len(fd)))
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
     thermal = friction.pack(b, fd, len(J) + len(elastic))
+    backlash = elastic_law.pack(b, ed, len(fric))
     h = b.head
     h[H_N] = len(J)
     h[H_E] = len(elastic)
@@ -331,6 +341,8 @@ def compile_model(scheme: Scheme) -> Model:
         A_sparse=A,
         thermal_ids=[fd[i].id for i in thermal],
         temperature0=np.array([fd[i].t_start() for i in thermal], dtype=float),
+        half_gap=np.array([mf[mi[F_GAP] + q] for q in range(len(ed))], dtype=float),
+        backlash=backlash,
     )
 
 

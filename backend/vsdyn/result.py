@@ -17,11 +17,12 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Event:
-    """A change of structure: a clutch, brake or one-way clutch locks or unlocks."""
+    """A change of structure: a clutch, brake or one-way clutch locks or unlocks; a
+    backlash comes into contact or leaves it (free flight)."""
 
     time: float
     device: str
-    event: Literal["lock", "unlock"]
+    event: Literal["lock", "unlock", "contact", "free"]
 
     def to_dict(self) -> dict[str, Any]:
         return {"time": self.time, "device": self.device, "event": self.event}

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from vsdyn.devices.elastic import elastic_energy
 from vsdyn.equations import eval_rhs, row
 from vsdyn.integrate import advance, initial_step
 from vsdyn.layout import (
@@ -126,7 +127,7 @@ class _Run:
         self.rec = Recorder(sim, model_series(model), self.switching.events, callback)
         self.cancel = cancel
         self.counters = np.zeros(4, dtype=np.int64)
-        self.crossed = np.zeros(model.n_fric, dtype=np.int64)
+        self.crossed = np.zeros(model.n_guards, dtype=np.int64)
         self.bps = [b for b in model.breakpoints if 0.0 < b < self.t_end]
 
     def rhs(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
@@ -178,7 +179,10 @@ class _Run:
                 break
             if code == CROSSING:
                 crossed = [int(i) for i in np.flatnonzero(self.crossed)]
-                y, st = sw.apply(t, y, st, crossed)
+                sw.contact(t, y, [i - m.n_fric for i in crossed if i >= m.n_fric])
+                crossed = [i for i in crossed if i < m.n_fric]
+                if crossed:
+                    y, st = sw.apply(t, y, st, crossed)
                 f = self.rhs(t, y, st)
             elif code in (AT_STOP, RESOLVE):
                 y2, st2 = sw.resolve(t, y, st, set())
@@ -228,7 +232,7 @@ class _Run:
         time, series = self.rec.series()
 
         def pe(z: FloatArray) -> float:
-            return float(np.sum(z[n : n + e] ** 2 / (2 * m.stiffness))) if e else 0.0
+            return elastic_energy(z[n : n + e], m.stiffness, m.half_gap) if e else 0.0
 
         w_lock = self.switching.w_lock
         w_ext, w_diss, w_conv = (float(v) for v in y[-3:])

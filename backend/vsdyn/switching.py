@@ -12,8 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vsdyn.devices import elastic
 from vsdyn.equations import eval_capacities, eval_guards, eval_moments
-from vsdyn.layout import FloatArray
+from vsdyn.layout import F_DAMP, I_BLM, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
 from vsdyn.structure import initial_state, kinetic_energy
@@ -60,6 +61,36 @@ class Switching:
         y = y.copy()
         y[: m.n] = new
         return y, loss
+
+    def _relative(self, y: FloatArray, q: int) -> tuple[float, float, float, float]:
+        """(M_Y, relative speed, d, half gap) of elastic device q."""
+        m = self.m
+        col = int(m.elastic[q])
+        r = float(m.srm.A[:, col] @ y[: m.n])
+        d = float(m.mf[int(m.mi[F_DAMP]) + q])
+        return float(y[m.n + q]), r, d, float(m.half_gap[q])
+
+    def contact(self, t: float, y: FloatArray, crossed: list[int]) -> None:
+        """Backlash guards crossed at t: contact begins (on the side the gap is left) or
+        ends (free flight), or the moment passes to another piece of its characteristic.
+        The state lives in the model buffer that the kernel reads."""
+        m = self.m
+        o = int(m.mi[I_BLM])
+        for k in crossed:
+            q = m.backlash[k]
+            old = int(m.mi[o + k])
+            new = elastic.next_state(old, *self._relative(y, q))
+            m.mi[o + k] = new
+            if (old == elastic.FREE) != (new == elastic.FREE):
+                name = m.srm.devices[int(m.elastic[q])]
+                self.events.append(Event(t, name, "contact" if new else "free"))
+
+    def set_contacts(self, y: FloatArray) -> None:
+        """The backlash states at the start."""
+        m = self.m
+        o = int(m.mi[I_BLM])
+        for k, q in enumerate(m.backlash):
+            m.mi[o + k] = elastic.contact_state(*self._relative(y, q))
 
     def _direction(self, i: int, moment: float) -> int:
         return 1 if self.m.fric_kind[i] == "one_way_clutch" or moment >= 0 else -1
@@ -175,6 +206,7 @@ class Switching:
             for i in range(m.n_fric)
         )
         y, st = self.resolve(0.0, y, m.structure(lam, s), set())
+        self.set_contacts(y)
         self.events.clear()  # the starting state is not an event
         self.w_lock = 0.0  # nor is its projection a loss of the run
         return y, st

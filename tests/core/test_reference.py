@@ -262,3 +262,25 @@ def test_elastic_chain_with_a_clutch() -> None:
         dev = float(np.max(np.abs(r.series[f"omega.{k}"] - w)))
         assert dev <= SPEED_TOL * top, f"omega.{k} off by {dev:.3g} rad/s (peak speed {top:.4g})"
     assert_torques(r, h.torque, grid)
+
+
+def test_msl_backlash_against_the_hand_model() -> None:
+    # MSL Rotational.Examples.Backlash: no Dymola result file is at hand, so the reference is
+    # the hand-written solve_ivp model of MSL's ElastoBacklash characteristic (MSL's sign
+    # convention, its own event functions at phi_rel = +-b/2)
+    hand_model = ref.MSLBacklash()
+    grid = ref.output_grid(hand_model.t_end, 0.001)
+    hand = ref.run(hand_model, grid, rtol=HAND_TOL, atol=HAND_TOL, moments=True)
+    r = vsdyn.simulate("msl_backlash", rtol=VSDYN_TOL, atol=VSDYN_TOL)
+    assert_events(_events(r), hand.events)
+    assert len(hand.events) >= 6
+    for name in ("I1", "I2"):
+        want = hand.omega[name]
+        np.testing.assert_allclose(
+            r[f"omega.{name}"], want, atol=SPEED_TOL * np.max(np.abs(want)), err_msg=name
+        )
+    for dev in hand_model.devices:
+        want = hand.torque[dev]
+        np.testing.assert_allclose(
+            r[f"torque.{dev}"], want, atol=SPEED_TOL * np.max(np.abs(want)), err_msg=dev
+        )

@@ -126,7 +126,7 @@ class GearTableModel(BaseModel):
 class EventModel(BaseModel):
     time: float
     device: str
-    event: Literal["lock", "unlock"]
+    event: Literal["lock", "unlock", "contact", "free"]
 
 
 class SimulationResult(BaseModel):

@@ -4,7 +4,7 @@ bounds, help), its SRM column (``coefficients``), its links and its law in the k
 * :mod:`.rigid` — shaft, gear, differential (constraints only)
 * :mod:`.friction` — clutch, brake, one-way clutch, bearing friction (laws, heat and
   guards of (20)–(22))
-* :mod:`.elastic` — spring-damper (18), damper
+* :mod:`.elastic` — spring-damper (18), elastic backlash (contact events), damper
 * :mod:`.converter` — torque converter
 * :mod:`.loads` — external moments
 
@@ -19,7 +19,7 @@ from typing import Annotated, Any
 from pydantic import Field
 
 from vsdyn.devices.converter import TorqueConverter
-from vsdyn.devices.elastic import Damper, SpringDamper
+from vsdyn.devices.elastic import Damper, ElastoBacklash, SpringDamper
 from vsdyn.devices.friction import BearingFriction, Brake, Clutch, OneWayClutch
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
 from vsdyn.devices.rigid import Differential, Gear, Shaft
@@ -33,6 +33,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     OneWayClutch,
     BearingFriction,
     SpringDamper,
+    ElastoBacklash,
     Damper,
     TorqueConverter,
 )
@@ -60,6 +61,7 @@ Device = Annotated[
     | OneWayClutch
     | BearingFriction
     | SpringDamper
+    | ElastoBacklash
     | Damper
     | TorqueConverter,
     Field(discriminator="kind"),
@@ -80,6 +82,7 @@ __all__ = [
     "Damper",
     "Device",
     "Differential",
+    "ElastoBacklash",
     "Gear",
     "Load",
     "OneWayClutch",

@@ -551,6 +551,63 @@ export interface components {
             y?: number | null;
         };
         /**
+         * ElastoBacklash
+         * @description MSL ElastoBacklash between two masses: backlash b in series with a spring c and a
+         *     damper d. The relative angle is phi_a - phi_b (MSL's phi_rel is phi_b - phi_a).
+         */
+        ElastoBacklash: {
+            /**
+             * B
+             * @description Total backlash
+             * @default 0
+             */
+            b?: number;
+            /**
+             * C
+             * @description Spring constant
+             */
+            c: number;
+            /**
+             * D
+             * @description Damping constant
+             * @default 0
+             */
+            d?: number;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "elasto_backlash";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Phi Rel Start
+             * @description Relative angle phi_a - phi_b at t = 0
+             * @default 0
+             */
+            phi_rel_start?: number;
+            /**
+             * Phi Rel0
+             * @description Unstretched angle (centre of the gap) of phi_a - phi_b
+             * @default 0
+             */
+            phi_rel0?: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
+        /**
          * ErrorBody
          * @description Every 4xx answer. ``detail`` is a text, or FastAPI's list of field errors for a
          *     request of the wrong shape (each with ``loc``, ``msg``, ``type`` and our ``path``).
@@ -584,7 +641,7 @@ export interface components {
              * Event
              * @enum {string}
              */
-            event: "lock" | "unlock";
+            event: "lock" | "unlock" | "contact" | "free";
             /** Time */
             time: number;
         };
@@ -818,7 +875,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["SpringDamper"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
             /**
              * Format
              * @default vsdyn.scheme/1

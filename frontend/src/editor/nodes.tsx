@@ -69,6 +69,7 @@ function deviceParams(d: DeviceData["item"]): string {
     case "clutch": case "brake": return d.capacity != null ? `${fmt(d.capacity)} N·m` : `fn ${fmt(d.fn_max)} N`;
     case "bearing_friction": return `τ(0) ${fmt(d.tau_pos[0]?.[1])} N·m`;
     case "spring_damper": return `c ${fmt(d.stiffness)}`;
+    case "elasto_backlash": return `c ${fmt(d.c)}, b ${fmt(d.b)}`;
     case "damper": return `d ${fmt(d.damping)}`;
     default: return "";
   }

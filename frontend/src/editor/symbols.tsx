@@ -85,6 +85,15 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <line x1={36} y1={38} x2={60} y2={38} {...S} strokeWidth={1.5} />
     </g>
   ),
+  elasto_backlash: () => (
+    <g>
+      <line x1={2} y1={24} x2={10} y2={24} {...S} />
+      <path d="M10 24 L14 16 L20 32 L26 16 L30 24 L34 24" {...S} strokeWidth={1.5} />
+      <path d="M44 14 L34 14 L34 34 L44 34" {...S} strokeWidth={1.5} />
+      <line x1={52} y1={18} x2={52} y2={30} {...S} strokeWidth={3} />
+      <line x1={52} y1={24} x2={70} y2={24} {...S} />
+    </g>
+  ),
   damper: () => (
     <g>
       <line x1={2} y1={16} x2={30} y2={16} {...S} />

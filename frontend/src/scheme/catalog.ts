@@ -114,6 +114,17 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
     ]),
     help: "Spring and dashpot",
   },
+  elasto_backlash: {
+    title: "Elastic shaft with backlash", links: ["a", "b"], group: "elastic",
+    fields: kindFields("elasto_backlash", [
+      { key: "c", label: "Spring constant c", type: "number" },
+      { key: "d", label: "Damping d", type: "number" },
+      { key: "b", label: "Total backlash b", type: "number" },
+      { key: "phi_rel0", label: "Unstretched angle", type: "number" },
+      { key: "phi_rel_start", label: "Initial angle φ_a − φ_b", type: "number" },
+    ]),
+    help: "No moment in the gap; contact and free flight are events (MSL ElastoBacklash)",
+  },
   damper: {
     title: "Damper to ground", links: ["a"], group: "other",
     fields: kindFields("damper", [{ key: "damping", label: "Damping d", type: "number" }]),
@@ -191,7 +202,7 @@ export function allIds(scheme: Scheme): Set<string> {
 }
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
-  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF",
+  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", elasto_backlash: "BL",
   spring_damper: "E", damper: "K", torque_converter: "TC",
 };
 
@@ -213,6 +224,7 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "one_way_clutch": return { ...base, kind };
     case "bearing_friction": return { ...base, kind, tau_pos: [[0, 1]], peak: 1 };
     case "spring_damper": return { ...base, kind, stiffness: 1000, damping: 1 };
+    case "elasto_backlash": return { ...base, kind, c: 1000, d: 1, b: 0.1 };
     case "damper": return { ...base, kind, damping: 0.1 };
     case "torque_converter":
       return { ...base, kind, speed_ratio: [0, 0.5, 0.85, 1], pump_coefficient: [0.003, 0.003, 0.0025, 0], torque_ratio: [2.2, 1.6, 1, 1] };
