@@ -28,6 +28,7 @@ from vsdyn.layout import (
     H_NG,
     H_NT,
     H_NTC,
+    H_NTR,
     I_TCL,
     I_TCO,
     I_TCP,
@@ -157,6 +158,8 @@ def guards(
     """The guards of (21)–(22) at (t, y) to g; returns whether the state must be resolved."""
     if mi[H_NBL]:
         elastic.guard_values(y, mf, mi, g)
+    if mi[H_NTR]:
+        friction.trigger_guards(y, mf, mi, g)
     if mi[H_NF] == 0:
         return False
     if friction.any_locked(mi, si):

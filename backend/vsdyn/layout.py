@@ -71,8 +71,16 @@ IntArray = NDArray[np.int64]
     I_BLQ,  # backlash devices: their elastic device
     I_BLM,  # backlash devices: contact state (+1, -1, 0 free), set by the switching logic
     F_GAP,  # elastic devices: half gap c b / 2 in moment units (-1: no backlash)
+    H_NTR,  # shift triggers (friction devices whose profile starts on a condition)
+    I_TRF,  # triggers: friction device, pointers and state indices of the watched sum,
+    I_TRP,  # its coefficients, threshold, sense (+1 fires above, -1 below)
+    I_TRI,
+    F_TRC,
+    F_TRV,
+    F_TRS,
+    F_TRT,  # friction devices: start of the profile (0; inf armed; the trigger time)
     MODEL_HEADER,
-) = range(54)
+) = range(62)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

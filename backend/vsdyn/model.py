@@ -125,6 +125,8 @@ class Model:
     temperature0: FloatArray = field(default_factory=lambda: np.zeros(0))
     half_gap: FloatArray = field(default_factory=lambda: np.zeros(0))  # elastic; -1: no gap
     backlash: list[int] = field(default_factory=list)  # elastic devices with a gap
+    triggers: list[int] = field(default_factory=list)  # friction devices with a trigger
+    actuation: list[FloatArray] = field(default_factory=list)  # packed engagement signals
     _fric_T: Any = None
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
@@ -143,8 +145,8 @@ class Model:
 
     @property
     def n_guards(self) -> int:
-        """Guards: one per friction device, then one per backlash device."""
-        return self.n_fric + len(self.backlash)
+        """Guards: one per friction device, then per backlash device, per trigger."""
+        return self.n_fric + len(self.backlash) + len(self.triggers)
 
     @property
     def n_err(self) -> int:
@@ -267,8 +269,9 @@ def compile_model(scheme: Scheme) -> Model:
     bps: set[float] = set()
     for p in load_sigs:
         bps.update(signals.breakpoints(p, t_end))
-    for p in eng:
-        bps.update(signals.breakpoints(p, t_end, engagement=True))
+    for d, p in zip(fd, eng, strict=True):
+        if getattr(d, "trigger", None) is None:  # a triggered one's come when it fires
+            bps.update(signals.breakpoints(p, t_end, engagement=True))
     scale = min((signals.time_scale(p) for p in load_sigs + eng), default=math.inf)
 
     b = Buffers(MODEL_HEADER)
@@ -311,6 +314,7 @@ def compile_model(scheme: Scheme) -> Model:
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
     thermal = friction.pack(b, fd, len(J) + len(elastic))
     backlash = elastic_law.pack(b, ed, len(fric))
+    triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
     h = b.head
     h[H_N] = len(J)
     h[H_E] = len(elastic)
@@ -343,7 +347,33 @@ def compile_model(scheme: Scheme) -> Model:
         temperature0=np.array([fd[i].t_start() for i in thermal], dtype=float),
         half_gap=np.array([mf[mi[F_GAP] + q] for q in range(len(ed))], dtype=float),
         backlash=backlash,
+        triggers=triggers,
+        actuation=eng,
     )
+
+
+def _trigger_terms(
+    srm: SRM, fric: list[int], elastic: list[int], fd: list[Any], thermal: list[int]
+) -> Any:
+    """A trigger's series name -> (state index, coefficient) pairs (a slip from its SRM
+    column)."""
+    names = (
+        [srm.devices[c] for c in fric],
+        [srm.devices[c] for c in elastic],
+        [fd[i].id for i in thermal],
+    )
+
+    def terms(name: str) -> list[tuple[int, float]]:
+        out: list[tuple[int, float]] = []
+        for k, c in friction.trigger_terms(name, srm.masses, *names) or []:
+            if k < 0:
+                col = fric[-1 - k]
+                out += [(int(j), c * float(srm.A[j, col])) for j in np.flatnonzero(srm.A[:, col])]
+            else:
+                out.append((k, c))
+        return out
+
+    return terms
 
 
 def _pack_structure(

@@ -22,7 +22,7 @@ class Event:
 
     time: float
     device: str
-    event: Literal["lock", "unlock", "contact", "free"]
+    event: Literal["lock", "unlock", "contact", "free", "trigger"]
 
     def to_dict(self) -> dict[str, Any]:
         return {"time": self.time, "device": self.device, "event": self.event}

@@ -144,6 +144,7 @@ class _Run:
         m, sw, rec = self.m, self.switching, self.rec
         t = 0.0
         y, st = sw.initial()
+        self._merge_breakpoints(t)
         y_start = y.copy()
         f = self.rhs(t, y, st)
         if not np.all(np.isfinite(f)):
@@ -179,7 +180,10 @@ class _Run:
                 break
             if code == CROSSING:
                 crossed = [int(i) for i in np.flatnonzero(self.crossed)]
-                sw.contact(t, y, [i - m.n_fric for i in crossed if i >= m.n_fric])
+                o = m.n_fric + len(m.backlash)
+                sw.contact(t, y, [i - m.n_fric for i in crossed if m.n_fric <= i < o])
+                sw.fire(t, [i - o for i in crossed if i >= o])
+                self._merge_breakpoints(t)
                 crossed = [i for i in crossed if i < m.n_fric]
                 if crossed:
                     y, st = sw.apply(t, y, st, crossed)
@@ -204,6 +208,13 @@ class _Run:
                 self.write_row(self.t_end, y, st)
             rec.notify(t)
         return self.finish(y_start, t, y, status, message, wall)
+
+    def _merge_breakpoints(self, t: float) -> None:
+        """Breakpoints of profiles started by a trigger at t join the run's (all later)."""
+        new = self.switching.new_breakpoints
+        if new:
+            self.bps = sorted(set(self.bps) | {b for b in new if t < b < self.t_end})
+            new.clear()
 
     def _underflow(self, t: float, y: FloatArray, st: Structure) -> str:
         m = self.m

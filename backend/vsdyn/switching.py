@@ -14,9 +14,10 @@ import numpy as np
 
 from vsdyn.devices import elastic
 from vsdyn.equations import eval_capacities, eval_guards, eval_moments
-from vsdyn.layout import F_DAMP, I_BLM, FloatArray
+from vsdyn.layout import F_DAMP, F_TRT, I_BLM, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
+from vsdyn.signals import breakpoints
 from vsdyn.structure import initial_state, kinetic_energy
 
 # a slip speed below this fraction of the speeds is none: an engaged device there locks
@@ -32,6 +33,7 @@ class Switching:
     m: Model
     events: list[Event] = field(default_factory=list)
     w_lock: float = 0.0  # kinetic energy removed by projections at locking
+    new_breakpoints: list[float] = field(default_factory=list)  # of fired triggers
 
     def capacities(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         out: FloatArray = eval_capacities(t, y, self.m.mf, self.m.mi, st.si)
@@ -84,6 +86,19 @@ class Switching:
             if (old == elastic.FREE) != (new == elastic.FREE):
                 name = m.srm.devices[int(m.elastic[q])]
                 self.events.append(Event(t, name, "contact" if new else "free"))
+
+    def fire(self, t: float, crossed: list[int]) -> None:
+        """Shift triggers whose condition holds at t: their device's profile runs from t
+        (its breakpoints, shifted, to ``new_breakpoints`` for the run)."""
+        m = self.m
+        o = int(m.mi[F_TRT])
+        for k in crossed:
+            i = m.triggers[k]
+            m.mf[o + i] = t
+            self.events.append(Event(t, m.device_name(i), "trigger"))
+            rest = float(m.scheme.simulation.t_end) - t
+            bps = breakpoints(m.actuation[i], rest, engagement=True)
+            self.new_breakpoints += [t + b for b in bps]
 
     def set_contacts(self, y: FloatArray) -> None:
         """The backlash states at the start."""
@@ -207,6 +222,10 @@ class Switching:
         )
         y, st = self.resolve(0.0, y, m.structure(lam, s), set())
         self.set_contacts(y)
-        self.events.clear()  # the starting state is not an event
+        self.events.clear()  # the starting state is not an event, a trigger that holds is
+        if m.triggers:
+            g, _ = self.guards(0.0, y, st)
+            o = m.n_fric + len(m.backlash)
+            self.fire(0.0, [k for k in range(len(m.triggers)) if g[o + k] <= 0.0])
         self.w_lock = 0.0  # nor is its projection a loss of the run
         return y, st

@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from vsdyn.devices import (
+    GROUP_OF,
     LINK_COUNT,
     Brake,
     Clutch,
@@ -21,6 +22,7 @@ from vsdyn.devices import (
     TorqueConverter,
     TorqueLoad,
 )
+from vsdyn.devices.friction import trigger_terms
 from vsdyn.params import bounds
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import (
@@ -104,6 +106,24 @@ def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
         yield Diagnostic(path, dev, "table times must not decrease")
 
 
+def _trigger(path: str, dev: str, tr: Any, scheme: Scheme) -> Iterator[Diagnostic]:
+    """The watched series of a shift trigger must be the scheme's."""
+    groups = {d.id: GROUP_OF.get(d.kind, "") for d in scheme.devices}
+    fric = [k for k, g in groups.items() if g == "friction"]
+    elastic = [k for k, g in groups.items() if g == "elastic"]
+    thermal = [d.id for d in scheme.devices if getattr(d, "heat_capacity", None) is not None]
+    masses = [m.id for m in scheme.masses]
+    for field, name in (("series", tr.series), ("ratio_to", tr.ratio_to)):
+        if name is not None and trigger_terms(name, masses, fric, elastic, thermal) is None:
+            yield Diagnostic(
+                f"{path}.{field}",
+                dev,
+                f"{field} '{name}' is no series a trigger can watch: omega.<mass>, "
+                "slip.<friction device>, torque.<elastic device>, temperature.<device with "
+                "heat_capacity>",
+            )
+
+
 def _increasing(values: list[float]) -> bool:
     return all(b > a for a, b in zip(values, values[1:], strict=False))
 
@@ -119,6 +139,8 @@ def _parameters(scheme: Scheme) -> Iterator[Diagnostic]:
         for name, message in getattr(d, "rules", lambda: ())():  # the device's own rules
             yield Diagnostic(f"{p}.{name}", d.id, message)
         if isinstance(d, Clutch | Brake):
+            if d.trigger is not None:
+                yield from _trigger(f"{p}.trigger", d.id, d.trigger, scheme)
             yield from _signal(f"{p}.engagement", d.id, d.engagement)
             if d.f_normalized is not None:
                 yield from _signal(f"{p}.f_normalized", d.id, d.f_normalized)

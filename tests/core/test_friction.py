@@ -237,7 +237,7 @@ def test_bearing_friction_without_static_moment_passes_zero_speed_smoothly() -> 
         ({"capacity": 10.0, "fn_max": 100.0}, "capacity", "either capacity or fn_max"),
         ({}, "capacity", "either capacity or fn_max"),
         ({"capacity": 10.0, "cgeo": 0.2}, "cgeo", "with fn_max only"),
-        ({"capacity": 10.0, "engagement": 1.0, "f_normalized": 1.0}, "f_normalized", "not both"),
+        ({"capacity": 10.0, "engagement": 0.5, "f_normalized": 1.0}, "f_normalized", "not both"),
         ({"capacity": 10.0, "peak": 1.5, "static_factor": 1.2}, "peak", "not both"),
         ({"capacity": 10.0, "mu_pos": [[1.0, 0.3], [0.5, 0.4]]}, "mu_pos", "must increase"),
         ({"capacity": 10.0, "mu_pos": [[0.0, -0.1]]}, "mu_pos", ">= 0"),
@@ -258,8 +258,109 @@ def test_friction_rules_name_the_device_and_field(
         vsdyn.simulate(s)
 
 
+def test_a_saved_scheme_with_every_default_stays_valid() -> None:
+    # Scheme.to_dict writes the defaults of the new fields (cgeo 1, ambient 293.15 K, ...):
+    # the rules look at values, so the saved file loads and validates as it was
+    for name in ("mzkt7922", "coupled_clutches", "msl_backlash"):
+        data = vsdyn.load_scheme(name).to_dict()
+        assert "cgeo" in data["devices"][0] or data["devices"][0]["kind"] != "clutch"
+        assert not [d for d in vsdyn.validate(data) if d.severity == "error"], name
+
+
 def test_bearing_friction_table_rules() -> None:
     errors = vsdyn.validate(_bearing(1.0, [[0.0, 1.0], [0.0, 2.0]]))
     assert [(d.path, d.device) for d in errors] == [("devices[0].tau_pos", "BF")]
     errors = vsdyn.validate(_bearing(1.0, [[0.0, -1.0]]))
     assert [(d.path, d.device) for d in errors] == [("devices[0].tau_pos", "BF")]
+
+
+def _upshift(**trigger: Any) -> dict[str, Any]:
+    # A (J 1) from rest under 10 N·m; brake B (20 N·m) whose 0.1 s ramp starts on a trigger
+    return scheme(
+        [{"id": "A", "inertia": 1.0, "omega0": 0.0}],
+        [
+            {
+                "id": "B",
+                "kind": "brake",
+                "links": ["A"],
+                "capacity": 20.0,
+                "engagement": {"table": [[0.0, 0.0], [0.1, 1.0]]},
+                "trigger": trigger,
+            }
+        ],
+        [torque("T", "A", 10.0)],
+        t_end=1.5,
+        output_interval=0.001,
+    )
+
+
+def test_a_trigger_starts_the_engagement_when_the_speed_crosses_its_value() -> None:
+    # w = 10 t reaches 5 at 0.5 s: the ramp runs from there, w = 5 + 10 s - 100 s^2
+    # (s = t - 0.5 <= 0.1), then w' = 10 - 20: w = 5 - 10 (s - 0.1), at rest at t = 1.1,
+    # where the brake locks and holds the 10 N·m
+    r = vsdyn.simulate(_upshift(series="omega.A", above=5.0))
+    assert [(e.device, e.event) for e in r.events] == [("B", "trigger"), ("B", "lock")]
+    np.testing.assert_allclose([e.time for e in r.events], [0.5, 1.1], atol=1e-9)
+    t = r.time
+    s = t - 0.5
+    want = np.where(
+        s < 0, 10 * t, np.where(s < 0.1, 5 + 10 * s - 100 * s**2, np.maximum(5 - 10 * (s - 0.1), 0))
+    )
+    np.testing.assert_allclose(r["omega.A"], want, atol=1e-9)
+    np.testing.assert_allclose(r["torque.B"][t > 1.1 + 1e-9], 10.0, rtol=1e-9)
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-9
+
+
+@pytest.mark.parametrize(
+    "trigger",
+    [
+        # lock-up at a speed ratio: omega.T / omega.P above 0.8
+        {"series": "omega.T", "ratio_to": "omega.P", "above": 0.8},
+        # a slip falling to a value: slip.F = w_P - w_T below 20
+        {"series": "slip.F", "below": 20.0},
+    ],
+)
+def test_a_trigger_on_a_speed_ratio_or_a_slip_is_located(trigger: dict[str, Any]) -> None:
+    # P coasts at 100 rad/s, T (J 1) accelerated by 50 N·m: w_T = 50 t; both conditions
+    # hold from w_T = 80, t = 1.6; then the clutch (100 N·m after a 10 ms ramp) locks the two
+    s = scheme(
+        [{"id": "P", "inertia": 1.0, "omega0": 100.0}, {"id": "T", "inertia": 1.0}],
+        [
+            {
+                "id": "F",
+                "kind": "clutch",
+                "links": ["P", "T"],
+                "capacity": 100.0,
+                "engagement": {"table": [[0.0, 0.0], [0.01, 1.0]]},
+                "trigger": trigger,
+            }
+        ],
+        [torque("M", "T", 50.0)],
+        t_end=2.0,
+    )
+    r = vsdyn.simulate(s)
+    assert [(e.device, e.event) for e in r.events] == [("F", "trigger"), ("F", "lock")]
+    assert r.events[0].time == pytest.approx(1.6, abs=1e-9)
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-9
+    # before the trigger the clutch is open: P keeps its speed
+    before = r.time < 1.6
+    np.testing.assert_allclose(r["omega.P"][before], 100.0, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("trigger", "path", "words"),
+    [
+        ({"series": "omega.X", "above": 1.0}, "trigger.series", "no series"),
+        (
+            {"series": "omega.J1", "ratio_to": "work.F1", "above": 1.0},
+            "trigger.ratio_to",
+            "no series",
+        ),
+        ({"series": "omega.J1", "above": 1.0, "below": 2.0}, "trigger", "either above or below"),
+        ({"series": "omega.J1"}, "trigger", "either above or below"),
+    ],
+)
+def test_trigger_rules_name_the_field(trigger: dict[str, Any], path: str, words: str) -> None:
+    errors = [d for d in vsdyn.validate(_engagement(capacity=10.0, trigger=trigger))]
+    assert [(d.path, d.device) for d in errors] == [(f"devices[0].{path}", "F1")], errors
+    assert words in errors[0].message

@@ -126,7 +126,7 @@ class GearTableModel(BaseModel):
 class EventModel(BaseModel):
     time: float
     device: str
-    event: Literal["lock", "unlock", "contact", "free"]
+    event: Literal["lock", "unlock", "contact", "free", "trigger"]
 
 
 class SimulationResult(BaseModel):

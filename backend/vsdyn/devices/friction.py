@@ -39,8 +39,15 @@ from vsdyn.layout import (
     F_HG,
     F_SF,
     F_TA,
+    F_TRC,
+    F_TRS,
+    F_TRT,
+    F_TRV,
+    H_NBL,
     H_NF,
+    H_NG,
     H_NT,
+    H_NTR,
     I_FRI,
     I_FRP,
     I_FRS,
@@ -51,6 +58,9 @@ from vsdyn.layout import (
     I_OWC,
     I_THF,
     I_THS,
+    I_TRF,
+    I_TRI,
+    I_TRP,
     S_C,
     S_DEP,
     S_INV,
@@ -73,7 +83,7 @@ from vsdyn.layout import (
     FloatArray,
     IntArray,
 )
-from vsdyn.params import DeviceBase, Num, Signal, param
+from vsdyn.params import DeviceBase, Model, Num, Signal, param
 from vsdyn.signals import interp
 
 # a locked moment may exceed the static capacity by this fraction before it slips
@@ -86,6 +96,7 @@ OWC_WEIGHT = 1e6
 Table = list[tuple[Num, Num]]
 # MSL's default friction coefficient of Clutch and Brake (mu_pos = [0, 0.5])
 MSL_MU = 0.5
+AMBIENT = 293.15  # K, the default ambient temperature
 
 
 def table_value(tab: Table | None, x: float, default: float = 1.0) -> float:
@@ -120,7 +131,7 @@ class _Thermal(DeviceBase):
         ge=0.0,
         default=0.0,
     )
-    ambient_temperature: Num = param("Ambient temperature", "K", ge=0.0, default=293.15)
+    ambient_temperature: Num = param("Ambient temperature", "K", ge=0.0, default=AMBIENT)
     temperature0: Num | None = param(
         "Initial temperature (default: the ambient)", "K", ge=0.0, default=None
     )
@@ -136,16 +147,40 @@ class _Thermal(DeviceBase):
         return self.ambient_temperature if self.temperature0 is None else self.temperature0
 
     def thermal_rules(self) -> Iterator[tuple[str, str]]:
-        if self.heat_capacity is None:
-            for f in (
-                "thermal_conductance",
-                "ambient_temperature",
-                "temperature0",
-                "mu_temperature",
-            ):
-                if f in self.model_fields_set:
-                    yield f, f"{f} needs heat_capacity (the device has no thermal mass)"
+        if self.heat_capacity is None:  # (values, not presence: saved files hold defaults)
+            given = {
+                "thermal_conductance": self.thermal_conductance != 0.0,
+                "ambient_temperature": self.ambient_temperature != AMBIENT,
+                "temperature0": self.temperature0 is not None,
+                "mu_temperature": self.mu_temperature is not None,
+            }
+            for f in (f for f, g in given.items() if g):
+                yield f, f"{f} needs heat_capacity (the device has no thermal mass)"
         yield from _table_rules("mu_temperature", self.mu_temperature, "temperature")
+
+
+class Trigger(Model):
+    """A condition on the state that starts the device's engagement profile (a shift
+    schedule): the profile runs from the instant the watched series crosses the value."""
+
+    series: str = param(
+        "Watched series: omega.<mass>, slip.<friction device> (its slip speed), "
+        "torque.<elastic device> (M_Y) or temperature.<device>"
+    )
+    above: Num | None = param("Fires when the series rises above this value", default=None)
+    below: Num | None = param("Fires when the series falls below this value", default=None)
+    ratio_to: str | None = param(
+        "Compare series / ratio_to instead (e.g. a speed ratio; ratio_to must stay > 0)",
+        default=None,
+    )
+
+    @property
+    def value(self) -> float:
+        return float(self.above if self.above is not None else (self.below or 0.0))
+
+    @property
+    def sense(self) -> float:
+        return 1.0 if self.above is not None else -1.0
 
 
 class _Friction(_Thermal):
@@ -181,6 +216,11 @@ class _Friction(_Thermal):
         default=None,
     )
     peak: Num = param("Static mu0 = peak * mu(0) (MSL)", ge=1.0, default=1.0)
+    trigger: Trigger | None = param(
+        "Start the engagement profile when a condition on the state holds (held at its "
+        "value at 0 until then); a located event",
+        default=None,
+    )
     GROUP: ClassVar[str] = "friction"
 
     def base_moment(self) -> float:
@@ -205,14 +245,19 @@ class _Friction(_Thermal):
         """Rules between fields (validate reports them with the device's path)."""
         if (self.capacity is None) == (self.fn_max is None):
             yield "capacity", "give either capacity or fn_max (with cgeo), not both or none"
-        if self.capacity is not None and "cgeo" in self.model_fields_set:
+        # (values, not presence: a saved scheme holds every default)
+        if self.capacity is not None and self.cgeo != 1.0:
             yield "cgeo", "cgeo applies with fn_max only"
-        if self.f_normalized is not None and "engagement" in self.model_fields_set:
+        if self.f_normalized is not None and self.engagement != 1.0:
             yield "f_normalized", "give engagement or f_normalized (the same signal), not both"
         if self.peak != 1.0 and self.static_factor != 1.0:
             yield "peak", "give static_factor or peak (the same factor), not both"
         yield from _table_rules("mu_pos", self.mu_pos, "slip speed")
         yield from self.thermal_rules()
+        if self.trigger is not None and (self.trigger.above is None) == (
+            self.trigger.below is None
+        ):
+            yield "trigger", "a trigger needs either above or below (one value)"
 
 
 class Clutch(_Friction):
@@ -299,6 +344,62 @@ class OneWayClutch(DeviceBase):
 FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | OneWayClutch
 
 
+def trigger_terms(
+    name: str, masses: list[str], fric: list[str], elastic: list[str], thermal: list[str]
+) -> list[tuple[int, float]] | None:
+    """A watched series as (index in the state vector, coefficient) terms; None if the
+    name is none of the trigger's series. Slip terms are (-1 - mass, coefficient) pairs
+    resolved by the caller from the SRM column."""
+    kind, _, ident = name.partition(".")
+    n, e = len(masses), len(elastic)
+    if kind == "omega" and ident in masses:
+        return [(masses.index(ident), 1.0)]
+    if kind == "torque" and ident in elastic:
+        return [(n + elastic.index(ident), 1.0)]
+    if kind == "temperature" and ident in thermal:
+        return [(n + e + thermal.index(ident), 1.0)]
+    if kind == "slip" and ident in fric:
+        return [(-1 - fric.index(ident), 1.0)]
+    return None
+
+
+def pack_triggers(
+    b: Buffers,
+    fd: list[FrictionDevice],
+    terms: Any,
+) -> list[int]:
+    """The shift triggers into the model buffers: for each, the watched linear sum of the
+    state (``terms(name)`` gives its (index, coefficient) pairs), its threshold and sense.
+    Returns the friction devices that have one."""
+    trig = [i for i, d in enumerate(fd) if getattr(d, "trigger", None) is not None]
+    ptr, idx, coef, val, sense = [0], [], [], [], []
+    for i in trig:
+        tr: Any = fd[i].trigger  # type: ignore[union-attr]
+        pairs = list(terms(tr.series))
+        if tr.ratio_to is not None:  # series / ratio_to > v  <=>  series - v ratio_to > 0
+            pairs += [(k, -tr.value * c) for k, c in terms(tr.ratio_to)]
+            val.append(0.0)
+        else:
+            val.append(tr.value)
+        for k, c in pairs:
+            idx.append(k)
+            coef.append(c)
+        ptr.append(len(idx))
+        sense.append(tr.sense)
+    start = np.zeros(len(fd))
+    start[trig] = np.inf  # armed: the profile waits at its value at 0
+    b.ints(I_TRF, trig)
+    b.ints(I_TRP, ptr)
+    b.ints(I_TRI, idx)
+    b.floats(F_TRC, coef)
+    b.floats(F_TRV, val)
+    b.floats(F_TRS, sense)
+    b.floats(F_TRT, start)
+    b.head[H_NTR] = len(trig)
+    b.head[H_NG] += len(trig)
+    return trig
+
+
 def pack(b: Buffers, fd: list[FrictionDevice], n_err: int) -> list[int]:
     """The friction laws' tables and thermal data into the model buffers; returns the
     indices (in the friction devices) of those with a temperature state. Temperatures
@@ -370,7 +471,8 @@ def capacities(
             w[okin + i] = 0.0
             w[oms + i] = math.inf
         else:
-            e = signal(mi[ofrs + i], t, mf, mi)
+            t0 = mf[mi[F_TRT] + i]  # a triggered profile runs from its trigger time
+            e = signal(mi[ofrs + i], t - t0 if t > t0 else 0.0, mf, mi)
             w[okin + i] = mf[ocap + i] * (e if e > 0.0 else 0.0) * _mu_t(i, y, mf, mi)
             w[oms + i] = w[okin + i] * mf[osf + i]
 
@@ -415,6 +517,30 @@ def add_slipping(
                     w[oF + mi[ofri + p]] -= mf[ofrc + p] * m
         else:
             w[oMf + i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def trigger_guards(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -> None:
+    """Guards of the armed shift triggers, positive until the condition holds:
+    v - x (fires above v) or x - v (below), x the watched sum; fired ones stay at 1."""
+    o = mi[H_NF] + mi[H_NBL]
+    otrf, otrp, otri, otrc, otrv, otrs, otrt = (
+        mi[I_TRF],
+        mi[I_TRP],
+        mi[I_TRI],
+        mi[F_TRC],
+        mi[F_TRV],
+        mi[F_TRS],
+        mi[F_TRT],
+    )
+    for k in range(mi[H_NTR]):
+        if mf[otrt + mi[otrf + k]] != math.inf:
+            g[o + k] = 1.0
+            continue
+        x = 0.0
+        for p in range(mi[otrp + k], mi[otrp + k + 1]):
+            x += mf[otrc + p] * y[mi[otri + p]]
+        g[o + k] = mf[otrs + k] * (mf[otrv + k] - x)
 
 
 @njit(cache=True, inline="always")

@@ -358,6 +358,8 @@ export interface components {
              * @default 0
              */
             thermal_conductance?: number;
+            /** @description Start the engagement profile when a condition on the state holds (held at its value at 0 until then); a located event */
+            trigger?: components["schemas"]["Trigger"] | null;
             /** X */
             x?: number | null;
             /** Y */
@@ -464,6 +466,8 @@ export interface components {
              * @default 0
              */
             thermal_conductance?: number;
+            /** @description Start the engagement profile when a condition on the state holds (held at its value at 0 until then); a located event */
+            trigger?: components["schemas"]["Trigger"] | null;
             /** X */
             x?: number | null;
             /** Y */
@@ -641,7 +645,7 @@ export interface components {
              * Event
              * @enum {string}
              */
-            event: "lock" | "unlock" | "contact" | "free";
+            event: "lock" | "unlock" | "contact" | "free" | "trigger";
             /** Time */
             time: number;
         };
@@ -1420,6 +1424,33 @@ export interface components {
             x?: number | null;
             /** Y */
             y?: number | null;
+        };
+        /**
+         * Trigger
+         * @description A condition on the state that starts the device's engagement profile (a shift
+         *     schedule): the profile runs from the instant the watched series crosses the value.
+         */
+        Trigger: {
+            /**
+             * Above
+             * @description Fires when the series rises above this value
+             */
+            above?: number | null;
+            /**
+             * Below
+             * @description Fires when the series falls below this value
+             */
+            below?: number | null;
+            /**
+             * Ratio To
+             * @description Compare series / ratio_to instead (e.g. a speed ratio; ratio_to must stay > 0)
+             */
+            ratio_to?: string | null;
+            /**
+             * Series
+             * @description Watched series: omega.<mass>, slip.<friction device> (its slip speed), torque.<elastic device> (M_Y) or temperature.<device>
+             */
+            series: string;
         };
         /** ValidationError */
         ValidationError: {
