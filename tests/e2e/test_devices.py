@@ -1,0 +1,69 @@
+"""The device library of issue 9 in a real browser: the new kinds in the palette, their
+symbols, properties from the schema, the SRM tab, and their series and events in a run."""
+
+from __future__ import annotations
+
+from playwright.sync_api import Page, expect
+
+from tests.e2e.helpers import Shot, close_gallery, drop, open_app, points, run_to_end, select
+
+
+def test_msl_friction_law_heat_trigger_and_bearing_friction(
+    page: Page, server: str, shot: Shot
+) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-clutch_heat").click()
+    expect(page.get_by_test_id("node-BF")).to_be_visible()
+    expect(page.get_by_test_id("node-BF")).to_have_attribute("data-kind", "bearing_friction")
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+
+    # properties of the MSL form, their units from the JSON Schema
+    select(page, "F1")
+    expect(page.get_by_test_id("f-fn_max")).to_have_value("4000")
+    expect(page.get_by_test_id("f-mu_pos")).to_have_value("0 0.35\n30 0.3\n150 0.25")
+    expect(page.get_by_test_id("properties")).to_contain_text("J/K")
+    select(page, "BF")
+    expect(page.get_by_test_id("f-tau_pos")).to_have_value("0 2\n200 4")
+
+    # the SRM tab shows the bearing friction among the friction devices
+    page.get_by_test_id("tab-srm").click()
+    table = page.get_by_test_id("srm-table")
+    expect(table.locator("thead tr").nth(1)).to_contain_text("F1")
+    expect(table.locator("thead tr").nth(1)).to_contain_text("BF")
+    shot("01-srm")
+
+    # the run: the trigger fires at 0.3 s (w = 100 + 400 t = 220), the clutch locks; its
+    # temperature has a chart of its own
+    page.get_by_test_id("tab-results").click()
+    run_to_end(page)
+    events = page.get_by_test_id("events")
+    expect(events).to_contain_text("F1 trigger")
+    expect(events).to_contain_text("F1 lock")
+    assert points(page, "temperatures") > 50
+    expect(page.locator("[data-testid='chart-temperatures'] .main-svg").first).to_be_visible()
+    shot("02-run")
+
+
+def test_backlash_from_the_palette_and_the_msl_backlash_run(
+    page: Page, server: str, shot: Shot
+) -> None:
+    open_app(page, server)
+    close_gallery(page)
+    drop(page, "device:elasto_backlash", 300, 150)
+    drop(page, "device:bearing_friction", 500, 150)
+    expect(page.get_by_test_id("node-BL1")).to_have_attribute("data-kind", "elasto_backlash")
+    expect(page.get_by_test_id("node-BF1")).to_be_visible()
+    select(page, "BL1")
+    expect(page.get_by_test_id("f-b")).to_have_value("0.1")
+    shot("01-palette")
+
+    page.get_by_test_id("btn-examples").click()
+    page.get_by_test_id("example-msl_backlash").click()
+    expect(page.get_by_test_id("node-BL")).to_be_visible()
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+    run_to_end(page)
+    events = page.get_by_test_id("events")
+    expect(events).to_contain_text("BL free")
+    expect(events).to_contain_text("BL contact")
+    assert points(page, "moments") > 50
+    shot("02-run")
