@@ -466,15 +466,22 @@ def capacities(
     capacities C e mu_T * static_factor * peak * mu(0) to w[W_MS:] (inf: one-way)."""
     okin, oms = si[W_KIN], si[W_MS]
     ocap, ofrs, oowc, osf = mi[F_CAP], mi[I_FRS], mi[I_OWC], mi[F_SF]
+    triggered, heated = mi[H_NTR] > 0, mi[H_NT] > 0
     for i in range(mi[H_NF]):
         if mi[oowc + i] == 1:
             w[okin + i] = 0.0
             w[oms + i] = math.inf
         else:
-            t0 = mf[mi[F_TRT] + i]  # a triggered profile runs from its trigger time
-            e = signal(mi[ofrs + i], t - t0 if t > t0 else 0.0, mf, mi)
-            w[okin + i] = mf[ocap + i] * (e if e > 0.0 else 0.0) * _mu_t(i, y, mf, mi)
-            w[oms + i] = w[okin + i] * mf[osf + i]
+            tt = t
+            if triggered:  # a triggered profile runs from its trigger time
+                t0 = mf[mi[F_TRT] + i]
+                tt = t - t0 if t > t0 else 0.0
+            e = signal(mi[ofrs + i], tt, mf, mi)
+            kin = mf[ocap + i] * (e if e > 0.0 else 0.0)
+            if heated:
+                kin *= _mu_t(i, y, mf, mi)
+            w[okin + i] = kin
+            w[oms + i] = kin * mf[osf + i]
 
 
 @njit(cache=True, inline="always")
@@ -504,13 +511,16 @@ def add_slipping(
     for i in range(mi[H_NF]):
         if si[olam + i] == 1:
             m = w[okin + i]
-            if m != 0.0:
+            nmu = mi[omul + i]
+            if m != 0.0 and (nmu > 0 or w[oms + i] <= 0.0):
                 v = slip(i, y, mf, mi)
-                m *= _table(abs(v), mf, mi[omuo + i], mi[omul + i])
+                m *= _table(abs(v), mf, mi[omuo + i], nmu)
                 if w[oms + i] > 0.0:
                     m *= sf[os_ + i]
                 else:  # no static moment: continuous through zero slip, never sticks
                     m = m if v > 0.0 else (-m if v < 0.0 else 0.0)
+            else:  # constant mu (1): today's law, M_F = C e s
+                m *= sf[os_ + i]
             w[oMf + i] = m
             if m != 0.0:
                 for p in range(mi[ofrp + i], mi[ofrp + i + 1]):
