@@ -22,6 +22,9 @@ def test_msl_friction_law_heat_trigger_and_bearing_friction(
     expect(page.get_by_test_id("f-fn_max")).to_have_value("4000")
     expect(page.get_by_test_id("f-mu_pos")).to_have_value("0 0.35\n30 0.3\n150 0.25")
     expect(page.get_by_test_id("properties")).to_contain_text("J/K")
+    expect(page.get_by_test_id("f-trigger-series")).to_have_value("omega.J1")
+    expect(page.get_by_test_id("f-trigger-sense")).to_have_value("above")
+    expect(page.get_by_test_id("f-trigger-value")).to_have_value("220")
     select(page, "BF")
     expect(page.get_by_test_id("f-tau_pos")).to_have_value("0 2\n200 4")
 

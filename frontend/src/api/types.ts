@@ -13,6 +13,7 @@ export type Load = NonNullable<Scheme["loads"]>[number];
 export type Simulation = Scheme["simulation"];
 export type Signal = NonNullable<Extract<Device, { kind: "clutch" }>["engagement"]>;
 export type DeviceKind = Device["kind"];
+export type Trigger = components["schemas"]["Trigger"];
 export type LoadKind = Load["kind"];
 
 export type ExampleInfo = Ok<paths["/api/examples"]["get"]>[number];

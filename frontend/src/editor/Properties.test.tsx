@@ -42,6 +42,26 @@ describe("Properties", () => {
     expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).not.toHaveProperty("mu_pos");
   });
 
+  it("a shift trigger is structured data: series, sense, value", () => {
+    const onChange = vi.fn();
+    render(<Properties scheme={scheme} selected={["F1"]} diagnostics={[]} onChange={onChange} onSelect={() => {}} />);
+    fireEvent.change(screen.getByTestId("f-trigger-on"), { target: { value: "on" } });
+    expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).toMatchObject({ trigger: { series: "omega.J1", above: 0 } });
+  });
+
+  it("edits an existing trigger and removes it", () => {
+    const onChange = vi.fn();
+    const trig: Scheme = { ...scheme, devices: [{ ...scheme.devices![0]!, trigger: { series: "omega.J1", above: 5 } } as NonNullable<Scheme["devices"]>[number]] };
+    render(<Properties scheme={trig} selected={["F1"]} diagnostics={[]} onChange={onChange} onSelect={() => {}} />);
+    expect(Array.from((screen.getByTestId("f-trigger-series") as HTMLSelectElement).options).map((o) => o.value)).toEqual(["omega.J1", "omega.J2", "slip.F1"]);
+    fireEvent.change(screen.getByTestId("f-trigger-sense"), { target: { value: "below" } });
+    expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).toMatchObject({ trigger: { series: "omega.J1", below: 5 } });
+    fireEvent.change(screen.getByTestId("f-trigger-ratio"), { target: { value: "omega.J2" } });
+    expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).toMatchObject({ trigger: { series: "omega.J1", above: 5, ratio_to: "omega.J2" } });
+    fireEvent.change(screen.getByTestId("f-trigger-on"), { target: { value: "off" } });
+    expect((onChange.mock.calls.at(-1)![0] as Scheme).devices![0]).not.toHaveProperty("trigger");
+  });
+
   it("shows server diagnostics beside the field they name", () => {
     render(<Properties scheme={scheme} selected={["F1"]} onChange={() => {}} onSelect={() => {}}
       diagnostics={[{ path: "devices[0].links[1]", device: "F1", message: "clutch F1 links to unknown mass ''", severity: "error" }]} />);

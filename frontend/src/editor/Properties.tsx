@@ -1,8 +1,8 @@
 // Properties of the selected item (or of the scheme when nothing is selected).
 import { useState, type ReactElement } from "react";
-import type { Device, Diagnostic, Load, Mass, Scheme, Signal } from "../api/types";
-import { DEVICE_KINDS, ID_RE, LOAD_KINDS, MASS_FIELDS, SIMULATION_FIELDS, allIds, type FieldSpec } from "../scheme/catalog";
-import { NumberField, NumbersField, TableField, TextField } from "./fields";
+import type { Device, Diagnostic, Load, Mass, Scheme, Signal, Trigger } from "../api/types";
+import { DEVICE_KINDS, ID_RE, LOAD_KINDS, MASS_FIELDS, SIMULATION_FIELDS, allIds, triggerSeries, type FieldSpec } from "../scheme/catalog";
+import { NumberField, NumbersField, TableField, TextField, TriggerField } from "./fields";
 import { findItem, replaceItem } from "./graph";
 import { DraftScope } from "./drafts";
 import { SignalEditor } from "./SignalEditor";
@@ -89,7 +89,9 @@ function ItemProperties({ scheme, item, kind, diagnostics, onChange, onSelect }:
           </select>
         </label>
       )}
-      {spec.fields.map((f) => <Field key={f.key} f={f} item={item} set={set} tEnd={tEnd} error={diag.get(f.key)?.join("; ")} />)}
+      {spec.fields.map((f) => f.type === "trigger"
+        ? <TriggerField key={f.key} spec={f} value={(item as { trigger?: Trigger | null }).trigger} series={triggerSeries(scheme)} onChange={(v) => set(f.key, v)} serverError={diag.get(f.key)?.join("; ")} />
+        : <Field key={f.key} f={f} item={item} set={set} tEnd={tEnd} error={diag.get(f.key)?.join("; ")} />)}
     </div>
   );
 }

@@ -1,5 +1,6 @@
 // Inputs that keep what the user types, commit only valid values and say inline what is wrong.
 import { useEffect, useRef, useState, type ReactElement } from "react";
+import type { Trigger } from "../api/types";
 import { checkNumber, type FieldSpec } from "../scheme/catalog";
 import { describeBounds } from "../scheme/schemaFields";
 import { formatTable, parseNumber, parseNumbers, parseTable } from "../signals/signal";
@@ -127,6 +128,70 @@ export function TableField({ spec, value, onChange, serverError }: TableFieldPro
       </span>
       {error && <span className="field-error" role="alert">{error}</span>}
     </label>
+  );
+}
+
+interface TriggerFieldProps { spec: FieldSpec; value: Trigger | null | undefined; series: string[]; onChange: (v: Trigger | undefined) => void; serverError?: string | undefined }
+
+/** A shift trigger as structured data: series, above/below, value, optional ratio_to. */
+export function TriggerField({ spec, value, series, onChange, serverError }: TriggerFieldProps): ReactElement {
+  const sense = value?.below != null ? "below" : "above";
+  const num = value ? (value.below ?? value.above ?? 0) : 0;
+  const [text, setText] = useState(String(num));
+  const [err, setErr] = useState<string | null>(null);
+  const emit = (next: { series?: string; sense?: string; value?: number; ratio_to?: string | null }) => {
+    const s = next.series ?? value?.series ?? series[0] ?? "";
+    const k = next.sense ?? sense;
+    const v = next.value ?? num;
+    const r = next.ratio_to === undefined ? value?.ratio_to ?? null : next.ratio_to;
+    const t: Trigger = k === "below" ? { series: s, below: v } : { series: s, above: v };
+    if (r) t.ratio_to = r;
+    onChange(t);
+  };
+  const error = err ?? serverError ?? null;
+  return (
+    <fieldset className={`field trigger${error ? " invalid" : ""}`} title={spec.help} data-testid="f-trigger">
+      <label className="field"><span className="field-label">{spec.label}</span>
+        <select data-testid="f-trigger-on" value={value ? "on" : "off"} onChange={(e) => (e.target.value === "on" ? emit({}) : onChange(undefined))}>
+          <option value="off">t = 0 (no trigger)</option>
+          <option value="on">a condition</option>
+        </select>
+      </label>
+      {value && (
+        <>
+          <label className="field"><span className="field-label">Series</span>
+            <select data-testid="f-trigger-series" value={value.series} onChange={(e) => emit({ series: e.target.value })}>
+              {!series.includes(value.series) && <option value={value.series}>{value.series}</option>}
+              {series.map((n) => <option key={n} value={n}>{n}</option>)}
+            </select>
+          </label>
+          <label className="field"><span className="field-label">÷ series</span>
+            <select data-testid="f-trigger-ratio" value={value.ratio_to ?? ""} onChange={(e) => emit({ ratio_to: e.target.value || null })}>
+              <option value="">— (the value itself)</option>
+              {series.map((n) => <option key={n} value={n}>{n}</option>)}
+            </select>
+          </label>
+          <label className="field"><span className="field-label">Fires</span>
+            <select data-testid="f-trigger-sense" value={sense} onChange={(e) => emit({ sense: e.target.value })}>
+              <option value="above">above</option>
+              <option value="below">below</option>
+            </select>
+          </label>
+          <label className="field"><span className="field-label">Value</span>
+            <span className="field-input">
+              <input data-testid="f-trigger-value" inputMode="decimal" value={text} aria-invalid={!!error} onChange={(e) => {
+                setText(e.target.value);
+                const p = parseNumber(e.target.value);
+                if (!p.ok) { setErr(p.error); return; }
+                setErr(null);
+                emit({ value: p.value });
+              }} />
+            </span>
+          </label>
+        </>
+      )}
+      {error && <span className="field-error" role="alert">{error}</span>}
+    </fieldset>
   );
 }
 

@@ -6,7 +6,7 @@ import type { Device, DeviceKind, Load, LoadKind, Mass, Scheme } from "../api/ty
 import { modelFacts, modelOfKind, type SchemaNode } from "./schemaFields";
 
 /** "table": rows [x, value] (a friction coefficient over slip speed, over temperature) */
-export type FieldType = "number" | "signal" | "numbers" | "table";
+export type FieldType = "number" | "signal" | "numbers" | "table" | "trigger";
 
 /** A parameter field as the editor shows it. `label` and `type` are the editor's; unit, help,
  * bounds, default and required come from the scheme's JSON Schema (schemaFields.ts). */
@@ -79,6 +79,8 @@ const FRICTION_UI: UiField[] = [
   { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
   { key: "temperature0", label: "Initial temperature", type: "number" },
   { key: "mu_temperature", label: "μ factor over T", type: "table" },
+  // a shift schedule: the engagement profile starts when a condition holds
+  { key: "trigger", label: "Start on", type: "trigger" },
 ];
 
 export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
@@ -170,6 +172,18 @@ export const SIMULATION_FIELDS: FieldSpec[] = fieldsFrom(model("Simulation"), [
   { key: "atol", label: "atol", type: "number" },
   { key: "max_step", label: "Max step", type: "number" },
 ]);
+
+/** The series a shift trigger may watch in this scheme (SCHEME-FORMAT: trigger.series). */
+export function triggerSeries(scheme: Scheme): string[] {
+  const out = (scheme.masses ?? []).map((m) => `omega.${m.id}`);
+  for (const d of scheme.devices ?? []) {
+    const g = DEVICE_KINDS[d.kind]?.group;
+    if (g === "friction") out.push(`slip.${d.id}`);
+    if (g === "elastic") out.push(`torque.${d.id}`);
+    if ((d.kind === "clutch" || d.kind === "brake") && d.heat_capacity != null) out.push(`temperature.${d.id}`);
+  }
+  return out;
+}
 
 export const ID_RE = /^[A-Za-z_][A-Za-z0-9_]*$/;
 
