@@ -26,6 +26,7 @@ from vsdyn.layout import (
     H_NCOLS,
     H_NF,
     H_NG,
+    H_NRL,
     H_NT,
     H_NTC,
     H_NTR,
@@ -91,6 +92,8 @@ def moments(
     p_ext = loads.add_moments(t, y, mf, mi, w, oF)
     p_diss = elastic.add_moments(y, mf, mi, w, oF, si[W_REL])
     p_conv = converter.add_moments(y, mf, mi, w, oF)
+    if mi[H_NRL]:
+        p_ext += friction.add_roads(y, mf, mi, w, oF)
     if mi[H_NF]:
         friction.capacities(t, y, mf, mi, w, si)
         friction.add_slipping(y, mf, mi, sf, si, w, oF)

@@ -111,7 +111,7 @@ def gear_table(scheme: Any, input: str, output: str) -> GearTable:
         k
         for k, g in enumerate(srm.groups)
         if g == "friction"
-        and srm.kinds[k] not in ("one_way_clutch", "bearing_friction")
+        and srm.kinds[k] not in ("one_way_clutch", "bearing_friction", "road_load")
         and inbox >= set(int(i) for i in np.flatnonzero(srm.A[:, k]))
     ]
     A = srm.A[box]

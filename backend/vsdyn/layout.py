@@ -79,8 +79,12 @@ IntArray = NDArray[np.int64]
     F_TRV,
     F_TRS,
     F_TRT,  # friction devices: start of the profile (0; inf armed; the trigger time)
+    H_NRL,  # road loads (friction devices with grade and air drag moments)
+    I_RLM,  # road loads: their mass; grade moment, air drag coefficient
+    F_RLG,
+    F_RLK,
     MODEL_HEADER,
-) = range(62)
+) = range(66)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

@@ -364,3 +364,56 @@ def test_trigger_rules_name_the_field(trigger: dict[str, Any], path: str, words:
     errors = [d for d in vsdyn.validate(_engagement(capacity=10.0, trigger=trigger))]
     assert [(d.path, d.device) for d in errors] == [(f"devices[0].{path}", "F1")], errors
     assert words in errors[0].message
+
+
+def _road(w0: float, **road: Any) -> dict[str, Any]:
+    # a 1000 kg vehicle on wheels of r = 0.3 m, reduced to one mass J = m r^2 = 90 kg·m²
+    return scheme(
+        [{"id": "V", "inertia": 90.0, "omega0": w0}],
+        [
+            {
+                "id": "RL",
+                "kind": "road_load",
+                "links": ["V"],
+                "vehicle_mass": 1000.0,
+                "wheel_radius": 0.3,
+                **road,
+            }
+        ],
+        t_end=10.0,
+        output_interval=0.01,
+    )
+
+
+def test_air_drag_coast_down() -> None:
+    # J w' = -k w^2, k = rho/2 cd_a r^3 = 0.6 * 0.6 * 0.027: w = w0 / (1 + k w0 t / J)
+    r = vsdyn.simulate(_road(100.0, cd_a=0.6))
+    k = 0.5 * 1.2 * 0.6 * 0.3**3
+    np.testing.assert_allclose(r["omega.V"], 100.0 / (1 + k * 100.0 * r.time / 90.0), rtol=1e-9)
+    e = r.summary["energy"]
+    assert e["work_external"] == pytest.approx(e["kinetic_change"], rel=1e-9)
+    assert r.events == []
+
+
+@pytest.mark.parametrize(("f", "holds"), [(0.06, True), (0.01, False)])
+def test_rolling_resistance_holds_a_vehicle_on_a_grade_or_it_rolls_back(
+    f: float, holds: bool
+) -> None:
+    # grade 0.05 rad: m g r sin = 147.03 N·m downhill. Rolling resistance f m g r holds a
+    # standing vehicle like a brake: f = 0.06 gives 176.5 (held, carrying the grade moment);
+    # f = 0.01 gives 29.4, and it rolls back with J w' = -147.03 + 29.42
+    g = 9.80665
+    down = 1000 * g * 0.3 * math.sin(0.05)
+    roll = f * 1000 * g * 0.3
+    r = vsdyn.simulate(_road(0.0, grade=0.05, rolling_resistance=f))
+    assert r.events == []
+    if holds:
+        np.testing.assert_allclose(r["omega.V"], 0.0, atol=1e-12)
+        np.testing.assert_allclose(r["torque.RL"], -down, rtol=1e-12)
+        assert r["lambda.RL"][-1] == 0.0
+    else:
+        np.testing.assert_allclose(r["omega.V"], (-down + roll) / 90.0 * r.time, rtol=1e-9)
+        np.testing.assert_allclose(r["torque.RL"][1:], -roll, rtol=1e-12)
+        e = r.summary["energy"]
+        assert e["friction_loss"] == pytest.approx(roll * 0.5 * (down - roll) / 90 * 100, rel=1e-9)
+        assert abs(e["relative_residual"]) < 1e-12

@@ -20,7 +20,7 @@ from pydantic import Field
 
 from vsdyn.devices.converter import TorqueConverter
 from vsdyn.devices.elastic import Damper, ElastoBacklash, SpringDamper
-from vsdyn.devices.friction import BearingFriction, Brake, Clutch, OneWayClutch
+from vsdyn.devices.friction import BearingFriction, Brake, Clutch, OneWayClutch, RoadLoad
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
@@ -32,6 +32,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     Brake,
     OneWayClutch,
     BearingFriction,
+    RoadLoad,
     SpringDamper,
     ElastoBacklash,
     Damper,
@@ -60,6 +61,7 @@ Device = Annotated[
     | Brake
     | OneWayClutch
     | BearingFriction
+    | RoadLoad
     | SpringDamper
     | ElastoBacklash
     | Damper
@@ -86,6 +88,7 @@ __all__ = [
     "Gear",
     "Load",
     "OneWayClutch",
+    "RoadLoad",
     "Shaft",
     "SpeedCurveLoad",
     "SpringDamper",

@@ -37,6 +37,8 @@ from vsdyn.layout import (
     F_FRC,
     F_HC,
     F_HG,
+    F_RLG,
+    F_RLK,
     F_SF,
     F_TA,
     F_TRC,
@@ -46,6 +48,7 @@ from vsdyn.layout import (
     H_NBL,
     H_NF,
     H_NG,
+    H_NRL,
     H_NT,
     H_NTR,
     I_FRI,
@@ -56,6 +59,7 @@ from vsdyn.layout import (
     I_MUL,
     I_MUO,
     I_OWC,
+    I_RLM,
     I_THF,
     I_THS,
     I_TRF,
@@ -312,6 +316,54 @@ class BearingFriction(DeviceBase):
         yield from _table_rules("tau_pos", self.tau_pos, "speed")
 
 
+GRAVITY = 9.80665  # m/s², standard gravity
+
+
+class RoadLoad(DeviceBase):
+    """The road loads of a vehicle reduced to the rotation of its wheel mass (to the
+    ground): rolling resistance f m g r, which holds a standing vehicle like a brake,
+    the grade m g r sin(grade) and the air drag rho/2 cd_a r^3 w|w|. The vehicle's own
+    inertia m r^2 belongs to the mass."""
+
+    kind: Literal["road_load"]
+    vehicle_mass: Num = param("Vehicle mass m", "kg", gt=0.0)
+    wheel_radius: Num = param("Rolling radius r of the driven wheels", "m", gt=0.0)
+    rolling_resistance: Num = param("Rolling resistance coefficient f", ge=0.0, default=0.0)
+    grade: Num = param("Road grade angle (positive uphill for w > 0)", "rad", default=0.0)
+    cd_a: Num = param("Drag area c_d A", "m²", ge=0.0, default=0.0)
+    air_density: Num = param("Air density rho", "kg/m³", gt=0.0, default=1.2)
+    GROUP: ClassVar[str] = "friction"
+    LINKS: ClassVar[tuple[str, ...]] = ("a",)
+
+    def coefficients(self) -> list[float]:
+        return [1.0]
+
+    def base_moment(self) -> float:
+        return self.rolling_resistance * self.vehicle_mass * GRAVITY * self.wheel_radius
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return None
+
+    def static_multiplier(self) -> float:
+        return 1.0
+
+    def thermal(self) -> bool:
+        return False
+
+    def grade_moment(self) -> float:
+        return -self.vehicle_mass * GRAVITY * self.wheel_radius * math.sin(self.grade)
+
+    def drag(self) -> float:
+        """k of the air drag moment -k w|w|."""
+        return 0.5 * self.air_density * self.cd_a * self.wheel_radius**3
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        return iter(())
+
+
 class OneWayClutch(DeviceBase):
     """Free while omega_a > omega_b; locks when omega_a reaches omega_b, carries M <= 0."""
 
@@ -341,7 +393,7 @@ class OneWayClutch(DeviceBase):
         return iter(())
 
 
-FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | OneWayClutch
+FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | RoadLoad | OneWayClutch
 
 
 def trigger_terms(
@@ -398,6 +450,29 @@ def pack_triggers(
     b.head[H_NTR] = len(trig)
     b.head[H_NG] += len(trig)
     return trig
+
+
+def pack_roads(b: Buffers, fd: list[FrictionDevice], index: dict[str, int]) -> None:
+    """The grade and air drag moments of the road loads into the model buffers."""
+    roads: list[Any] = [d for d in fd if isinstance(d, RoadLoad)]
+    b.ints(I_RLM, [index[d.links[0]] for d in roads])
+    b.floats(F_RLG, [d.grade_moment() for d in roads])
+    b.floats(F_RLK, [d.drag() for d in roads])
+    b.head[H_NRL] = len(roads)
+
+
+@njit(cache=True, inline="always")
+def add_roads(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: int) -> float:
+    """Grade and air drag of the road loads into M_(j) at w[oF:]; returns their power."""
+    p = 0.0
+    orlm, orlg, orlk = mi[I_RLM], mi[F_RLG], mi[F_RLK]
+    for q in range(mi[H_NRL]):
+        j = mi[orlm + q]
+        v = y[j]
+        m = mf[orlg + q] - mf[orlk + q] * v * abs(v)
+        w[oF + j] += m
+        p += m * v
+    return p
 
 
 def pack(b: Buffers, fd: list[FrictionDevice], n_err: int) -> list[int]:

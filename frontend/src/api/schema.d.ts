@@ -833,6 +833,70 @@ export interface components {
             y?: number | null;
         };
         /**
+         * RoadLoad
+         * @description The road loads of a vehicle reduced to the rotation of its wheel mass (to the
+         *     ground): rolling resistance f m g r, which holds a standing vehicle like a brake,
+         *     the grade m g r sin(grade) and the air drag rho/2 cd_a r^3 w|w|. The vehicle's own
+         *     inertia m r^2 belongs to the mass.
+         */
+        RoadLoad: {
+            /**
+             * Air Density
+             * @description Air density rho
+             * @default 1.2
+             */
+            air_density?: number;
+            /**
+             * Cd A
+             * @description Drag area c_d A
+             * @default 0
+             */
+            cd_a?: number;
+            /**
+             * Grade
+             * @description Road grade angle (positive uphill for w > 0)
+             * @default 0
+             */
+            grade?: number;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "road_load";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Rolling Resistance
+             * @description Rolling resistance coefficient f
+             * @default 0
+             */
+            rolling_resistance?: number;
+            /**
+             * Vehicle Mass
+             * @description Vehicle mass m
+             */
+            vehicle_mass: number;
+            /**
+             * Wheel Radius
+             * @description Rolling radius r of the driven wheels
+             */
+            wheel_radius: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
+        /**
          * RunInfo
          * @example {
          *       "created": "2026-01-01T12:00:00Z",
@@ -879,7 +943,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
             /**
              * Format
              * @default vsdyn.scheme/1

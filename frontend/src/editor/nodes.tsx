@@ -54,7 +54,7 @@ export function MassNodeView({ data, selected, positionAbsoluteX }: NodeProps<Ma
 
 /** Where each link handle of a device sits, and its label. */
 function handleLayout(n: number, kind: string): { pos: Position; style: CSSProperties }[] {
-  if (n === 1) return [{ pos: Position.Left, style: { top: kind === "brake" || kind === "bearing_friction" ? 28 : 22 } }];
+  if (n === 1) return [{ pos: Position.Left, style: { top: kind === "brake" || kind === "bearing_friction" ? 28 : kind === "road_load" ? 18 : 22 } }];
   if (n === 3) return [
     { pos: Position.Left, style: { top: 30 } },
     { pos: Position.Right, style: { top: 30 } },
@@ -67,6 +67,7 @@ function deviceParams(d: DeviceData["item"]): string {
   switch (d.kind) {
     case "gear": case "differential": return `u = ${fmt(d.ratio)}`;
     case "clutch": case "brake": return d.capacity != null ? `${fmt(d.capacity)} N·m` : `fn ${fmt(d.fn_max)} N`;
+    case "road_load": return `${fmt(d.vehicle_mass)} kg`;
     case "bearing_friction": return `τ(0) ${fmt(d.tau_pos[0]?.[1])} N·m`;
     case "spring_damper": return `c ${fmt(d.stiffness)}`;
     case "elasto_backlash": return `c ${fmt(d.c)}, b ${fmt(d.b)}`;

@@ -85,6 +85,15 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <line x1={36} y1={38} x2={60} y2={38} {...S} strokeWidth={1.5} />
     </g>
   ),
+  road_load: () => (
+    <g>
+      <line x1={2} y1={18} x2={22} y2={18} {...S} />
+      <circle cx={36} cy={18} r={14} {...S} />
+      <circle cx={36} cy={18} r={3} {...S} />
+      <path d="M14 40 L62 32" {...S} />
+      <path d="M18 39 L14 44 M28 37 L24 42 M38 36 L34 41 M48 34 L44 39 M58 33 L54 38" {...S} strokeWidth={1} />
+    </g>
+  ),
   elasto_backlash: () => (
     <g>
       <line x1={2} y1={24} x2={10} y2={24} {...S} />

@@ -116,6 +116,18 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
     ]),
     help: "Spring and dashpot",
   },
+  road_load: {
+    title: "Road loads", links: ["a"], group: "friction",
+    fields: kindFields("road_load", [
+      { key: "vehicle_mass", label: "Vehicle mass m", type: "number" },
+      { key: "wheel_radius", label: "Wheel radius r", type: "number" },
+      { key: "rolling_resistance", label: "Rolling resistance f", type: "number" },
+      { key: "grade", label: "Grade angle", type: "number" },
+      { key: "cd_a", label: "Drag area c_d·A", type: "number" },
+      { key: "air_density", label: "Air density ρ", type: "number" },
+    ]),
+    help: "Rolling resistance (holds at rest), grade and air drag of a vehicle, at its wheel mass (J = m r²)",
+  },
   elasto_backlash: {
     title: "Elastic shaft with backlash", links: ["a", "b"], group: "elastic",
     fields: kindFields("elasto_backlash", [
@@ -216,7 +228,7 @@ export function allIds(scheme: Scheme): Set<string> {
 }
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
-  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", elasto_backlash: "BL",
+  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", elasto_backlash: "BL",
   spring_damper: "E", damper: "K", torque_converter: "TC",
 };
 
@@ -238,6 +250,7 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "one_way_clutch": return { ...base, kind };
     case "bearing_friction": return { ...base, kind, tau_pos: [[0, 1]], peak: 1 };
     case "spring_damper": return { ...base, kind, stiffness: 1000, damping: 1 };
+    case "road_load": return { ...base, kind, vehicle_mass: 1000, wheel_radius: 0.3, rolling_resistance: 0.015, cd_a: 0.6 };
     case "elasto_backlash": return { ...base, kind, c: 1000, d: 1, b: 0.1 };
     case "damper": return { ...base, kind, damping: 0.1 };
     case "torque_converter":
