@@ -66,9 +66,11 @@ def _summary_lines(result: Result) -> list[str]:
     )
     for dev, f in s["friction"].items():
         unit = "J/m²" if f["per_area"] else "J"
+        peak = f.get("peak_temperature")
+        heat = f", peak temperature {peak:.6g} K" if peak is not None else ""
         lines.append(
             f"  {dev}: friction work {f['work']:.6g} J, specific {f['peak_specific_work']:.6g} "
-            f"{unit}"
+            f"{unit}{heat}"
         )
     return lines
 

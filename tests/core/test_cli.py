@@ -145,3 +145,28 @@ def test_validation_rules_through_the_cli(
     assert p.returncode == 2 and words in p.stdout
     p = run("simulate", _write(tmp_path, s))
     assert p.returncode == 2 and words in p.stderr and "Traceback" not in p.stderr
+
+
+def test_simulate_reports_triggers_and_clutch_temperatures(tmp_path: Path) -> None:
+    out = tmp_path / "heat.json"
+    p = run("simulate", "clutch_heat", "-o", str(out))
+    assert p.returncode == 0, p.stderr
+    assert "F1 trigger" in p.stdout and "F1 lock" in p.stdout
+    data = json.loads(out.read_text())
+    peak = data["summary"]["friction"]["F1"]["peak_temperature"]
+    assert peak == max(data["series"]["temperature.F1"])
+    assert f"peak temperature {peak:.6g} K" in p.stdout
+    assert data["summary"]["friction"]["BF"]["peak_temperature"] is None
+
+
+def test_a_trigger_on_an_unknown_series_is_exit_code_2(tmp_path: Path) -> None:
+    data = json.loads(
+        (Path(__file__).parents[2] / "backend/vsdyn/examples/clutch_heat.json").read_text()
+    )
+    data["devices"][0]["trigger"] = {"series": "omega.NOPE", "above": 1.0}
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    p = run("simulate", str(path))
+    assert p.returncode == 2
+    assert "devices[0].trigger.series" in p.stderr and "omega.NOPE" in p.stderr
+    assert "Traceback" not in p.stderr
