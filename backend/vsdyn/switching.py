@@ -223,7 +223,8 @@ class Switching:
         y, st = self.resolve(0.0, y, m.structure(lam, s), set())
         self.set_contacts(y)
         self.events.clear()  # the starting state is not an event, a trigger that holds is
-        if m.triggers:
+        if m.triggers:  # armed (run state in the model buffer), then fired if they hold
+            m.mf[int(m.mi[F_TRT]) + np.asarray(m.triggers, dtype=np.int64)] = np.inf
             g, _ = self.guards(0.0, y, st)
             o = m.n_fric + len(m.backlash)
             self.fire(0.0, [k for k in range(len(m.triggers)) if g[o + k] <= 0.0])
