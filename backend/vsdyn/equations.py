@@ -4,7 +4,8 @@ motion (19), elastic moments (18), the guards of (21)–(22) and the output row.
 This is the only implementation of the physics. Each device family adds its own law
 (:mod:`vsdyn.devices`); the functions here sum them and solve (17) with the band
 Cholesky factor of the structure. State vector y = [ω (masses) | M_Y (elastic devices) |
-W_F (friction work per friction device) | W_ext, W_diss, W_conv].
+T (temperatures of thermal friction devices) | W_F (friction work per friction device) |
+W_ext, W_diss, W_conv].
 """
 
 from __future__ import annotations
@@ -21,9 +22,14 @@ from vsdyn.layout import (
     F_STIFF,
     H_E,
     H_N,
+    H_NBL,
     H_NCOLS,
     H_NF,
+    H_NG,
+    H_NRL,
+    H_NT,
     H_NTC,
+    H_NTR,
     I_TCL,
     I_TCO,
     I_TCP,
@@ -86,9 +92,11 @@ def moments(
     p_ext = loads.add_moments(t, y, mf, mi, w, oF)
     p_diss = elastic.add_moments(y, mf, mi, w, oF, si[W_REL])
     p_conv = converter.add_moments(y, mf, mi, w, oF)
+    if mi[H_NRL]:
+        p_ext += friction.add_roads(y, mf, mi, w, oF)
     if mi[H_NF]:
-        friction.capacities(t, mf, mi, w, si)
-        friction.add_slipping(mf, mi, sf, si, w, oF)
+        friction.capacities(t, y, mf, mi, w, si)
+        friction.add_slipping(y, mf, mi, sf, si, w, oF)
     k = si[S_K]
     oJ, ob = mi[F_J], si[W_B]
     ogp, ogi, ogc = si[S_GP], si[S_GI], si[S_GC]
@@ -129,8 +137,11 @@ def rhs(
     ostiff = mi[F_STIFF]
     for q in range(e):
         dy[n + q] = mf[ostiff + q] * w[orel + q]  # (18)
+    nt = mi[H_NT]
     for i in range(nf):
-        dy[n + e + i] = w[oMf + i] * friction.slip(i, y, mf, mi)
+        dy[n + e + nt + i] = w[oMf + i] * friction.slip(i, y, mf, mi)
+    if nt:
+        friction.add_heat(y, mf, mi, w, oMf, dy)
     dy[-3] = p_ext
     dy[-2] = p_diss
     dy[-1] = p_conv
@@ -148,12 +159,16 @@ def guards(
     g: FloatArray,
 ) -> bool:
     """The guards of (21)–(22) at (t, y) to g; returns whether the state must be resolved."""
+    if mi[H_NBL]:
+        elastic.guard_values(y, mf, mi, g)
+    if mi[H_NTR]:
+        friction.trigger_guards(y, mf, mi, g)
     if mi[H_NF] == 0:
         return False
     if friction.any_locked(mi, si):
         moments(t, y, mf, mi, sf, si, w)
     else:
-        friction.capacities(t, mf, mi, w, si)
+        friction.capacities(t, y, mf, mi, w, si)
     return friction.guard_values(y, mf, mi, sf, si, w, g)
 
 
@@ -169,8 +184,8 @@ def device_moments(
     out: FloatArray,
 ) -> None:
     """The moment on the first link of every SRM column to out: friction (20) or locked
-    (17, split if statically indeterminate), rigid (17), elastic M_Y."""
-    n, e, nf, ncols = mi[H_N], mi[H_E], mi[H_NF], mi[H_NCOLS]
+    (17, split if statically indeterminate), rigid (17), elastic (M_Y; a backlash's moment)."""
+    e, nf, ncols = mi[H_E], mi[H_NF], mi[H_NCOLS]
     moments(t, y, mf, mi, sf, si, w)
     friction.split(mf, mi, sf, si, w)
     for c in range(ncols):
@@ -182,7 +197,7 @@ def device_moments(
     for i in range(nf):
         out[i] = w[oML + i]
     for q in range(e):
-        out[ncols - e + q] = y[n + q]
+        out[ncols - e + q] = elastic.moment(q, y, mf, mi)
 
 
 @njit(cache=True)
@@ -215,13 +230,16 @@ def row(
         lam = si[olam + i]
         out[r, base + i] = float(lam)
         pw = out[r, n + i] * friction.slip(i, y, mf, mi) if lam == 1 else 0.0
-        wk = y[n + e + i]
+        wk = y[n + e + mi[H_NT] + i]
         area = mf[oarea + i]
         if math.isfinite(area):
             pw /= area
             wk /= area
         out[r, base + nf + i] = pw
         out[r, base + 2 * nf + i] = wk
+    base += 3 * nf
+    for q in range(mi[H_NT]):
+        out[r, base + q] = y[n + e + q]
 
 
 # --- entry points for Python (the switching logic and tests) -----------------------------
@@ -240,7 +258,7 @@ def eval_moments(
 def eval_guards(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
 ) -> tuple[FloatArray, bool]:
-    g = np.zeros(mi[H_NF])
+    g = np.zeros(mi[H_NG])
     resolve = guards(t, y, mf, mi, sf, si, np.empty(si[W_LEN]), g)
     return g, resolve
 
@@ -255,9 +273,11 @@ def eval_rhs(
 
 
 @njit(cache=True)
-def eval_capacities(t: float, mf: FloatArray, mi: IntArray, si: IntArray) -> FloatArray:
-    """Static capacities at t (inf for one-way clutches)."""
+def eval_capacities(
+    t: float, y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray
+) -> FloatArray:
+    """Static capacities at (t, y) (inf for one-way clutches)."""
     w = np.empty(si[W_LEN])
-    friction.capacities(t, mf, mi, w, si)
+    friction.capacities(t, y, mf, mi, w, si)
     o = si[W_MS]
     return w[o : o + mi[H_NF]].copy()

@@ -23,7 +23,7 @@ from vsdyn.layout import (
     CANCELLED,
     CROSSING,
     H_NERR,
-    H_NF,
+    H_NG,
     RESOLVE,
     UNDERFLOW,
     W_LEN,
@@ -257,7 +257,7 @@ def advance(
     counters += [steps, rejected, nfev, worst state at underflow].
     Returns (status, t, h, next_out)."""
     size = y.size
-    nf = mi[H_NF]
+    nf = mi[H_NG]  # guards: friction devices', then the other devices' (backlash)
     ne = mi[H_NERR]
     w = np.empty(si[W_LEN])
     K = np.empty((N_EXTENDED, size))
@@ -405,6 +405,8 @@ def advance(
         # output rows on the grid inside (t, t_new]
         while next_out < grid.size and grid[next_out] <= t_new * (1.0 + 1e-15) + 1e-300:
             tg = grid[next_out]
+            if at_stop and first < 0 and tg >= t1 * (1.0 - 1e-15) - 1e-300:
+                break  # a row at a breakpoint is written after its switch (right limit)
             if tg >= t1:
                 row(tg, ynew, mf, mi, sf, si, w, out, next_out)
             else:

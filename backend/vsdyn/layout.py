@@ -56,8 +56,35 @@ IntArray = NDArray[np.int64]
     I_FRI,
     I_FRS,  # friction: engagement signal, one-way clutch flag
     I_OWC,
+    H_NT,  # friction devices with a temperature state
+    I_MUO,  # friction: mu(|slip|) table offset in mf and length (0: none, mu = 1)
+    I_MUL,
+    I_MTO,  # friction: mu_T(T) table offset and length
+    I_MTL,
+    I_THS,  # friction: index of the device's temperature in the state (-1: none)
+    I_THF,  # thermal devices: their friction device
+    F_HC,  # thermal devices: heat capacity, conductance, ambient temperature
+    F_HG,
+    F_TA,
+    H_NG,  # guards: friction devices, then backlash devices
+    H_NBL,  # backlash devices (elastic devices with a gap)
+    I_BLQ,  # backlash devices: their elastic device
+    I_BLM,  # backlash devices: contact state (+1, -1, 0 free), set by the switching logic
+    F_GAP,  # elastic devices: half gap c b / 2 in moment units (-1: no backlash)
+    H_NTR,  # shift triggers (friction devices whose profile starts on a condition)
+    I_TRF,  # triggers: friction device, pointers and state indices of the watched sum,
+    I_TRP,  # its coefficients, threshold, sense (+1 fires above, -1 below)
+    I_TRI,
+    F_TRC,
+    F_TRV,
+    F_TRS,
+    F_TRT,  # friction devices: start of the profile (0; inf armed; the trigger time)
+    H_NRL,  # road loads (friction devices with grade and air drag moments)
+    I_RLM,  # road loads: their mass; grade moment, air drag coefficient
+    F_RLG,
+    F_RLK,
     MODEL_HEADER,
-) = range(39)
+) = range(66)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

@@ -11,7 +11,8 @@ import numpy as np
 import scipy.sparse
 
 from vsdyn import signals
-from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad
+from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction
+from vsdyn.devices import elastic as elastic_law
 from vsdyn.layout import (
     F_AREA,
     F_CAP,
@@ -19,6 +20,7 @@ from vsdyn.layout import (
     F_DMD,
     F_ELC,
     F_FRC,
+    F_GAP,
     F_J,
     F_SF,
     F_STIFF,
@@ -119,6 +121,12 @@ class Model:
     mf: FloatArray
     mi: IntArray
     A: Any  # the SRM for factorising: dense when small (scipy.sparse costs more there)
+    thermal_ids: list[str] = field(default_factory=list)  # friction devices with a temperature
+    temperature0: FloatArray = field(default_factory=lambda: np.zeros(0))
+    half_gap: FloatArray = field(default_factory=lambda: np.zeros(0))  # elastic; -1: no gap
+    backlash: list[int] = field(default_factory=list)  # elastic devices with a gap
+    triggers: list[int] = field(default_factory=list)  # friction devices with a trigger
+    actuation: list[FloatArray] = field(default_factory=list)  # packed engagement signals
     _fric_T: Any = None
     _columns: Any = None  # the elastic and friction columns packed (reused by a batch)
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
@@ -137,8 +145,18 @@ class Model:
         return len(self.fric)
 
     @property
+    def n_guards(self) -> int:
+        """Guards: one per friction device, then per backlash device, per trigger."""
+        return self.n_fric + len(self.backlash) + len(self.triggers)
+
+    @property
+    def n_err(self) -> int:
+        """States in the error norm: speeds, elastic moments, temperatures."""
+        return self.n + self.n_elastic + len(self.thermal_ids)
+
+    @property
     def size(self) -> int:
-        return self.n + self.n_elastic + self.n_fric + 3
+        return self.n_err + self.n_fric + 3
 
     @property
     def structures(self) -> int:
@@ -173,7 +191,7 @@ class Model:
         return st
 
 
-def _names(srm: SRM, tc_ids: list[str]) -> list[str]:
+def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
     fric = [d for d, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
     return (
         [f"omega.{m}" for m in srm.masses]
@@ -183,18 +201,22 @@ def _names(srm: SRM, tc_ids: list[str]) -> list[str]:
         + [f"lambda.{d}" for d in fric]
         + [f"power.{d}" for d in fric]
         + [f"work.{d}" for d in fric]
+        + [f"temperature.{d}" for d in th_ids]
     )
 
 
 def series_names(model: Model) -> list[str]:
     """Result series in their order (SCHEME-FORMAT "Results"); the kernel's row layout."""
-    return _names(model.srm, model.tc_ids)
+    return _names(model.srm, model.tc_ids, model.thermal_ids)
 
 
 def names_of(scheme: Scheme) -> list[str]:
     """The series of a valid scheme, from its SRM alone."""
     tcs = [d.id for d in scheme.devices if isinstance(d, TorqueConverter)]
-    return _names(build_srm(scheme), tcs)
+    srm = build_srm(scheme)
+    dev: dict[str, Any] = {d.id: d for d in scheme.devices}
+    th = [k for k, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
+    return _names(srm, tcs, [k for k in th if dev[k].thermal()])
 
 
 # --- packing --------------------------------------------------------------------------------
@@ -259,12 +281,13 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     t_end = float(scheme.simulation.t_end)
 
     load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
-    eng = [signals.pack(getattr(d, "engagement", 1.0)) for d in fd]
+    eng = [signals.pack(d.actuation()) for d in fd]
     bps: set[float] = set()
     for p in load_sigs:
         bps.update(signals.breakpoints(p, t_end))
-    for p in eng:
-        bps.update(signals.breakpoints(p, t_end, engagement=True))
+    for d, p in zip(fd, eng, strict=True):
+        if getattr(d, "trigger", None) is None:  # a triggered one's come when it fires
+            bps.update(signals.breakpoints(p, t_end, engagement=True))
     scale = min((signals.time_scale(p) for p in load_sigs + eng), default=math.inf)
 
     b = Buffers(MODEL_HEADER)
@@ -285,8 +308,8 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     b.floats(F_DAMP, [d.damping for d in ed])
     b.floats(F_DMD, [d.damping for d in dampers])
     b.floats(F_FRC, fr_coef)
-    b.floats(F_CAP, [getattr(d, "capacity", 0.0) for d in fd])
-    b.floats(F_SF, [getattr(d, "static_factor", 1.0) for d in fd])
+    b.floats(F_CAP, [d.base_moment() for d in fd])
+    b.floats(F_SF, [d.static_multiplier() for d in fd])
     b.floats(F_AREA, area)
     b.ints(I_SK, [s[0] for s in sigs])
     b.ints(I_SO, [s[1] for s in sigs])
@@ -308,6 +331,10 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     b.ints(I_FRI, fr_idx)
     b.ints(I_FRS, len(tl) + len(cl) + np.arange(len(fd)))
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
+    thermal = friction.pack(b, fd, len(J) + len(elastic))
+    friction.pack_roads(b, fd, index)
+    backlash = elastic_law.pack(b, ed, len(fric))
+    triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
     h = b.head
     h[H_N] = len(J)
     h[H_E] = len(elastic)
@@ -317,7 +344,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     h[H_NDM] = len(dampers)
     h[H_NTC] = len(tcs)
     h[H_NCOLS] = len(srm.devices)
-    h[H_NERR] = len(J) + len(elastic)
+    h[H_NERR] = len(J) + len(elastic) + len(thermal)
     mf, mi = b.arrays()
     shared: dict[str, Any] = {"_columns": columns}
     if same and reuse is not None:  # the factors of (17) depend on the SRM and inertias only
@@ -341,8 +368,38 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         mf=mf,
         mi=mi,
         A=A,
+        thermal_ids=[fd[i].id for i in thermal],
+        temperature0=np.array([fd[i].t_start() for i in thermal], dtype=float),
+        half_gap=np.array([mf[mi[F_GAP] + q] for q in range(len(ed))], dtype=float),
+        backlash=backlash,
+        triggers=triggers,
+        actuation=eng,
         **shared,
     )
+
+
+def _trigger_terms(
+    srm: SRM, fric: list[int], elastic: list[int], fd: list[Any], thermal: list[int]
+) -> Any:
+    """A trigger's series name -> (state index, coefficient) pairs (a slip from its SRM
+    column)."""
+    names = (
+        [srm.devices[c] for c in fric],
+        [srm.devices[c] for c in elastic],
+        [fd[i].id for i in thermal],
+    )
+
+    def terms(name: str) -> list[tuple[int, float]]:
+        out: list[tuple[int, float]] = []
+        for k, c in friction.trigger_terms(name, srm.masses, *names) or []:
+            if k < 0:
+                col = fric[-1 - k]
+                out += [(int(j), c * float(srm.A[j, col])) for j in np.flatnonzero(srm.A[:, col])]
+            else:
+                out.append((k, c))
+        return out
+
+    return terms
 
 
 def _pack_structure(

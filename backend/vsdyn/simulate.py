@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from vsdyn.devices.elastic import elastic_energy
 from vsdyn.equations import eval_rhs, row
 from vsdyn.integrate import advance, initial_step
 from vsdyn.layout import (
@@ -142,7 +143,7 @@ class _Run:
         self.rec = Recorder(sim, model_series(model), self.switching.events, callback)
         self.cancel = cancel
         self.counters = np.zeros(4, dtype=np.int64)
-        self.crossed = np.zeros(model.n_fric, dtype=np.int64)
+        self.crossed = np.zeros(model.n_guards, dtype=np.int64)
         self.bps = [b for b in model.breakpoints if 0.0 < b < self.t_end]
 
     def rhs(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
@@ -159,6 +160,7 @@ class _Run:
         m, sw, rec = self.m, self.switching, self.rec
         t = 0.0
         y, st = sw.initial(self.init)
+        self._merge_breakpoints(t)
         y_start = y.copy()
         f = self.rhs(t, y, st)
         if not np.all(np.isfinite(f)):
@@ -194,13 +196,25 @@ class _Run:
                 break
             if code == CROSSING:
                 crossed = [int(i) for i in np.flatnonzero(self.crossed)]
-                y, st = sw.apply(t, y, st, crossed)
+                o = m.n_fric + len(m.backlash)
+                sw.contact(t, y, [i - m.n_fric for i in crossed if m.n_fric <= i < o])
+                sw.fire(t, [i - o for i in crossed if i >= o])
+                self._merge_breakpoints(t)
+                crossed = [i for i in crossed if i < m.n_fric]
+                if crossed:
+                    y, st = sw.apply(t, y, st, crossed)
                 f = self.rhs(t, y, st)
             elif code in (AT_STOP, RESOLVE):
                 y2, st2 = sw.resolve(t, y, st, set())
                 if y2 is not y or st2.lam != st.lam or st2.s != st.s:
                     y, st = y2, st2
                     f = self.rhs(t, y, st)
+                if code == AT_STOP:  # the grid's row at a breakpoint, after the switch
+                    while (
+                        rec.next_out < len(rec.grid)
+                        and rec.grid[rec.next_out] <= t * (1.0 + 1e-15) + 1e-300
+                    ):
+                        self.write_row(float(rec.grid[rec.next_out]), y, st)
             if not rec.notify(t):
                 status, message = "stopped", f"stopped by the caller at t = {t:.6g} s"
                 break
@@ -210,6 +224,13 @@ class _Run:
                 self.write_row(self.t_end, y, st)
             rec.notify(t)
         return self.finish(y_start, t, y, status, message, wall)
+
+    def _merge_breakpoints(self, t: float) -> None:
+        """Breakpoints of profiles started by a trigger at t join the run's (all later)."""
+        new = self.switching.new_breakpoints
+        if new:
+            self.bps = sorted(set(self.bps) | {b for b in new if t < b < self.t_end})
+            new.clear()
 
     def _underflow(self, t: float, y: FloatArray, st: Structure) -> str:
         m = self.m
@@ -234,14 +255,15 @@ class _Run:
     ) -> Result:
         m = self.m
         n, e, nf = m.n, m.n_elastic, m.n_fric
+        ow = m.n_err  # friction works follow the temperatures
         time, series = self.rec.series()
 
         def pe(z: FloatArray) -> float:
-            return float(np.sum(z[n : n + e] ** 2 / (2 * m.stiffness))) if e else 0.0
+            return elastic_energy(z[n : n + e], m.stiffness, m.half_gap) if e else 0.0
 
         w_lock = self.switching.w_lock
         w_ext, w_diss, w_conv = (float(v) for v in y[-3:])
-        w_fric = float(np.sum(y[n + e : n + e + nf]))
+        w_fric = float(np.sum(y[ow : ow + nf]))
         dke = kinetic_energy(y[:n], m.J) - kinetic_energy(y0[:n], m.J)
         dpe = pe(y) - pe(y0)
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + w_lock)
@@ -273,10 +295,12 @@ class _Run:
             },
             "friction": {
                 d: {
-                    "work": float(y[n + e + i]),
+                    "work": float(y[ow + i]),
                     "peak_power": float(np.max(series[f"power.{d}"], initial=0.0)),
                     "peak_specific_work": float(series[f"work.{d}"][-1]),
                     "per_area": bool(np.isfinite(m.area[i])),
+                    "peak_temperature": _peak(series.get(f"temperature.{d}")),
+                    "final_temperature": _last(series.get(f"temperature.{d}")),
                 }
                 for i, d in enumerate(fric_ids)
             },
@@ -291,3 +315,11 @@ class _Run:
             status="stopped" if status == "stopped" else "finished",
             message=message,
         )
+
+
+def _peak(x: FloatArray | None) -> float | None:
+    return None if x is None or x.size == 0 else float(np.max(x))
+
+
+def _last(x: FloatArray | None) -> float | None:
+    return None if x is None or x.size == 0 else float(x[-1])

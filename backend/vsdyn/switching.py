@@ -12,10 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vsdyn.devices import elastic
 from vsdyn.equations import eval_capacities, eval_guards, eval_moments
-from vsdyn.layout import FloatArray
+from vsdyn.layout import F_DAMP, F_TRT, I_BLM, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
+from vsdyn.signals import breakpoints
 from vsdyn.structure import InitialState, initial_state, kinetic_energy
 
 # a slip speed below this fraction of the speeds is none: an engaged device there locks
@@ -31,9 +33,10 @@ class Switching:
     m: Model
     events: list[Event] = field(default_factory=list)
     w_lock: float = 0.0  # kinetic energy removed by projections at locking
+    new_breakpoints: list[float] = field(default_factory=list)  # of fired triggers
 
-    def capacities(self, t: float, st: Structure) -> FloatArray:
-        out: FloatArray = eval_capacities(t, self.m.mf, self.m.mi, st.si)
+    def capacities(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
+        out: FloatArray = eval_capacities(t, y, self.m.mf, self.m.mi, st.si)
         return out
 
     def guards(self, t: float, y: FloatArray, st: Structure) -> tuple[FloatArray, bool]:
@@ -61,6 +64,49 @@ class Switching:
         y[: m.n] = new
         return y, loss
 
+    def _relative(self, y: FloatArray, q: int) -> tuple[float, float, float, float]:
+        """(M_Y, relative speed, d, half gap) of elastic device q."""
+        m = self.m
+        col = int(m.elastic[q])
+        r = float(m.srm.A[:, col] @ y[: m.n])
+        d = float(m.mf[int(m.mi[F_DAMP]) + q])
+        return float(y[m.n + q]), r, d, float(m.half_gap[q])
+
+    def contact(self, t: float, y: FloatArray, crossed: list[int]) -> None:
+        """Backlash guards crossed at t: contact begins (on the side the gap is left) or
+        ends (free flight), or the moment passes to another piece of its characteristic.
+        The state lives in the model buffer that the kernel reads."""
+        m = self.m
+        o = int(m.mi[I_BLM])
+        for k in crossed:
+            q = m.backlash[k]
+            old = int(m.mi[o + k])
+            new = elastic.next_state(old, *self._relative(y, q))
+            m.mi[o + k] = new
+            if (old == elastic.FREE) != (new == elastic.FREE):
+                name = m.srm.devices[int(m.elastic[q])]
+                self.events.append(Event(t, name, "contact" if new else "free"))
+
+    def fire(self, t: float, crossed: list[int]) -> None:
+        """Shift triggers whose condition holds at t: their device's profile runs from t
+        (its breakpoints, shifted, to ``new_breakpoints`` for the run)."""
+        m = self.m
+        o = int(m.mi[F_TRT])
+        for k in crossed:
+            i = m.triggers[k]
+            m.mf[o + i] = t
+            self.events.append(Event(t, m.device_name(i), "trigger"))
+            rest = float(m.scheme.simulation.t_end) - t
+            bps = breakpoints(m.actuation[i], rest, engagement=True)
+            self.new_breakpoints += [t + b for b in bps]
+
+    def set_contacts(self, y: FloatArray) -> None:
+        """The backlash states at the start."""
+        m = self.m
+        o = int(m.mi[I_BLM])
+        for k, q in enumerate(m.backlash):
+            m.mi[o + k] = elastic.contact_state(*self._relative(y, q))
+
     def _direction(self, i: int, moment: float) -> int:
         return 1 if self.m.fric_kind[i] == "one_way_clutch" or moment >= 0 else -1
 
@@ -76,7 +122,7 @@ class Switching:
         that has no slip), then release the locked device most over its static capacity,
         one at a time, until every locked one holds (21); project the speeds."""
         m = self.m
-        ms = self.capacities(t, st)
+        ms = self.capacities(t, y, st)
         slip = m.slip(y)
         still = SLIP_TOL * (1.0 + float(np.max(np.abs(y[: m.n]), initial=0.0)))
         lam = list(st.lam)
@@ -103,7 +149,7 @@ class Switching:
             if not over:
                 break
             moments = self.moments(t, y, new)
-            caps = self.capacities(t, new)
+            caps = self.capacities(t, y, new)
             # the least margin: the largest moment relative to the capacity
             ratio = {
                 i: (np.inf if not np.isfinite(caps[i]) or caps[i] <= 0 else -g[i] / caps[i])
@@ -139,7 +185,7 @@ class Switching:
         m = self.m
         lam = list(st.lam)
         s = list(st.s)
-        ms = self.capacities(t, st)
+        ms = self.capacities(t, y, st)
         try_lock: set[int] = set()
         release = [i for i in crossed if lam[i] == 0]
         for i in crossed:
@@ -167,6 +213,7 @@ class Switching:
         y = np.zeros(m.size)
         y[: m.n] = omega
         y[m.n : m.n + m.n_elastic] = m.torque0
+        y[m.n + m.n_elastic : m.n_err] = m.temperature0
         locked = set(locked_cols)
         lam = tuple(0 if c in locked else 1 for c in m.fric)
         slip = m.slip(y)
@@ -175,6 +222,12 @@ class Switching:
             for i in range(m.n_fric)
         )
         y, st = self.resolve(0.0, y, m.structure(lam, s), set())
-        self.events.clear()  # the starting state is not an event
+        self.set_contacts(y)
+        self.events.clear()  # the starting state is not an event, a trigger that holds is
+        if m.triggers:  # armed (run state in the model buffer), then fired if they hold
+            m.mf[int(m.mi[F_TRT]) + np.asarray(m.triggers, dtype=np.int64)] = np.inf
+            g, _ = self.guards(0.0, y, st)
+            o = m.n_fric + len(m.backlash)
+            self.fire(0.0, [k for k in range(len(m.triggers)) if g[o + k] <= 0.0])
         self.w_lock = 0.0  # nor is its projection a loss of the run
         return y, st

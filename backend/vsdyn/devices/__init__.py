@@ -2,8 +2,9 @@
 bounds, help), its SRM column (``coefficients``), its links and its law in the kernel.
 
 * :mod:`.rigid` — shaft, gear, differential (constraints only)
-* :mod:`.friction` — clutch, brake, one-way clutch (laws and guards of (20)–(22))
-* :mod:`.elastic` — spring-damper (18), damper
+* :mod:`.friction` — clutch, brake, one-way clutch, bearing friction (laws, heat and
+  guards of (20)–(22))
+* :mod:`.elastic` — spring-damper (18), elastic backlash (contact events), damper
 * :mod:`.converter` — torque converter
 * :mod:`.loads` — external moments
 
@@ -18,8 +19,8 @@ from typing import Annotated, Any
 from pydantic import Field
 
 from vsdyn.devices.converter import TorqueConverter
-from vsdyn.devices.elastic import Damper, SpringDamper
-from vsdyn.devices.friction import Brake, Clutch, OneWayClutch
+from vsdyn.devices.elastic import Damper, ElastoBacklash, SpringDamper
+from vsdyn.devices.friction import BearingFriction, Brake, Clutch, OneWayClutch, RoadLoad
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
@@ -30,7 +31,10 @@ DEVICE_TYPES: tuple[Any, ...] = (
     Clutch,
     Brake,
     OneWayClutch,
+    BearingFriction,
+    RoadLoad,
     SpringDamper,
+    ElastoBacklash,
     Damper,
     TorqueConverter,
 )
@@ -56,7 +60,10 @@ Device = Annotated[
     | Clutch
     | Brake
     | OneWayClutch
+    | BearingFriction
+    | RoadLoad
     | SpringDamper
+    | ElastoBacklash
     | Damper
     | TorqueConverter,
     Field(discriminator="kind"),
@@ -71,14 +78,17 @@ __all__ = [
     "LINK_COUNT",
     "LOAD_KINDS",
     "RIGID_KINDS",
+    "BearingFriction",
     "Brake",
     "Clutch",
     "Damper",
     "Device",
     "Differential",
+    "ElastoBacklash",
     "Gear",
     "Load",
     "OneWayClutch",
+    "RoadLoad",
     "Shaft",
     "SpeedCurveLoad",
     "SpringDamper",

@@ -1,9 +1,18 @@
 """Friction devices of variable structure: clutch (two links), brake (one link, to the
-ground), one-way clutch. Each adds only its law; the lock/slip machine that uses the
-guards below lives once, in :mod:`vsdyn.switching`.
+ground), one-way clutch, bearing friction (to the ground). Each adds only its law; the
+lock/slip machine that uses the guards below lives once, in :mod:`vsdyn.switching`.
 
-* Slipping (λ = 1): M_F = capacity * max(0, engagement(t)) * s on the first link, s the
-  sign of the slip speed (20). A one-way clutch slips with no moment.
+* The friction law (20), M_F(t, |Δω|, T): a base moment C (``capacity``, or MSL's
+  ``cgeo * fn_max``) times the actuation e(t) (``engagement`` or MSL's ``f_normalized``,
+  values below 0 mean 0) times μ(|Δω|) (``mu_pos``, piecewise linear, held at the ends;
+  1 with ``capacity``, MSL's 0.5 with ``fn_max`` when not given) times μ_T(T) (a table over
+  the device's temperature, 1 without). Static (lock, breakaway):
+  C e μ(0) μ_T(T) * static_factor * peak.
+* Slipping (λ = 1): M_F * s on the first link, s the sign of the slip speed. A law with
+  no static moment (μ(0) = 0) is continuous through zero slip: it takes the slip's own
+  sign and never sticks. A one-way clutch slips with no moment.
+* Heat (optional, ``heat_capacity``): C_th dT/dt = M_F Δω - G (T - T_ambient), a state per
+  device (``temperature.<id>``).
 * Locked (λ = 0): a rigid constraint whose moment comes from (17). A locked set may be
   statically indeterminate (two brakes joined by a shaft, a one-way clutch beside a
   friction clutch): its moments are split by least squares weighted by the static
@@ -16,20 +25,46 @@ guards below lives once, in :mod:`vsdyn.switching`.
 from __future__ import annotations
 
 import math
-from typing import ClassVar, Literal
+from collections.abc import Iterator
+from typing import Any, ClassVar, Literal, TypeAlias
 
+import numpy as np
 from numba import njit
 
 from vsdyn.devices.loads import signal
 from vsdyn.layout import (
     F_CAP,
     F_FRC,
+    F_HC,
+    F_HG,
+    F_RLG,
+    F_RLK,
     F_SF,
+    F_TA,
+    F_TRC,
+    F_TRS,
+    F_TRT,
+    F_TRV,
+    H_NBL,
     H_NF,
+    H_NG,
+    H_NRL,
+    H_NT,
+    H_NTR,
     I_FRI,
     I_FRP,
     I_FRS,
+    I_MTL,
+    I_MTO,
+    I_MUL,
+    I_MUO,
     I_OWC,
+    I_RLM,
+    I_THF,
+    I_THS,
+    I_TRF,
+    I_TRI,
+    I_TRP,
     S_C,
     S_DEP,
     S_INV,
@@ -48,10 +83,12 @@ from vsdyn.layout import (
     W_ML,
     W_MS,
     W_SPL,
+    Buffers,
     FloatArray,
     IntArray,
 )
-from vsdyn.params import DeviceBase, Num, Signal, param
+from vsdyn.params import DeviceBase, Model, Num, Signal, param
+from vsdyn.signals import interp
 
 # a locked moment may exceed the static capacity by this fraction before it slips
 CAPACITY_TOL = 1e-12
@@ -60,14 +97,171 @@ CAPACITY_TOL = 1e-12
 OWC_WEIGHT = 1e6
 
 
-class _Friction(DeviceBase):
-    capacity: Num = param("Kinetic friction moment at engagement 1", "N·m", ge=0.0)
+Table = list[tuple[Num, Num]]
+# MSL's default friction coefficient of Clutch and Brake (mu_pos = [0, 0.5])
+MSL_MU = 0.5
+AMBIENT = 293.15  # K, the default ambient temperature
+
+
+def table_value(tab: Table | None, x: float, default: float = 1.0) -> float:
+    """A [x, value] table at x, piecewise linear and held at the ends (the kernel's)."""
+    if not tab:
+        return default
+    xs, vs = zip(*tab, strict=True)
+    return float(np.interp(x, xs, vs))
+
+
+def _table_rules(name: str, tab: Table | None, what: str) -> Iterator[tuple[str, str]]:
+    if tab is None:
+        return
+    if len(tab) < 1:
+        yield name, f"{name} needs at least one row [x, value]"
+    elif any(b[0] <= a[0] for a, b in zip(tab, tab[1:], strict=False)):
+        yield name, f"{name}: the first column ({what}) must increase"
+    elif min(v for _, v in tab) < 0:
+        yield name, f"{name}: values must be >= 0 (a negative friction would drive)"
+
+
+class _Thermal(DeviceBase):
+    heat_capacity: Num | None = param(
+        "Heat capacity of the friction plates; enables the temperature temperature.<id>",
+        "J/K",
+        gt=0.0,
+        default=None,
+    )
+    thermal_conductance: Num = param(
+        "Thermal conductance to the ambient: heat flow G (T - T_ambient)",
+        "W/K",
+        ge=0.0,
+        default=0.0,
+    )
+    ambient_temperature: Num = param("Ambient temperature", "K", ge=0.0, default=AMBIENT)
+    temperature0: Num | None = param(
+        "Initial temperature (default: the ambient)", "K", ge=0.0, default=None
+    )
+    mu_temperature: Table | None = param(
+        "Factor on the friction coefficient over temperature: rows [T (K), factor]",
+        default=None,
+    )
+
+    def thermal(self) -> bool:
+        return self.heat_capacity is not None
+
+    def t_start(self) -> float:
+        return self.ambient_temperature if self.temperature0 is None else self.temperature0
+
+    def thermal_rules(self) -> Iterator[tuple[str, str]]:
+        if self.heat_capacity is None:  # (values, not presence: saved files hold defaults)
+            given = {
+                "thermal_conductance": self.thermal_conductance != 0.0,
+                "ambient_temperature": self.ambient_temperature != AMBIENT,
+                "temperature0": self.temperature0 is not None,
+                "mu_temperature": self.mu_temperature is not None,
+            }
+            for f in (f for f, g in given.items() if g):
+                yield f, f"{f} needs heat_capacity (the device has no thermal mass)"
+        yield from _table_rules("mu_temperature", self.mu_temperature, "temperature")
+
+
+class Trigger(Model):
+    """A condition on the state that starts the device's engagement profile (a shift
+    schedule): the profile runs from the instant the watched series crosses the value."""
+
+    series: str = param(
+        "Watched series: omega.<mass>, slip.<friction device> (its slip speed), "
+        "torque.<elastic device> (M_Y) or temperature.<device>"
+    )
+    above: Num | None = param("Fires when the series rises above this value", default=None)
+    below: Num | None = param("Fires when the series falls below this value", default=None)
+    ratio_to: str | None = param(
+        "Compare series / ratio_to instead (e.g. a speed ratio; ratio_to must stay > 0)",
+        default=None,
+    )
+
+    @property
+    def value(self) -> float:
+        return float(self.above if self.above is not None else (self.below or 0.0))
+
+    @property
+    def sense(self) -> float:
+        return 1.0 if self.above is not None else -1.0
+
+
+class _Friction(_Thermal):
+    capacity: Num | None = param(
+        "Kinetic friction moment at engagement 1 (per unit mu if mu_pos is given); or give fn_max",
+        "N·m",
+        ge=0.0,
+        default=None,
+    )
     engagement: Signal = param("Engagement 0..1 over time (values below 0 mean 0)", default=1.0)
     static_factor: Num = param("Static / kinetic capacity", ge=1.0, default=1.0)
     friction_area: Num | None = param(
         "Friction area; enables specific friction power and work", "m²", gt=0.0, default=None
     )
+    fn_max: Num | None = param(
+        "Maximum normal force (MSL): moment cgeo mu fn_max f_normalized; instead of capacity",
+        "N",
+        ge=0.0,
+        default=None,
+    )
+    cgeo: Num = param(
+        "Geometry constant (MSL): friction surfaces x mean radius, with fn_max",
+        "m",
+        ge=0.0,
+        default=1.0,
+    )
+    f_normalized: Signal | None = param(
+        "Normalised normal force 0..1 over time (MSL's name for engagement)", default=None
+    )
+    mu_pos: Table | None = param(
+        "Friction coefficient over slip speed: rows [|Δω| (rad/s), mu] "
+        "(default 1 with capacity, 0.5 with fn_max as in MSL)",
+        default=None,
+    )
+    peak: Num = param("Static mu0 = peak * mu(0) (MSL)", ge=1.0, default=1.0)
+    trigger: Trigger | None = param(
+        "Start the engagement profile when a condition on the state holds (held at its "
+        "value at 0 until then); a located event",
+        default=None,
+    )
     GROUP: ClassVar[str] = "friction"
+
+    def base_moment(self) -> float:
+        """C: capacity, or cgeo * fn_max."""
+        if self.capacity is not None:
+            return float(self.capacity)
+        return float(self.cgeo * (self.fn_max or 0.0))
+
+    def actuation(self) -> Signal:
+        return self.f_normalized if self.f_normalized is not None else self.engagement
+
+    def mu_table(self) -> Table | None:
+        if self.mu_pos is None and self.capacity is None:
+            return [(0.0, MSL_MU)]
+        return self.mu_pos
+
+    def static_multiplier(self) -> float:
+        """Static capacity / (C e) at the start temperature's factor 1: factor * peak * mu(0)."""
+        return self.static_factor * self.peak * table_value(self.mu_table(), 0.0)
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        """Rules between fields (validate reports them with the device's path)."""
+        if (self.capacity is None) == (self.fn_max is None):
+            yield "capacity", "give either capacity or fn_max (with cgeo), not both or none"
+        # (values, not presence: a saved scheme holds every default)
+        if self.capacity is not None and self.cgeo != 1.0:
+            yield "cgeo", "cgeo applies with fn_max only"
+        if self.f_normalized is not None and self.engagement != 1.0:
+            yield "f_normalized", "give engagement or f_normalized (the same signal), not both"
+        if self.peak != 1.0 and self.static_factor != 1.0:
+            yield "peak", "give static_factor or peak (the same factor), not both"
+        yield from _table_rules("mu_pos", self.mu_pos, "slip speed")
+        yield from self.thermal_rules()
+        if self.trigger is not None and (self.trigger.above is None) == (
+            self.trigger.below is None
+        ):
+            yield "trigger", "a trigger needs either above or below (one value)"
 
 
 class Clutch(_Friction):
@@ -86,6 +280,90 @@ class Brake(_Friction):
         return [1.0]
 
 
+class BearingFriction(DeviceBase):
+    """MSL BearingFriction: a moment tau(|ω|) against the rotation of its mass (to the
+    ground), sticking at zero speed up to peak * tau(0)."""
+
+    kind: Literal["bearing_friction"]
+    tau_pos: Table = param(
+        "Friction moment over speed: rows [|ω| (rad/s), tau (N·m)], piecewise linear, "
+        "held at the ends",
+        min_length=1,
+    )
+    peak: Num = param("Static moment = peak * tau(0)", ge=1.0, default=1.0)
+    GROUP: ClassVar[str] = "friction"
+    LINKS: ClassVar[tuple[str, ...]] = ("a",)
+
+    def coefficients(self) -> list[float]:
+        return [1.0]
+
+    def base_moment(self) -> float:
+        return 1.0
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return self.tau_pos
+
+    def static_multiplier(self) -> float:
+        return self.peak * table_value(self.tau_pos, 0.0)
+
+    def thermal(self) -> bool:
+        return False
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        yield from _table_rules("tau_pos", self.tau_pos, "speed")
+
+
+GRAVITY = 9.80665  # m/s², standard gravity
+
+
+class RoadLoad(DeviceBase):
+    """The road loads of a vehicle reduced to the rotation of its wheel mass (to the
+    ground): rolling resistance f m g r, which holds a standing vehicle like a brake,
+    the grade m g r sin(grade) and the air drag rho/2 cd_a r^3 w|w|. The vehicle's own
+    inertia m r^2 belongs to the mass."""
+
+    kind: Literal["road_load"]
+    vehicle_mass: Num = param("Vehicle mass m", "kg", gt=0.0)
+    wheel_radius: Num = param("Rolling radius r of the driven wheels", "m", gt=0.0)
+    rolling_resistance: Num = param("Rolling resistance coefficient f", ge=0.0, default=0.0)
+    grade: Num = param("Road grade angle (positive uphill for w > 0)", "rad", default=0.0)
+    cd_a: Num = param("Drag area c_d A", "m²", ge=0.0, default=0.0)
+    air_density: Num = param("Air density rho", "kg/m³", gt=0.0, default=1.2)
+    GROUP: ClassVar[str] = "friction"
+    LINKS: ClassVar[tuple[str, ...]] = ("a",)
+
+    def coefficients(self) -> list[float]:
+        return [1.0]
+
+    def base_moment(self) -> float:
+        return self.rolling_resistance * self.vehicle_mass * GRAVITY * self.wheel_radius
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return None
+
+    def static_multiplier(self) -> float:
+        return 1.0
+
+    def thermal(self) -> bool:
+        return False
+
+    def grade_moment(self) -> float:
+        return -self.vehicle_mass * GRAVITY * self.wheel_radius * math.sin(self.grade)
+
+    def drag(self) -> float:
+        """k of the air drag moment -k w|w|."""
+        return 0.5 * self.air_density * self.cd_a * self.wheel_radius**3
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        return iter(())
+
+
 class OneWayClutch(DeviceBase):
     """Free while omega_a > omega_b; locks when omega_a reaches omega_b, carries M <= 0."""
 
@@ -96,23 +374,189 @@ class OneWayClutch(DeviceBase):
     def coefficients(self) -> list[float]:
         return [1.0, -1.0]
 
+    def base_moment(self) -> float:
+        return 0.0
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return None
+
+    def static_multiplier(self) -> float:
+        return 1.0
+
+    def thermal(self) -> bool:
+        return False
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        return iter(())
+
+
+FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | RoadLoad | OneWayClutch
+
+
+def trigger_terms(
+    name: str, masses: list[str], fric: list[str], elastic: list[str], thermal: list[str]
+) -> list[tuple[int, float]] | None:
+    """A watched series as (index in the state vector, coefficient) terms; None if the
+    name is none of the trigger's series. Slip terms are (-1 - mass, coefficient) pairs
+    resolved by the caller from the SRM column."""
+    kind, _, ident = name.partition(".")
+    n, e = len(masses), len(elastic)
+    if kind == "omega" and ident in masses:
+        return [(masses.index(ident), 1.0)]
+    if kind == "torque" and ident in elastic:
+        return [(n + elastic.index(ident), 1.0)]
+    if kind == "temperature" and ident in thermal:
+        return [(n + e + thermal.index(ident), 1.0)]
+    if kind == "slip" and ident in fric:
+        return [(-1 - fric.index(ident), 1.0)]
+    return None
+
+
+def pack_triggers(
+    b: Buffers,
+    fd: list[FrictionDevice],
+    terms: Any,
+) -> list[int]:
+    """The shift triggers into the model buffers: for each, the watched linear sum of the
+    state (``terms(name)`` gives its (index, coefficient) pairs), its threshold and sense.
+    Returns the friction devices that have one."""
+    trig = [i for i, d in enumerate(fd) if getattr(d, "trigger", None) is not None]
+    ptr, idx, coef, val, sense = [0], [], [], [], []
+    for i in trig:
+        tr: Any = fd[i].trigger  # type: ignore[union-attr]
+        pairs = list(terms(tr.series))
+        if tr.ratio_to is not None:  # series / ratio_to > v  <=>  series - v ratio_to > 0
+            pairs += [(k, -tr.value * c) for k, c in terms(tr.ratio_to)]
+            val.append(0.0)
+        else:
+            val.append(tr.value)
+        for k, c in pairs:
+            idx.append(k)
+            coef.append(c)
+        ptr.append(len(idx))
+        sense.append(tr.sense)
+    start = np.zeros(len(fd))
+    start[trig] = np.inf  # armed: the profile waits at its value at 0
+    b.ints(I_TRF, trig)
+    b.ints(I_TRP, ptr)
+    b.ints(I_TRI, idx)
+    b.floats(F_TRC, coef)
+    b.floats(F_TRV, val)
+    b.floats(F_TRS, sense)
+    b.floats(F_TRT, start)
+    b.head[H_NTR] = len(trig)
+    b.head[H_NG] += len(trig)
+    return trig
+
+
+def pack_roads(b: Buffers, fd: list[FrictionDevice], index: dict[str, int]) -> None:
+    """The grade and air drag moments of the road loads into the model buffers."""
+    roads: list[Any] = [d for d in fd if isinstance(d, RoadLoad)]
+    b.ints(I_RLM, [index[d.links[0]] for d in roads])
+    b.floats(F_RLG, [d.grade_moment() for d in roads])
+    b.floats(F_RLK, [d.drag() for d in roads])
+    b.head[H_NRL] = len(roads)
+
+
+@njit(cache=True, inline="always")
+def add_roads(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: int) -> float:
+    """Grade and air drag of the road loads into M_(j) at w[oF:]; returns their power."""
+    p = 0.0
+    orlm, orlg, orlk = mi[I_RLM], mi[F_RLG], mi[F_RLK]
+    for q in range(mi[H_NRL]):
+        j = mi[orlm + q]
+        v = y[j]
+        m = mf[orlg + q] - mf[orlk + q] * v * abs(v)
+        w[oF + j] += m
+        p += m * v
+    return p
+
+
+def pack(b: Buffers, fd: list[FrictionDevice], n_err: int) -> list[int]:
+    """The friction laws' tables and thermal data into the model buffers; returns the
+    indices (in the friction devices) of those with a temperature state. Temperatures
+    are states n_err, n_err + 1, ... (after the speeds and elastic moments)."""
+    thermal = [i for i, d in enumerate(fd) if d.thermal()]
+    mu_o: list[int] = []
+    mu_l: list[int] = []
+    mt_o: list[int] = []
+    mt_l: list[int] = []
+    for d in fd:
+        for tab, o, ln in (
+            (d.mu_table(), mu_o, mu_l),
+            (getattr(d, "mu_temperature", None), mt_o, mt_l),
+        ):
+            if tab:
+                xs, vs = zip(*tab, strict=True)
+                o.append(b.floats(-1, xs))
+                b.floats(-1, vs)
+                ln.append(len(tab))
+            else:
+                o.append(0)
+                ln.append(0)
+    state = np.full(len(fd), -1, dtype=np.int64)
+    for q, i in enumerate(thermal):
+        state[i] = n_err + q
+    th: list[Any] = [fd[i] for i in thermal]
+    b.ints(I_MUO, mu_o)
+    b.ints(I_MUL, mu_l)
+    b.ints(I_MTO, mt_o)
+    b.ints(I_MTL, mt_l)
+    b.ints(I_THS, state)
+    b.ints(I_THF, thermal)
+    b.floats(F_HC, [d.heat_capacity for d in th])
+    b.floats(F_HG, [d.thermal_conductance for d in th])
+    b.floats(F_TA, [d.ambient_temperature for d in th])
+    b.head[H_NT] = len(thermal)
+    return thermal
+
 
 # --- kernel laws -----------------------------------------------------------------------
 
 
 @njit(cache=True, inline="always")
-def capacities(t: float, mf: FloatArray, mi: IntArray, w: FloatArray, si: IntArray) -> None:
-    """Kinetic capacities at t to w[W_KIN:], static ones to w[W_MS:] (inf: one-way)."""
+def _table(x: float, mf: FloatArray, o: int, n: int) -> float:
+    """A friction table [x, factor] at x; 1 when the device has none (n = 0)."""
+    return interp(x, mf, o, o + n, n) if n > 0 else 1.0
+
+
+@njit(cache=True, inline="always")
+def _mu_t(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
+    """Factor of device i's temperature on its friction coefficient."""
+    n = mi[mi[I_MTL] + i]
+    q = mi[mi[I_THS] + i]
+    if n == 0 or q < 0:
+        return 1.0
+    return _table(y[q], mf, mi[mi[I_MTO] + i], n)
+
+
+@njit(cache=True, inline="always")
+def capacities(
+    t: float, y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, si: IntArray
+) -> None:
+    """C e(t) mu_T(T) to w[W_KIN:] (times mu(|Δω|) it is the kinetic moment), the static
+    capacities C e mu_T * static_factor * peak * mu(0) to w[W_MS:] (inf: one-way)."""
     okin, oms = si[W_KIN], si[W_MS]
     ocap, ofrs, oowc, osf = mi[F_CAP], mi[I_FRS], mi[I_OWC], mi[F_SF]
+    triggered, heated = mi[H_NTR] > 0, mi[H_NT] > 0
     for i in range(mi[H_NF]):
         if mi[oowc + i] == 1:
             w[okin + i] = 0.0
             w[oms + i] = math.inf
         else:
-            e = signal(mi[ofrs + i], t, mf, mi)
-            w[okin + i] = mf[ocap + i] * (e if e > 0.0 else 0.0)
-            w[oms + i] = w[okin + i] * mf[osf + i]
+            tt = t
+            if triggered:  # a triggered profile runs from its trigger time
+                t0 = mf[mi[F_TRT] + i]
+                tt = t - t0 if t > t0 else 0.0
+            e = signal(mi[ofrs + i], tt, mf, mi)
+            kin = mf[ocap + i] * (e if e > 0.0 else 0.0)
+            if heated:
+                kin *= _mu_t(i, y, mf, mi)
+            w[okin + i] = kin
+            w[oms + i] = kin * mf[osf + i]
 
 
 @njit(cache=True, inline="always")
@@ -127,20 +571,74 @@ def slip(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
 
 @njit(cache=True, inline="always")
 def add_slipping(
-    mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray, oF: int
+    y: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    oF: int,
 ) -> None:
     """Friction moments of slipping devices (20) to w[W_MF:] and into M_(j) at w[oF:]."""
-    olam, os_, okin, oMf = si[S_LAM], si[S_S], si[W_KIN], si[W_MF]
+    olam, os_, okin, oms, oMf = si[S_LAM], si[S_S], si[W_KIN], si[W_MS], si[W_MF]
     ofrp, ofri, ofrc = mi[I_FRP], mi[I_FRI], mi[F_FRC]
+    omuo, omul = mi[I_MUO], mi[I_MUL]
     for i in range(mi[H_NF]):
         if si[olam + i] == 1:
-            m = w[okin + i] * sf[os_ + i]
+            m = w[okin + i]
+            nmu = mi[omul + i]
+            if m != 0.0 and (nmu > 0 or w[oms + i] <= 0.0):
+                v = slip(i, y, mf, mi)
+                m *= _table(abs(v), mf, mi[omuo + i], nmu)
+                if w[oms + i] > 0.0:
+                    m *= sf[os_ + i]
+                else:  # no static moment: continuous through zero slip, never sticks
+                    m = m if v > 0.0 else (-m if v < 0.0 else 0.0)
+            else:  # constant mu (1): today's law, M_F = C e s
+                m *= sf[os_ + i]
             w[oMf + i] = m
             if m != 0.0:
                 for p in range(mi[ofrp + i], mi[ofrp + i + 1]):
                     w[oF + mi[ofri + p]] -= mf[ofrc + p] * m
         else:
             w[oMf + i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def trigger_guards(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -> None:
+    """Guards of the armed shift triggers, positive until the condition holds:
+    v - x (fires above v) or x - v (below), x the watched sum; fired ones stay at 1."""
+    o = mi[H_NF] + mi[H_NBL]
+    otrf, otrp, otri, otrc, otrv, otrs, otrt = (
+        mi[I_TRF],
+        mi[I_TRP],
+        mi[I_TRI],
+        mi[F_TRC],
+        mi[F_TRV],
+        mi[F_TRS],
+        mi[F_TRT],
+    )
+    for k in range(mi[H_NTR]):
+        if mf[otrt + mi[otrf + k]] != math.inf:
+            g[o + k] = 1.0
+            continue
+        x = 0.0
+        for p in range(mi[otrp + k], mi[otrp + k + 1]):
+            x += mf[otrc + p] * y[mi[otri + p]]
+        g[o + k] = mf[otrs + k] * (mf[otrv + k] - x)
+
+
+@njit(cache=True, inline="always")
+def add_heat(
+    y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oMf: int, dy: FloatArray
+) -> None:
+    """Temperatures: C_th dT/dt = M_F Δω - G (T - T_ambient)."""
+    othf, oths, ohc, ohg, ota = mi[I_THF], mi[I_THS], mi[F_HC], mi[F_HG], mi[F_TA]
+    for q in range(mi[H_NT]):
+        i = mi[othf + q]
+        k = mi[oths + i]
+        p = w[oMf + i] * slip(i, y, mf, mi) - mf[ohg + q] * (y[k] - mf[ota + q])
+        dy[k] = p / mf[ohc + q]
 
 
 @njit(cache=True, inline="always")

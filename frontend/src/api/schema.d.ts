@@ -319,13 +319,67 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * BearingFriction
+         * @description MSL BearingFriction: a moment tau(|ω|) against the rotation of its mass (to the
+         *     ground), sticking at zero speed up to peak * tau(0).
+         */
+        BearingFriction: {
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "bearing_friction";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Peak
+             * @description Static moment = peak * tau(0)
+             * @default 1
+             */
+            peak?: number;
+            /**
+             * Tau Pos
+             * @description Friction moment over speed: rows [|ω| (rad/s), tau (N·m)], piecewise linear, held at the ends
+             */
+            tau_pos: [
+                number,
+                number
+            ][];
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
         /** Brake */
         Brake: {
             /**
-             * Capacity
-             * @description Kinetic friction moment at engagement 1
+             * Ambient Temperature
+             * @description Ambient temperature
+             * @default 293.15
              */
-            capacity: number;
+            ambient_temperature?: number;
+            /**
+             * Capacity
+             * @description Kinetic friction moment at engagement 1 (per unit mu if mu_pos is given); or give fn_max
+             */
+            capacity?: number | null;
+            /**
+             * Cgeo
+             * @description Geometry constant (MSL): friction surfaces x mean radius, with fn_max
+             * @default 1
+             */
+            cgeo?: number;
             /**
              * Engagement
              * @description Engagement 0..1 over time (values below 0 mean 0)
@@ -333,10 +387,25 @@ export interface components {
              */
             engagement?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
             /**
+             * F Normalized
+             * @description Normalised normal force 0..1 over time (MSL's name for engagement)
+             */
+            f_normalized?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"] | null;
+            /**
+             * Fn Max
+             * @description Maximum normal force (MSL): moment cgeo mu fn_max f_normalized; instead of capacity
+             */
+            fn_max?: number | null;
+            /**
              * Friction Area
              * @description Friction area; enables specific friction power and work
              */
             friction_area?: number | null;
+            /**
+             * Heat Capacity
+             * @description Heat capacity of the friction plates; enables the temperature temperature.<id>
+             */
+            heat_capacity?: number | null;
             /**
              * Id
              * @description Unique id
@@ -355,11 +424,46 @@ export interface components {
              */
             links: string[];
             /**
+             * Mu Pos
+             * @description Friction coefficient over slip speed: rows [|Δω| (rad/s), mu] (default 1 with capacity, 0.5 with fn_max as in MSL)
+             */
+            mu_pos?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Mu Temperature
+             * @description Factor on the friction coefficient over temperature: rows [T (K), factor]
+             */
+            mu_temperature?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Peak
+             * @description Static mu0 = peak * mu(0) (MSL)
+             * @default 1
+             */
+            peak?: number;
+            /**
              * Static Factor
              * @description Static / kinetic capacity
              * @default 1
              */
             static_factor?: number;
+            /**
+             * Temperature0
+             * @description Initial temperature (default: the ambient)
+             */
+            temperature0?: number | null;
+            /**
+             * Thermal Conductance
+             * @description Thermal conductance to the ambient: heat flow G (T - T_ambient)
+             * @default 0
+             */
+            thermal_conductance?: number;
+            /** @description Start the engagement profile when a condition on the state holds (held at its value at 0 until then); a located event */
+            trigger?: components["schemas"]["Trigger"] | null;
             /** X */
             x?: number | null;
             /** Y */
@@ -368,10 +472,22 @@ export interface components {
         /** Clutch */
         Clutch: {
             /**
-             * Capacity
-             * @description Kinetic friction moment at engagement 1
+             * Ambient Temperature
+             * @description Ambient temperature
+             * @default 293.15
              */
-            capacity: number;
+            ambient_temperature?: number;
+            /**
+             * Capacity
+             * @description Kinetic friction moment at engagement 1 (per unit mu if mu_pos is given); or give fn_max
+             */
+            capacity?: number | null;
+            /**
+             * Cgeo
+             * @description Geometry constant (MSL): friction surfaces x mean radius, with fn_max
+             * @default 1
+             */
+            cgeo?: number;
             /**
              * Engagement
              * @description Engagement 0..1 over time (values below 0 mean 0)
@@ -379,10 +495,25 @@ export interface components {
              */
             engagement?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
             /**
+             * F Normalized
+             * @description Normalised normal force 0..1 over time (MSL's name for engagement)
+             */
+            f_normalized?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"] | null;
+            /**
+             * Fn Max
+             * @description Maximum normal force (MSL): moment cgeo mu fn_max f_normalized; instead of capacity
+             */
+            fn_max?: number | null;
+            /**
              * Friction Area
              * @description Friction area; enables specific friction power and work
              */
             friction_area?: number | null;
+            /**
+             * Heat Capacity
+             * @description Heat capacity of the friction plates; enables the temperature temperature.<id>
+             */
+            heat_capacity?: number | null;
             /**
              * Id
              * @description Unique id
@@ -401,11 +532,46 @@ export interface components {
              */
             links: string[];
             /**
+             * Mu Pos
+             * @description Friction coefficient over slip speed: rows [|Δω| (rad/s), mu] (default 1 with capacity, 0.5 with fn_max as in MSL)
+             */
+            mu_pos?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Mu Temperature
+             * @description Factor on the friction coefficient over temperature: rows [T (K), factor]
+             */
+            mu_temperature?: [
+                number,
+                number
+            ][] | null;
+            /**
+             * Peak
+             * @description Static mu0 = peak * mu(0) (MSL)
+             * @default 1
+             */
+            peak?: number;
+            /**
              * Static Factor
              * @description Static / kinetic capacity
              * @default 1
              */
             static_factor?: number;
+            /**
+             * Temperature0
+             * @description Initial temperature (default: the ambient)
+             */
+            temperature0?: number | null;
+            /**
+             * Thermal Conductance
+             * @description Thermal conductance to the ambient: heat flow G (T - T_ambient)
+             * @default 0
+             */
+            thermal_conductance?: number;
+            /** @description Start the engagement profile when a condition on the state holds (held at its value at 0 until then); a located event */
+            trigger?: components["schemas"]["Trigger"] | null;
             /** X */
             x?: number | null;
             /** Y */
@@ -507,6 +673,63 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /**
+         * ElastoBacklash
+         * @description MSL ElastoBacklash between two masses: backlash b in series with a spring c and a
+         *     damper d. The relative angle is phi_a - phi_b (MSL's phi_rel is phi_b - phi_a).
+         */
+        ElastoBacklash: {
+            /**
+             * B
+             * @description Total backlash
+             * @default 0
+             */
+            b?: number;
+            /**
+             * C
+             * @description Spring constant
+             */
+            c: number;
+            /**
+             * D
+             * @description Damping constant
+             * @default 0
+             */
+            d?: number;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "elasto_backlash";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Phi Rel Start
+             * @description Relative angle phi_a - phi_b at t = 0
+             * @default 0
+             */
+            phi_rel_start?: number;
+            /**
+             * Phi Rel0
+             * @description Unstretched angle (centre of the gap) of phi_a - phi_b
+             * @default 0
+             */
+            phi_rel0?: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
         /** EnergyFigure */
         EnergyFigure: {
             /**
@@ -551,7 +774,7 @@ export interface components {
              * Event
              * @enum {string}
              */
-            event: "lock" | "unlock";
+            event: "lock" | "unlock" | "contact" | "free" | "trigger";
             /** Time */
             time: number;
         };
@@ -802,6 +1025,70 @@ export interface components {
             stop: number;
         };
         /**
+         * RoadLoad
+         * @description The road loads of a vehicle reduced to the rotation of its wheel mass (to the
+         *     ground): rolling resistance f m g r, which holds a standing vehicle like a brake,
+         *     the grade m g r sin(grade) and the air drag rho/2 cd_a r^3 w|w|. The vehicle's own
+         *     inertia m r^2 belongs to the mass.
+         */
+        RoadLoad: {
+            /**
+             * Air Density
+             * @description Air density rho
+             * @default 1.2
+             */
+            air_density?: number;
+            /**
+             * Cd A
+             * @description Drag area c_d A
+             * @default 0
+             */
+            cd_a?: number;
+            /**
+             * Grade
+             * @description Road grade angle (positive uphill for w > 0)
+             * @default 0
+             */
+            grade?: number;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "road_load";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Rolling Resistance
+             * @description Rolling resistance coefficient f
+             * @default 0
+             */
+            rolling_resistance?: number;
+            /**
+             * Vehicle Mass
+             * @description Vehicle mass m
+             */
+            vehicle_mass: number;
+            /**
+             * Wheel Radius
+             * @description Rolling radius r of the driven wheels
+             */
+            wheel_radius: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
+        /**
          * RunInfo
          * @example {
          *       "created": "2026-01-01T12:00:00Z",
@@ -848,7 +1135,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["SpringDamper"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
             /**
              * Format
              * @default vsdyn.scheme/1
@@ -1563,6 +1850,33 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /**
+         * Trigger
+         * @description A condition on the state that starts the device's engagement profile (a shift
+         *     schedule): the profile runs from the instant the watched series crosses the value.
+         */
+        Trigger: {
+            /**
+             * Above
+             * @description Fires when the series rises above this value
+             */
+            above?: number | null;
+            /**
+             * Below
+             * @description Fires when the series falls below this value
+             */
+            below?: number | null;
+            /**
+             * Ratio To
+             * @description Compare series / ratio_to instead (e.g. a speed ratio; ratio_to must stay > 0)
+             */
+            ratio_to?: string | null;
+            /**
+             * Series
+             * @description Watched series: omega.<mass>, slip.<friction device> (its slip speed), torque.<elastic device> (M_Y) or temperature.<device>
+             */
+            series: string;
+        };
         /** ValidationError */
         ValidationError: {
             /** Context */
@@ -1690,6 +2004,8 @@ export interface operations {
                      *             "J1",
                      *             "J2"
                      *           ],
+                     *           "thermal_conductance": 0,
+                     *           "ambient_temperature": 293.15,
                      *           "capacity": 250,
                      *           "engagement": {
                      *             "table": [
@@ -1709,6 +2025,8 @@ export interface operations {
                      *           },
                      *           "static_factor": 1.1,
                      *           "friction_area": 0.02,
+                     *           "cgeo": 1,
+                     *           "peak": 1,
                      *           "kind": "clutch"
                      *         },
                      *         {
@@ -1718,6 +2036,8 @@ export interface operations {
                      *           "links": [
                      *             "J2"
                      *           ],
+                     *           "thermal_conductance": 0,
+                     *           "ambient_temperature": 293.15,
                      *           "capacity": 400,
                      *           "engagement": {
                      *             "table": [
@@ -1737,6 +2057,8 @@ export interface operations {
                      *           },
                      *           "static_factor": 1.1,
                      *           "friction_area": 0.03,
+                     *           "cgeo": 1,
+                     *           "peak": 1,
                      *           "kind": "brake"
                      *         },
                      *         {

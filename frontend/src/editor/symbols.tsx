@@ -59,6 +59,19 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <line x1={50} y1={24} x2={70} y2={24} {...S} />
     </g>
   ),
+  bearing_friction: () => (
+    <g>
+      <line x1={2} y1={20} x2={22} y2={20} {...S} />
+      <circle cx={34} cy={20} r={12} {...S} />
+      <circle cx={34} cy={20} r={5} {...S} />
+      <circle cx={34} cy={11.5} r={2} {...S} strokeWidth={1} />
+      <circle cx={34} cy={28.5} r={2} {...S} strokeWidth={1} />
+      <circle cx={25.5} cy={20} r={2} {...S} strokeWidth={1} />
+      <circle cx={42.5} cy={20} r={2} {...S} strokeWidth={1} />
+      <line x1={34} y1={32} x2={34} y2={40} {...S} />
+      <Ground x={20} y={40} w={30} />
+    </g>
+  ),
   spring_damper: () => (
     <g>
       <line x1={2} y1={24} x2={12} y2={24} {...S} />
@@ -70,6 +83,24 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <path d="M40 31 L30 31 L30 45 L40 45" {...S} strokeWidth={1.5} />
       <line x1={36} y1={33} x2={36} y2={43} {...S} strokeWidth={2.5} />
       <line x1={36} y1={38} x2={60} y2={38} {...S} strokeWidth={1.5} />
+    </g>
+  ),
+  road_load: () => (
+    <g>
+      <line x1={2} y1={18} x2={22} y2={18} {...S} />
+      <circle cx={36} cy={18} r={14} {...S} />
+      <circle cx={36} cy={18} r={3} {...S} />
+      <path d="M14 40 L62 32" {...S} />
+      <path d="M18 39 L14 44 M28 37 L24 42 M38 36 L34 41 M48 34 L44 39 M58 33 L54 38" {...S} strokeWidth={1} />
+    </g>
+  ),
+  elasto_backlash: () => (
+    <g>
+      <line x1={2} y1={24} x2={10} y2={24} {...S} />
+      <path d="M10 24 L14 16 L20 32 L26 16 L30 24 L34 24" {...S} strokeWidth={1.5} />
+      <path d="M44 14 L34 14 L34 34 L44 34" {...S} strokeWidth={1.5} />
+      <line x1={52} y1={18} x2={52} y2={30} {...S} strokeWidth={3} />
+      <line x1={52} y1={24} x2={70} y2={24} {...S} />
     </g>
   ),
   damper: () => (

@@ -5,7 +5,8 @@ import { components } from "../api/openapi.json";
 import type { Device, DeviceKind, Load, LoadKind, Mass, Scheme } from "../api/types";
 import { modelFacts, modelOfKind, type SchemaNode } from "./schemaFields";
 
-export type FieldType = "number" | "signal" | "numbers";
+/** "table": rows [x, value] (a friction coefficient over slip speed, over temperature) */
+export type FieldType = "number" | "signal" | "numbers" | "table" | "trigger";
 
 /** A parameter field as the editor shows it. `label` and `type` are the editor's; unit, help,
  * bounds, default and required come from the scheme's JSON Schema (schemaFields.ts). */
@@ -67,6 +68,19 @@ const FRICTION_UI: UiField[] = [
   { key: "engagement", label: "Engagement", type: "signal" },
   { key: "static_factor", label: "Static factor", type: "number" },
   { key: "friction_area", label: "Friction area", type: "number" },
+  // the MSL form of the friction law (instead of capacity)
+  { key: "fn_max", label: "Normal force fn_max", type: "number" },
+  { key: "cgeo", label: "Geometry cgeo", type: "number" },
+  { key: "mu_pos", label: "μ over slip |Δω|", type: "table" },
+  { key: "peak", label: "Peak (static μ₀/μ(0))", type: "number" },
+  // heat
+  { key: "heat_capacity", label: "Heat capacity", type: "number" },
+  { key: "thermal_conductance", label: "Conductance to ambient", type: "number" },
+  { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
+  { key: "temperature0", label: "Initial temperature", type: "number" },
+  { key: "mu_temperature", label: "μ factor over T", type: "table" },
+  // a shift schedule: the engagement profile starts when a condition holds
+  { key: "trigger", label: "Start on", type: "trigger" },
 ];
 
 export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
@@ -84,6 +98,14 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
   clutch: { title: "Friction clutch", links: ["a", "b"], group: "friction", fields: kindFields("clutch", FRICTION_UI), help: "Locks or slips between two masses" },
   brake: { title: "Friction brake", links: ["a"], group: "friction", fields: kindFields("brake", FRICTION_UI), help: "Clutch to the ground" },
   one_way_clutch: { title: "One-way clutch", links: ["a", "b"], group: "friction", fields: [], help: "a may overrun b; locks when ω_a would fall below ω_b" },
+  bearing_friction: {
+    title: "Bearing friction", links: ["a"], group: "friction",
+    fields: kindFields("bearing_friction", [
+      { key: "tau_pos", label: "τ over speed |ω|", type: "table" },
+      { key: "peak", label: "Peak (static / τ(0))", type: "number" },
+    ]),
+    help: "Friction moment τ(|ω|) to the ground; sticks at rest up to peak·τ(0)",
+  },
   spring_damper: {
     title: "Elastic shaft", links: ["a", "b"], group: "elastic",
     fields: kindFields("spring_damper", [
@@ -93,6 +115,29 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
       { key: "torque0", label: "Initial moment", type: "number" },
     ]),
     help: "Spring and dashpot",
+  },
+  road_load: {
+    title: "Road loads", links: ["a"], group: "friction",
+    fields: kindFields("road_load", [
+      { key: "vehicle_mass", label: "Vehicle mass m", type: "number" },
+      { key: "wheel_radius", label: "Wheel radius r", type: "number" },
+      { key: "rolling_resistance", label: "Rolling resistance f", type: "number" },
+      { key: "grade", label: "Grade angle", type: "number" },
+      { key: "cd_a", label: "Drag area c_d·A", type: "number" },
+      { key: "air_density", label: "Air density ρ", type: "number" },
+    ]),
+    help: "Rolling resistance (holds at rest), grade and air drag of a vehicle, at its wheel mass (J = m r²)",
+  },
+  elasto_backlash: {
+    title: "Elastic shaft with backlash", links: ["a", "b"], group: "elastic",
+    fields: kindFields("elasto_backlash", [
+      { key: "c", label: "Spring constant c", type: "number" },
+      { key: "d", label: "Damping d", type: "number" },
+      { key: "b", label: "Total backlash b", type: "number" },
+      { key: "phi_rel0", label: "Unstretched angle", type: "number" },
+      { key: "phi_rel_start", label: "Initial angle φ_a − φ_b", type: "number" },
+    ]),
+    help: "No moment in the gap; contact and free flight are events (MSL ElastoBacklash)",
   },
   damper: {
     title: "Damper to ground", links: ["a"], group: "other",
@@ -140,6 +185,18 @@ export const SIMULATION_FIELDS: FieldSpec[] = fieldsFrom(model("Simulation"), [
   { key: "max_step", label: "Max step", type: "number" },
 ]);
 
+/** The series a shift trigger may watch in this scheme (SCHEME-FORMAT: trigger.series). */
+export function triggerSeries(scheme: Scheme): string[] {
+  const out = (scheme.masses ?? []).map((m) => `omega.${m.id}`);
+  for (const d of scheme.devices ?? []) {
+    const g = DEVICE_KINDS[d.kind]?.group;
+    if (g === "friction") out.push(`slip.${d.id}`);
+    if (g === "elastic") out.push(`torque.${d.id}`);
+    if ((d.kind === "clutch" || d.kind === "brake") && d.heat_capacity != null) out.push(`temperature.${d.id}`);
+  }
+  return out;
+}
+
 export const ID_RE = /^[A-Za-z_][A-Za-z0-9_]*$/;
 
 /** Check one numeric field against its bounds; returns the message or null. */
@@ -171,7 +228,7 @@ export function allIds(scheme: Scheme): Set<string> {
 }
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
-  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O",
+  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", elasto_backlash: "BL",
   spring_damper: "E", damper: "K", torque_converter: "TC",
 };
 
@@ -191,7 +248,10 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "clutch": return { ...base, kind, capacity: 100, engagement: 1, static_factor: 1 };
     case "brake": return { ...base, kind, capacity: 100, engagement: 1, static_factor: 1 };
     case "one_way_clutch": return { ...base, kind };
+    case "bearing_friction": return { ...base, kind, tau_pos: [[0, 1]], peak: 1 };
     case "spring_damper": return { ...base, kind, stiffness: 1000, damping: 1 };
+    case "road_load": return { ...base, kind, vehicle_mass: 1000, wheel_radius: 0.3, rolling_resistance: 0.015, cd_a: 0.6 };
+    case "elasto_backlash": return { ...base, kind, c: 1000, d: 1, b: 0.1 };
     case "damper": return { ...base, kind, damping: 0.1 };
     case "torque_converter":
       return { ...base, kind, speed_ratio: [0, 0.5, 0.85, 1], pump_coefficient: [0.003, 0.003, 0.0025, 0], torque_ratio: [2.2, 1.6, 1, 1] };
