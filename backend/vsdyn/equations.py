@@ -56,7 +56,7 @@ from vsdyn.layout import (
 )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _band_solve(sf: FloatArray, ocb: int, k: int, bw: int, w: FloatArray, ob: int, ox: int) -> None:
     """Solve L L^T x = b, L the lower band Cholesky factor in scipy's layout L[i, j] =
     cb[i - j, j], cb row-major at sf[ocb:]; b at w[ob:ob+k], x to w[ox:ox+k]."""
@@ -72,7 +72,7 @@ def _band_solve(sf: FloatArray, ocb: int, k: int, bw: int, w: FloatArray, ob: in
         w[ox + i] = acc / sf[ocb + i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def moments(
     t: float,
     y: FloatArray,
@@ -111,7 +111,7 @@ def moments(
     return p_ext, p_diss, p_conv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(
     t: float,
     y: FloatArray,
@@ -147,7 +147,7 @@ def rhs(
     dy[-1] = p_conv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def guards(
     t: float,
     y: FloatArray,
@@ -172,7 +172,7 @@ def guards(
     return friction.guard_values(y, mf, mi, sf, si, w, g)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def device_moments(
     t: float,
     y: FloatArray,
@@ -200,7 +200,7 @@ def device_moments(
         out[ncols - e + q] = elastic.moment(q, y, mf, mi)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def row(
     t: float,
     y: FloatArray,
@@ -245,7 +245,7 @@ def row(
 # --- entry points for Python (the switching logic and tests) -----------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_moments(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
 ) -> FloatArray:
@@ -254,7 +254,7 @@ def eval_moments(
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_guards(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
 ) -> tuple[FloatArray, bool]:
@@ -263,7 +263,7 @@ def eval_guards(
     return g, resolve
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_rhs(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
 ) -> FloatArray:
@@ -272,7 +272,7 @@ def eval_rhs(
     return dy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_capacities(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray
 ) -> FloatArray:

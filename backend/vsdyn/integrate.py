@@ -52,7 +52,7 @@ H_FLOOR = 64.0 * 2.220446049250313e-16  # smallest step, relative to |t| (or 1 s
 EVENT_XTOL = 1e-12  # event times to this fraction of the step (and a few ulps of t)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def initial_step(
     t: float,
     y: FloatArray,
@@ -92,14 +92,14 @@ def initial_step(
     return min(100.0 * h0, h1, max_step)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _factor(err: float) -> float:
     if err == 0.0:
         return MAX_FACTOR
     return float(min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _stage(
     s: int,
     t: float,
@@ -129,7 +129,7 @@ def _stage(
     rhs(min(t + RK_C[s] * h, t_cap), ytmp, mf, mi, sf, si, w, K[s])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense_coefficients(
     t: float,
     h: float,
@@ -163,7 +163,7 @@ def _dense_coefficients(
             Fd[3 + p, q] = h * acc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dense(x: float, y_old: FloatArray, Fd: FloatArray, out: FloatArray) -> None:
     """The dense output at the fraction x of the step."""
     for q in range(out.size):
@@ -174,14 +174,14 @@ def _dense(x: float, y_old: FloatArray, Fd: FloatArray, out: FloatArray) -> None
         out[q] = v + y_old[q]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _crosses(a: float, b: float) -> bool:
     """A guard falls to zero, or leaves zero downwards (a state that starts at its limit,
     e.g. a one-way clutch locked with no moment when a moment comes)."""
     return (a > 0.0 and b <= 0.0) or (a >= 0.0 and b < 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _locate(
     i: int,
     ta: float,
@@ -228,7 +228,7 @@ def _locate(
     return b
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, error_model="numpy", nogil=True)
 def advance(
     t: float,
     y: FloatArray,

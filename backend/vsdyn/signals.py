@@ -40,7 +40,7 @@ def pack(sig: Signal) -> FloatArray:
     return np.array([CONST, float(sig)])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def interp(x: float, buf: FloatArray, ox: int, of: int, n: int) -> float:
     """Piecewise linear in buf[ox:ox+n] -> buf[of:of+n], held at the ends (as np.interp)."""
     if x <= buf[ox]:
@@ -58,7 +58,7 @@ def interp(x: float, buf: FloatArray, ox: int, of: int, n: int) -> float:
     return float(buf[of + lo] + (buf[of + hi] - buf[of + lo]) * (x - x0) / (x1 - x0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def at(kind: int, buf: FloatArray, o: int, n: int, t: float) -> float:
     """A signal's value at t; its parameters at buf[o:] (n table points for a table)."""
     if kind == CONST:
@@ -70,7 +70,7 @@ def at(kind: int, buf: FloatArray, o: int, n: int, t: float) -> float:
     return float(buf[o + 3] + buf[o] * math.sin(2.0 * math.pi * buf[o + 1] * t + buf[o + 2]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _value(p: FloatArray, t: float) -> float:
     kind = int(p[0])
     return at(kind, p, 2 if kind == TABLE else 1, int(p[1]) if kind == TABLE else 0, t)

@@ -28,7 +28,7 @@ class TorqueConverter(DeviceBase):
     LINKS: ClassVar[tuple[str, ...]] = ("pump", "turbine")
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def moments(wp: float, wt: float, buf: FloatArray, o: int, n: int) -> tuple[float, float]:
     """(pump load M_P, turbine moment M_T); tables i, lambda, K at buf[o:o+3n]."""
     if abs(wt) <= abs(wp):
@@ -41,7 +41,7 @@ def moments(wp: float, wt: float, buf: FloatArray, o: int, n: int) -> tuple[floa
     return -m, -m
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def add_moments(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: int) -> float:
     """Converter moments into M_(j) at w[oF:]; returns the power lost in the converter."""
     p_conv = 0.0

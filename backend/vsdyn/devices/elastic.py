@@ -157,7 +157,7 @@ def pack(b: Buffers, ed: list[Any], n_fric: int) -> list[int]:
     return bl
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _backlash(m_y: float, r: float, d: float, gap: float, state: int) -> tuple[float, float]:
     """(moment on the first link, spring part tau_c) of a backlash in contact state
     `state` (MSL ElastoBacklash's characteristic, piece by piece)."""
@@ -175,7 +175,7 @@ def _backlash(m_y: float, r: float, d: float, gap: float, state: int) -> tuple[f
     return 0.0, tc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _state(q: int, mi: IntArray) -> int:
     """Contact state of backlash device q."""
     for k in range(mi[H_NBL]):
@@ -184,7 +184,7 @@ def _state(q: int, mi: IntArray) -> int:
     return FREE
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def add_moments(
     y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: int, orel: int
 ) -> float:
@@ -218,7 +218,7 @@ def add_moments(
     return p_diss
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def moment(q: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
     """The reported moment of elastic device q: M_Y of a spring-damper, the moment a
     backlash transmits (on its first link)."""
@@ -233,7 +233,7 @@ def moment(q: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
     return _backlash(y[n + q], r, mf[mi[F_DAMP] + q], gap, _state(q, mi))[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def guard_values(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -> None:
     """Guards of the backlash devices to g[H_NF:], positive while the contact state holds
     (in moment units): free, the distance of M_Y from the gap's edges; in contact, the

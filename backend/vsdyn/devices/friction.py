@@ -461,7 +461,7 @@ def pack_roads(b: Buffers, fd: list[FrictionDevice], index: dict[str, int]) -> N
     b.head[H_NRL] = len(roads)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def add_roads(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: int) -> float:
     """Grade and air drag of the road loads into M_(j) at w[oF:]; returns their power."""
     p = 0.0
@@ -517,13 +517,13 @@ def pack(b: Buffers, fd: list[FrictionDevice], n_err: int) -> list[int]:
 # --- kernel laws -----------------------------------------------------------------------
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _table(x: float, mf: FloatArray, o: int, n: int) -> float:
     """A friction table [x, factor] at x; 1 when the device has none (n = 0)."""
     return interp(x, mf, o, o + n, n) if n > 0 else 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _mu_t(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
     """Factor of device i's temperature on its friction coefficient."""
     n = mi[mi[I_MTL] + i]
@@ -533,7 +533,7 @@ def _mu_t(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
     return _table(y[q], mf, mi[mi[I_MTO] + i], n)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def capacities(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, si: IntArray
 ) -> None:
@@ -559,7 +559,7 @@ def capacities(
             w[oms + i] = kin * mf[osf + i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def slip(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
     """Slip speed of friction device i: sum_j A_ji omega_j."""
     s = 0.0
@@ -569,7 +569,7 @@ def slip(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def add_slipping(
     y: FloatArray,
     mf: FloatArray,
@@ -604,7 +604,7 @@ def add_slipping(
             w[oMf + i] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def trigger_guards(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -> None:
     """Guards of the armed shift triggers, positive until the condition holds:
     v - x (fires above v) or x - v (below), x the watched sum; fired ones stay at 1."""
@@ -628,7 +628,7 @@ def trigger_guards(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -
         g[o + k] = mf[otrs + k] * (mf[otrv + k] - x)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def add_heat(
     y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oMf: int, dy: FloatArray
 ) -> None:
@@ -641,12 +641,12 @@ def add_heat(
         dy[k] = p / mf[ohc + q]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _weight(i: int, mi: IntArray, w: FloatArray, oms: int, big: float) -> float:
     return big if mi[mi[I_OWC] + i] == 1 else w[oms + i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> None:
     """Moments of every basis column to w[W_MB:], of every friction device to w[W_ML:].
 
@@ -716,7 +716,7 @@ def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatAr
             w[oML + i] = w[oMB + p] if p >= 0 else w[oMD + (-2 - p)]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _spd_solve(w: FloatArray, oQ: int, ob: int, n: int) -> None:
     """Solve Q x = b in place (Cholesky; Q symmetric positive definite, small)."""
     for j in range(n):
@@ -742,7 +742,7 @@ def _spd_solve(w: FloatArray, oQ: int, ob: int, n: int) -> None:
         w[ob + i] = v / w[oQ + i * n + i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def any_locked(mi: IntArray, si: IntArray) -> bool:
     olam = si[S_LAM]
     for i in range(mi[H_NF]):
@@ -751,7 +751,7 @@ def any_locked(mi: IntArray, si: IntArray) -> bool:
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def guard_values(
     y: FloatArray,
     mf: FloatArray,

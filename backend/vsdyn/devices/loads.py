@@ -42,13 +42,13 @@ class SpeedCurveLoad(Placed):
     scale: Signal = param("Scale over time (e.g. throttle)", default=1.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def signal(k: int, t: float, mf: FloatArray, mi: IntArray) -> float:
     """Signal number k of the model (loads first, then engagements) at t."""
     return at(mi[mi[I_SK] + k], mf, mi[mi[I_SO] + k], mi[mi[I_SL] + k], t)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def add_moments(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: int
 ) -> float:
