@@ -122,7 +122,32 @@ def _table_rules(name: str, tab: Table | None, what: str) -> Iterator[tuple[str,
         yield name, f"{name}: values must be >= 0 (a negative friction would drive)"
 
 
-class _Thermal(DeviceBase):
+class _Law(DeviceBase):
+    """A friction-family device: what the kernel's friction law reads of it, with the
+    defaults of a device without actuation, mu table, heat or rules of its own."""
+
+    GROUP: ClassVar[str] = "friction"
+
+    def base_moment(self) -> float:
+        return 1.0
+
+    def actuation(self) -> Signal:
+        return 1.0
+
+    def mu_table(self) -> Table | None:
+        return None
+
+    def static_multiplier(self) -> float:
+        return 1.0
+
+    def thermal(self) -> bool:
+        return False
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        return iter(())
+
+
+class _Thermal(_Law):
     heat_capacity: Num | None = param(
         "Heat capacity of the friction plates; enables the temperature temperature.<id>",
         "J/K",
@@ -225,7 +250,6 @@ class _Friction(_Thermal):
         "value at 0 until then); a located event",
         default=None,
     )
-    GROUP: ClassVar[str] = "friction"
 
     def base_moment(self) -> float:
         """C: capacity, or cgeo * fn_max."""
@@ -280,7 +304,7 @@ class Brake(_Friction):
         return [1.0]
 
 
-class BearingFriction(DeviceBase):
+class BearingFriction(_Law):
     """MSL BearingFriction: a moment tau(|ω|) against the rotation of its mass (to the
     ground), sticking at zero speed up to peak * tau(0)."""
 
@@ -291,26 +315,16 @@ class BearingFriction(DeviceBase):
         min_length=1,
     )
     peak: Num = param("Static moment = peak * tau(0)", ge=1.0, default=1.0)
-    GROUP: ClassVar[str] = "friction"
     LINKS: ClassVar[tuple[str, ...]] = ("a",)
 
     def coefficients(self) -> list[float]:
         return [1.0]
-
-    def base_moment(self) -> float:
-        return 1.0
-
-    def actuation(self) -> Signal:
-        return 1.0
 
     def mu_table(self) -> Table | None:
         return self.tau_pos
 
     def static_multiplier(self) -> float:
         return self.peak * table_value(self.tau_pos, 0.0)
-
-    def thermal(self) -> bool:
-        return False
 
     def rules(self) -> Iterator[tuple[str, str]]:
         yield from _table_rules("tau_pos", self.tau_pos, "speed")
@@ -319,7 +333,7 @@ class BearingFriction(DeviceBase):
 GRAVITY = 9.80665  # m/s², standard gravity
 
 
-class RoadLoad(DeviceBase):
+class RoadLoad(_Law):
     """The road loads of a vehicle reduced to the rotation of its wheel mass (to the
     ground): rolling resistance f m g r, which holds a standing vehicle like a brake,
     the grade m g r sin(grade) and the air drag rho/2 cd_a r^3 w|w|. The vehicle's own
@@ -332,7 +346,6 @@ class RoadLoad(DeviceBase):
     grade: Num = param("Road grade angle (positive uphill for w > 0)", "rad", default=0.0)
     cd_a: Num = param("Drag area c_d A", "m²", ge=0.0, default=0.0)
     air_density: Num = param("Air density rho", "kg/m³", gt=0.0, default=1.2)
-    GROUP: ClassVar[str] = "friction"
     LINKS: ClassVar[tuple[str, ...]] = ("a",)
 
     def coefficients(self) -> list[float]:
@@ -341,18 +354,6 @@ class RoadLoad(DeviceBase):
     def base_moment(self) -> float:
         return self.rolling_resistance * self.vehicle_mass * GRAVITY * self.wheel_radius
 
-    def actuation(self) -> Signal:
-        return 1.0
-
-    def mu_table(self) -> Table | None:
-        return None
-
-    def static_multiplier(self) -> float:
-        return 1.0
-
-    def thermal(self) -> bool:
-        return False
-
     def grade_moment(self) -> float:
         return -self.vehicle_mass * GRAVITY * self.wheel_radius * math.sin(self.grade)
 
@@ -360,15 +361,11 @@ class RoadLoad(DeviceBase):
         """k of the air drag moment -k w|w|."""
         return 0.5 * self.air_density * self.cd_a * self.wheel_radius**3
 
-    def rules(self) -> Iterator[tuple[str, str]]:
-        return iter(())
 
-
-class OneWayClutch(DeviceBase):
+class OneWayClutch(_Law):
     """Free while omega_a > omega_b; locks when omega_a reaches omega_b, carries M <= 0."""
 
     kind: Literal["one_way_clutch"]
-    GROUP: ClassVar[str] = "friction"
     LINKS: ClassVar[tuple[str, ...]] = ("a", "b")
 
     def coefficients(self) -> list[float]:
@@ -376,21 +373,6 @@ class OneWayClutch(DeviceBase):
 
     def base_moment(self) -> float:
         return 0.0
-
-    def actuation(self) -> Signal:
-        return 1.0
-
-    def mu_table(self) -> Table | None:
-        return None
-
-    def static_multiplier(self) -> float:
-        return 1.0
-
-    def thermal(self) -> bool:
-        return False
-
-    def rules(self) -> Iterator[tuple[str, str]]:
-        return iter(())
 
 
 FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | RoadLoad | OneWayClutch
