@@ -83,8 +83,10 @@ IntArray = NDArray[np.int64]
     I_RLM,  # road loads: their mass; grade moment, air drag coefficient
     F_RLG,
     F_RLK,
+    I_MUN,  # friction: the mass whose speed normalises the slip of the mu table (-1: none)
+    F_MUN,  # and the floor of that speed (a wheel's slip ratio |Δω| / max(|ω_v|, floor))
     MODEL_HEADER,
-) = range(66)
+) = range(68)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

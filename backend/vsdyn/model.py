@@ -333,6 +333,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
     thermal = friction.pack(b, fd, len(J) + len(elastic))
     friction.pack_roads(b, fd, index)
+    friction.pack_wheels(b, fd, index)
     backlash = elastic_law.pack(b, ed, len(fric))
     triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
     h = b.head

@@ -417,3 +417,97 @@ def test_rolling_resistance_holds_a_vehicle_on_a_grade_or_it_rolls_back(
         e = r.summary["energy"]
         assert e["friction_loss"] == pytest.approx(roll * 0.5 * (down - roll) / 90 * 100, rel=1e-9)
         assert abs(e["relative_residual"]) < 1e-12
+
+
+# --- wheel-road contact (issue 9, item 6) -----------------------------------------------
+
+JW, JV = 1.0, 1500.0 * 0.3**2  # wheel, vehicle reduced to rotation at the wheel (m r^2)
+NR = 5000.0 * 0.3  # N r: 1500 N·m per unit mu
+
+
+def _wheel(mu: list[list[float]], loads: list[dict[str, Any]], extra: list[Any], **sim: Any):  # type: ignore[no-untyped-def]
+    contact = {"id": "W", "kind": "wheel_contact", "links": ["WHEEL", "CAR"]}
+    contact |= {"normal_load": 5000.0, "wheel_radius": 0.3, "mu_slip": mu, "peak": 1.2}
+    return scheme(
+        [{"id": "WHEEL", "inertia": JW, "omega0": sim.pop("w0", 0.0)},
+         {"id": "CAR", "inertia": JV, "omega0": sim.pop("v0", 0.0)}],
+        [contact, *extra],
+        loads,
+        **sim,
+    )  # fmt: skip
+
+
+def test_wheel_spins_at_launch_when_the_contact_needs_more_than_its_static_grip() -> None:
+    # drive M = 1000 t on the wheel; rolling, the contact carries M JV / (JW + JV); it holds
+    # up to 1.2 mu N r = 1800: spin at t* = 1.8 (JW + JV) / JV; then JV w_v' = mu N r = 1500
+    s = _wheel([[0.0, 1.0]], [torque("M", "WHEEL", {"table": [[0, 0], [10, 10000]]})], [],
+               t_end=3.0, output_interval=0.001)  # fmt: skip
+    r = vsdyn.simulate(s)
+    t_spin = 1.8 * (JW + JV) / JV
+    assert [(e.device, e.event) for e in r.events] == [("W", "unlock")]
+    assert r.events[0].time == pytest.approx(t_spin, abs=1e-7)
+    t = r.time
+    v_spin = 500.0 * t_spin**2 / (JW + JV)
+    car = np.where(t < t_spin, 500.0 * t**2 / (JW + JV), v_spin + NR * (t - t_spin) / JV)
+    np.testing.assert_allclose(r["omega.CAR"], car, rtol=0, atol=1e-6 * car.max())
+    wheel = np.where(
+        t < t_spin, car, v_spin + (500.0 * (t**2 - t_spin**2) - NR * (t - t_spin)) / JW
+    )
+    np.testing.assert_allclose(r["omega.WHEEL"], wheel, rtol=0, atol=1e-6 * wheel.max())
+    assert abs(r.summary["energy"]["relative_residual"]) <= 1e-8
+
+
+def test_the_slipping_wheel_follows_mu_over_the_slip_ratio() -> None:
+    # spinning from the start (wheel 40, car 20 rad/s, no drive): the contact moment is
+    # mu(|dw| / w_car) N r with mu falling from 0.9 at 20 % slip to 0.6 at full slip
+    mu = [[0.0, 0.9], [0.2, 0.9], [1.0, 0.6]]
+    r = vsdyn.simulate(_wheel(mu, [], [], w0=40.0, v0=20.0, t_end=0.01, output_interval=1e-5))
+    w, v = r["omega.WHEEL"], r["omega.CAR"]
+    ratio = np.abs(w - v) / np.maximum(np.abs(v), 1.0)
+    slipping = r["lambda.W"] == 1
+    assert slipping.all() and ratio[0] == pytest.approx(1.0)
+    law = np.interp(ratio, [0.0, 0.2, 1.0], [0.9, 0.9, 0.6]) * NR
+    np.testing.assert_allclose(np.abs(r["torque.W"]), law, rtol=1e-9)
+    # and the speeds obey it: JV dv/dt = the contact moment (finite differences, O(h^2))
+    dv = np.gradient(v, r.time)[1:-1] * JV
+    np.testing.assert_allclose(dv, law[1:-1], rtol=2e-4)
+
+
+def test_a_braked_wheel_slides_and_locks() -> None:
+    # car and wheel at 50 rad/s, brake 2000 t on the wheel: rolling, the contact carries
+    # C_b JV / (JW + JV) and slides at 1800 (t1 = 0.9 (JW + JV) / JV); then the wheel
+    # JW w' = 1500 - 2000 t reaches 0 and the brake locks it (lock-up)
+    from scipy.optimize import brentq
+
+    brake = {"id": "B", "kind": "brake", "links": ["WHEEL"], "capacity": 20000.0,
+             "engagement": {"table": [[0, 0], [10, 1]]}}  # fmt: skip
+    r = vsdyn.simulate(_wheel([[0.0, 1.0]], [], [brake], w0=50.0, v0=50.0, t_end=1.5))
+    t1 = 0.9 * (JW + JV) / JV
+    w1 = 50.0 - 1000.0 * t1**2 / (JW + JV)
+
+    def wheel(t: float) -> float:
+        return w1 + NR * (t - t1) - 1000.0 * (t**2 - t1**2)
+
+    t2 = brentq(wheel, t1, 1.5, xtol=1e-14)
+    got = [(e.device, e.event) for e in r.events]
+    assert got == [("W", "unlock"), ("B", "lock")]
+    assert r.events[0].time == pytest.approx(t1, abs=1e-7)
+    assert r.events[1].time == pytest.approx(t2, abs=1e-7)
+    assert r.final("omega.WHEEL") == 0.0
+    assert r.final("omega.CAR") == pytest.approx(w1 - NR * (1.5 - t1) / JV, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "rule"),
+    [
+        ("normal_load", 0.0, "normal_load must be > 0"),
+        ("mu_slip", [[0.0, 0.9], [0.0, 0.8]], "first column (slip ratio) must increase"),
+        ("mu_slip", [[0.0, -0.1]], "values must be >= 0"),
+    ],
+)
+def test_bad_wheel_contacts_are_named(field: str, value: Any, rule: str) -> None:
+    s = _wheel([[0.0, 1.0]], [], [], t_end=1.0)
+    s["devices"][0][field] = value
+    errors = [d for d in vsdyn.validate(s) if d.severity == "error"]
+    assert errors and all(d.device == "W" for d in errors)
+    assert any(rule in d.message and d.path.startswith("devices[0]") for d in errors)

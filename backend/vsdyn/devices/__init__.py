@@ -20,7 +20,14 @@ from pydantic import Field
 
 from vsdyn.devices.converter import TorqueConverter
 from vsdyn.devices.elastic import Damper, ElastoBacklash, SpringDamper
-from vsdyn.devices.friction import BearingFriction, Brake, Clutch, OneWayClutch, RoadLoad
+from vsdyn.devices.friction import (
+    BearingFriction,
+    Brake,
+    Clutch,
+    OneWayClutch,
+    RoadLoad,
+    WheelContact,
+)
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
@@ -33,6 +40,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     OneWayClutch,
     BearingFriction,
     RoadLoad,
+    WheelContact,
     SpringDamper,
     ElastoBacklash,
     Damper,
@@ -62,6 +70,7 @@ Device = Annotated[
     | OneWayClutch
     | BearingFriction
     | RoadLoad
+    | WheelContact
     | SpringDamper
     | ElastoBacklash
     | Damper
@@ -89,6 +98,7 @@ __all__ = [
     "Load",
     "OneWayClutch",
     "RoadLoad",
+    "WheelContact",
     "Shaft",
     "SpeedCurveLoad",
     "SpringDamper",

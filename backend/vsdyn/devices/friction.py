@@ -37,6 +37,7 @@ from vsdyn.layout import (
     F_FRC,
     F_HC,
     F_HG,
+    F_MUN,
     F_RLG,
     F_RLK,
     F_SF,
@@ -57,6 +58,7 @@ from vsdyn.layout import (
     I_MTL,
     I_MTO,
     I_MUL,
+    I_MUN,
     I_MUO,
     I_OWC,
     I_RLM,
@@ -375,7 +377,49 @@ class OneWayClutch(_Law):
         return 0.0
 
 
-FrictionDevice: TypeAlias = Clutch | Brake | BearingFriction | RoadLoad | OneWayClutch
+class WheelContact(_Law):
+    """Wheel-road contact (the paper's third kind of variable-structure device): friction
+    between a wheel mass and the vehicle reduced to rotation at the wheel (J = m r^2), of
+    capacity mu N r. mu is a table over the slip ratio |Δω| / max(|ω_vehicle|,
+    reference_speed); the contact holds up to peak * mu(0) N r and slips beyond it, so
+    wheel spin at launch and sliding under braking are located events."""
+
+    kind: Literal["wheel_contact"]
+    normal_load: Num = param("Normal load N on the wheel(s)", "N", gt=0.0)
+    wheel_radius: Num = param("Rolling radius r", "m", gt=0.0)
+    mu_slip: Table = param(
+        "Friction coefficient over the slip ratio: rows [|s|, mu], piecewise linear, held at "
+        "the ends (s = Δω / ω_vehicle)",
+        min_length=1,
+    )
+    peak: Num = param("Static coefficient = peak * mu(0)", ge=1.0, default=1.0)
+    reference_speed: Num = param(
+        "Floor of the vehicle speed in the slip ratio (near standstill)",
+        "rad/s",
+        gt=0.0,
+        default=1.0,
+    )
+    LINKS: ClassVar[tuple[str, ...]] = ("wheel", "vehicle")
+
+    def coefficients(self) -> list[float]:
+        return [1.0, -1.0]
+
+    def base_moment(self) -> float:
+        return self.normal_load * self.wheel_radius
+
+    def mu_table(self) -> Table | None:
+        return self.mu_slip
+
+    def static_multiplier(self) -> float:
+        return self.peak * table_value(self.mu_slip, 0.0)
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        yield from _table_rules("mu_slip", self.mu_slip, "slip ratio")
+
+
+FrictionDevice: TypeAlias = (
+    Clutch | Brake | BearingFriction | RoadLoad | WheelContact | OneWayClutch
+)
 
 
 def trigger_terms(
@@ -455,6 +499,13 @@ def add_roads(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: in
         w[oF + j] += m
         p += m * v
     return p
+
+
+def pack_wheels(b: Buffers, fd: list[FrictionDevice], index: dict[str, int]) -> None:
+    """The slip-ratio normalisation of the wheel contacts' mu tables."""
+    wheel = [isinstance(d, WheelContact) for d in fd]
+    b.ints(I_MUN, [index[d.links[1]] if w else -1 for d, w in zip(fd, wheel, strict=True)])
+    b.floats(F_MUN, [getattr(d, "reference_speed", 1.0) for d in fd])
 
 
 def pack(b: Buffers, fd: list[FrictionDevice], n_err: int) -> list[int]:
@@ -564,14 +615,18 @@ def add_slipping(
     """Friction moments of slipping devices (20) to w[W_MF:] and into M_(j) at w[oF:]."""
     olam, os_, okin, oms, oMf = si[S_LAM], si[S_S], si[W_KIN], si[W_MS], si[W_MF]
     ofrp, ofri, ofrc = mi[I_FRP], mi[I_FRI], mi[F_FRC]
-    omuo, omul = mi[I_MUO], mi[I_MUL]
+    omuo, omul, omun, ofmun = mi[I_MUO], mi[I_MUL], mi[I_MUN], mi[F_MUN]
     for i in range(mi[H_NF]):
         if si[olam + i] == 1:
             m = w[okin + i]
             nmu = mi[omul + i]
             if m != 0.0 and (nmu > 0 or w[oms + i] <= 0.0):
                 v = slip(i, y, mf, mi)
-                m *= _table(abs(v), mf, mi[omuo + i], nmu)
+                x = abs(v)
+                ref = mi[omun + i]
+                if ref >= 0:  # a wheel: mu over the slip ratio
+                    x /= max(abs(y[ref]), mf[ofmun + i])
+                m *= _table(x, mf, mi[omuo + i], nmu)
                 if w[oms + i] > 0.0:
                     m *= sf[os_ + i]
                 else:  # no static moment: continuous through zero slip, never sticks

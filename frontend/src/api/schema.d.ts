@@ -1135,7 +1135,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["WheelContact"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
             /**
              * Format
              * @default vsdyn.scheme/1
@@ -1912,6 +1912,67 @@ export interface components {
              * @description True when no diagnostic has severity 'error'
              */
             valid: boolean;
+        };
+        /**
+         * WheelContact
+         * @description Wheel-road contact (the paper's third kind of variable-structure device): friction
+         *     between a wheel mass and the vehicle reduced to rotation at the wheel (J = m r^2), of
+         *     capacity mu N r. mu is a table over the slip ratio |Δω| / max(|ω_vehicle|,
+         *     reference_speed); the contact holds up to peak * mu(0) N r and slips beyond it, so
+         *     wheel spin at launch and sliding under braking are located events.
+         */
+        WheelContact: {
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "wheel_contact";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Mu Slip
+             * @description Friction coefficient over the slip ratio: rows [|s|, mu], piecewise linear, held at the ends (s = Δω / ω_vehicle)
+             */
+            mu_slip: [
+                number,
+                number
+            ][];
+            /**
+             * Normal Load
+             * @description Normal load N on the wheel(s)
+             */
+            normal_load: number;
+            /**
+             * Peak
+             * @description Static coefficient = peak * mu(0)
+             * @default 1
+             */
+            peak?: number;
+            /**
+             * Reference Speed
+             * @description Floor of the vehicle speed in the slip ratio (near standstill)
+             * @default 1
+             */
+            reference_speed?: number;
+            /**
+             * Wheel Radius
+             * @description Rolling radius r
+             */
+            wheel_radius: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
         };
     };
     responses: never;

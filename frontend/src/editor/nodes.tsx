@@ -68,6 +68,7 @@ function deviceParams(d: DeviceData["item"]): string {
     case "gear": case "differential": return `u = ${fmt(d.ratio)}`;
     case "clutch": case "brake": return d.capacity != null ? `${fmt(d.capacity)} N·m` : `fn ${fmt(d.fn_max)} N`;
     case "road_load": return `${fmt(d.vehicle_mass)} kg`;
+    case "wheel_contact": return `N ${fmt(d.normal_load)} N`;
     case "bearing_friction": return `τ(0) ${fmt(d.tau_pos[0]?.[1])} N·m`;
     case "spring_damper": return `c ${fmt(d.stiffness)}`;
     case "elasto_backlash": return `c ${fmt(d.c)}, b ${fmt(d.b)}`;

@@ -85,6 +85,17 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <line x1={36} y1={38} x2={60} y2={38} {...S} strokeWidth={1.5} />
     </g>
   ),
+  wheel_contact: () => (
+    <g>
+      <line x1={2} y1={16} x2={20} y2={16} {...S} />
+      <circle cx={32} cy={16} r={12} {...S} />
+      <circle cx={32} cy={16} r={3} {...S} />
+      <line x1={10} y1={30} x2={62} y2={30} {...S} />
+      <path d="M24 30 L40 30" {...S} strokeWidth={3} />
+      <line x1={52} y1={16} x2={70} y2={16} {...S} />
+      <path d="M46 8 L56 8 M52 4 L56 8 L52 12" {...S} strokeWidth={1} />
+    </g>
+  ),
   road_load: () => (
     <g>
       <line x1={2} y1={18} x2={22} y2={18} {...S} />

@@ -116,6 +116,17 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
     ]),
     help: "Spring and dashpot",
   },
+  wheel_contact: {
+    title: "Wheel–road contact", links: ["wheel", "vehicle"], group: "friction",
+    fields: kindFields("wheel_contact", [
+      { key: "normal_load", label: "Normal load N", type: "number" },
+      { key: "wheel_radius", label: "Wheel radius r", type: "number" },
+      { key: "mu_slip", label: "μ over slip ratio", type: "table" },
+      { key: "peak", label: "Peak (static / μ(0))", type: "number" },
+      { key: "reference_speed", label: "Reference speed", type: "number" },
+    ]),
+    help: "Tyre friction μ(slip ratio)·N·r between a wheel and the vehicle (J = m r²); holds up to peak·μ(0)·N·r",
+  },
   road_load: {
     title: "Road loads", links: ["a"], group: "friction",
     fields: kindFields("road_load", [
@@ -228,7 +239,7 @@ export function allIds(scheme: Scheme): Set<string> {
 }
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
-  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", elasto_backlash: "BL",
+  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", wheel_contact: "WR", elasto_backlash: "BL",
   spring_damper: "E", damper: "K", torque_converter: "TC",
 };
 
@@ -250,6 +261,7 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "one_way_clutch": return { ...base, kind };
     case "bearing_friction": return { ...base, kind, tau_pos: [[0, 1]], peak: 1 };
     case "spring_damper": return { ...base, kind, stiffness: 1000, damping: 1 };
+    case "wheel_contact": return { ...base, kind, normal_load: 5000, wheel_radius: 0.3, mu_slip: [[0, 0.9], [0.2, 0.9], [1, 0.7]], peak: 1.1, reference_speed: 1 };
     case "road_load": return { ...base, kind, vehicle_mass: 1000, wheel_radius: 0.3, rolling_resistance: 0.015, cd_a: 0.6 };
     case "elasto_backlash": return { ...base, kind, c: 1000, d: 1, b: 0.1 };
     case "damper": return { ...base, kind, damping: 0.1 };

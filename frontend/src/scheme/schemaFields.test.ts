@@ -23,6 +23,7 @@ describe("facts from the scheme's JSON Schema", () => {
     expect(DEVICE_KINDS.bearing_friction.fields.map((f) => [f.key, f.type])).toEqual([["tau_pos", "table"], ["peak", "number"]]);
     expect(DEVICE_KINDS.bearing_friction.fields[0]!.required).toBe(true);
     expect(DEVICE_KINDS.road_load.fields.find((f) => f.key === "cd_a")).toMatchObject({ unit: "m²", min: 0 });
+    expect(DEVICE_KINDS.wheel_contact.fields.find((f) => f.key === "normal_load")).toMatchObject({ unit: "N", required: true, gt: 0 });
     expect(DEVICE_KINDS.elasto_backlash.fields.find((f) => f.key === "b")).toMatchObject({ unit: "rad", min: 0, default: 0 });
     expect(DEVICE_KINDS.elasto_backlash.fields.find((f) => f.key === "c")).toMatchObject({ gt: 0, required: true });
   });
