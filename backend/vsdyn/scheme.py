@@ -12,7 +12,8 @@ import math
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, ValidationInfo, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from vsdyn.devices import (
     ELASTIC_KINDS,
@@ -40,6 +41,7 @@ __all__ = [
     "SchemeError",
     "Signal",
     "Simulation",
+    "Slider",
     "json_schema",
     "load_scheme",
 ]
@@ -84,6 +86,63 @@ class Simulation(Model):
         return n + 1 if self.t_end - (n - 1) * dt > 1e-9 * dt else n
 
 
+# --- editor fields ------------------------------------------------------------------
+
+# "<id>.<field>[.<key|index>...]": a number inside a mass, device or load
+REF_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|[0-9]+))+$"
+# fields of an item that are the editor's layout, not parameters
+LAYOUT_FIELDS = ("x", "y")
+
+
+class Slider(Model):
+    """A slider of the editor over one numeric parameter (the solver ignores it)."""
+
+    ref: str = Field(
+        pattern=REF_PATTERN,
+        description=(
+            "The parameter: '<id>.<field>' or a number inside a field, "
+            "e.g. 'F2.capacity', 'F2.engagement.table.2.0', 'T1.torque.step.time'"
+        ),
+    )
+    min: Num = param("Lowest value of the slider")
+    max: Num = param("Highest value of the slider (> min)")
+    step: Num | None = param(
+        "Increment of the slider (default (max - min) / 100)", gt=0.0, default=None
+    )
+
+    @model_validator(mode="after")
+    def _range(self) -> Slider:
+        if not self.min < self.max:
+            raise PydanticCustomError(
+                "slider_range", f"min ({self.min:g}) must be less than max ({self.max:g})"
+            )
+        if self.step is not None and not self.step > 0:
+            raise PydanticCustomError("slider_range", f"step ({self.step:g}) must be > 0")
+        return self
+
+
+def resolve_ref(items: dict[str, dict[str, Any]], ref: str) -> float:
+    """The number that ``ref`` names in the items (id -> JSON data); ValueError says why not."""
+    parts = ref.split(".")
+    item_id, path = parts[0], parts[1:]
+    if item_id not in items:
+        raise ValueError(f"no mass, device or load has the id {item_id!r}")
+    if path[0] in LAYOUT_FIELDS:
+        raise ValueError(f"{path[0]!r} is the editor's layout, not a parameter")
+    node: Any = items[item_id]
+    for k, part in enumerate(path):
+        where = ".".join([item_id, *path[: k + 1]])
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            node = node[int(part)]
+        else:
+            raise ValueError(f"{where} does not exist")
+    if isinstance(node, bool) or not isinstance(node, int | float):
+        raise ValueError(f"{ref} is not a number")
+    return float(node)
+
+
 class Scheme(Model):
     format: Literal["vsdyn.scheme/1"] = "vsdyn.scheme/1"
     name: str = "Untitled"
@@ -92,6 +151,35 @@ class Scheme(Model):
     devices: list[Device] = Field(default_factory=list)
     loads: list[Load] = Field(default_factory=list)
     simulation: Simulation
+    sliders: list[Slider] | None = Field(
+        default=None,
+        description="The editor's sliders over parameters (optional; the solver ignores them)",
+    )
+
+    @field_validator("sliders", mode="after")
+    @classmethod
+    def _slider_refs(cls, sliders: list[Slider] | None, info: ValidationInfo) -> Any:
+        data = info.data
+        if not sliders or not all(k in data for k in ("masses", "devices", "loads")):
+            return sliders  # an item failed its own validation: that error is reported
+        items = {
+            x.id: x.model_dump(mode="json")
+            for x in (*data["masses"], *data["devices"], *data["loads"])
+        }
+        seen: set[str] = set()
+        for i, s in enumerate(sliders):
+            try:
+                resolve_ref(items, s.ref)
+            except ValueError as exc:
+                raise PydanticCustomError(
+                    "slider_ref", f"sliders[{i}].ref {s.ref!r}: {exc}"
+                ) from None
+            if s.ref in seen:
+                raise PydanticCustomError(
+                    "slider_ref", f"sliders[{i}].ref {s.ref!r}: a second slider of that parameter"
+                )
+            seen.add(s.ref)
+        return sliders
 
     def to_dict(self) -> dict[str, Any]:
         """The scheme as JSON-ready data, without the fields left at None."""

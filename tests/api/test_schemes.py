@@ -112,3 +112,18 @@ def test_interrupted_write_leaves_previous_version(make_client, tmp_path: Path) 
     assert a.get(f"/api/schemes/{rec['id']}").json() == rec
     b = make_client(db_path=db)
     assert b.get(f"/api/schemes/{rec['id']}").json() == rec
+
+
+def test_sliders_are_stored_and_given_back(client: TestClient) -> None:
+    """The optional `sliders` field of vsdyn.scheme/1 round-trips through the API; a slider of
+    a parameter that does not exist is refused naming it."""
+    s = clutch()
+    s["sliders"] = [{"ref": "F1.capacity", "min": 50.0, "max": 300.0, "step": 5.0}]
+    rec = client.post("/api/schemes", json={"name": "with sliders", "scheme": s}).json()
+    assert client.get(f"/api/schemes/{rec['id']}").json()["scheme"]["sliders"] == s["sliders"]
+    assert client.post("/api/validate", json=s).json()["valid"] is True
+
+    s["sliders"] = [{"ref": "F7.capacity", "min": 50.0, "max": 300.0}]
+    r = client.post("/api/validate", json=s)
+    assert r.status_code == 422
+    assert "sliders[0].ref 'F7.capacity': no mass, device or load" in r.text

@@ -49,3 +49,55 @@ def test_wrong_format_tag_is_refused() -> None:
     d = example_data("case1") | {"format": "vsdyn.scheme/2"}
     with pytest.raises(vsdyn.SchemeError, match="^format: expected 'vsdyn.scheme/1'"):
         vsdyn.load_scheme(d)
+
+
+# --- sliders: an optional editor field of vsdyn.scheme/1 ----------------------------------
+
+
+def _with_sliders(*sliders: dict[str, object]) -> dict[str, object]:
+    d = example_data("mzkt7922")
+    d["sliders"] = list(sliders)
+    return d
+
+
+def test_sliders_round_trip_and_do_not_change_the_run(tmp_path: Path) -> None:
+    sliders = [
+        {"ref": "F2.capacity", "min": 1000.0, "max": 6000.0},
+        {"ref": "F2.engagement.table.2.0", "min": 1.3, "max": 2.0, "step": 0.01},
+        {"ref": "ENG.torque.3", "min": 2000.0, "max": 2900.0},
+    ]
+    s = vsdyn.load_scheme(_with_sliders(*sliders))
+    assert s.to_dict()["sliders"] == sliders
+    s.save(tmp_path / "s.json")
+    assert vsdyn.load_scheme(tmp_path / "s.json") == s
+    # a scheme without sliders writes none (old files are unchanged)
+    assert "sliders" not in vsdyn.load_scheme("mzkt7922").to_dict()
+    assert "sliders" in vsdyn.json_schema()["properties"]
+
+
+@pytest.mark.parametrize(
+    ("slider", "where", "message"),
+    [
+        ({"ref": "F9.capacity", "min": 1, "max": 2}, "sliders", "no mass, device or load"),
+        ({"ref": "F2.x", "min": 1, "max": 2}, "sliders", "layout, not a parameter"),
+        ({"ref": "F2.engagement.table.7.0", "min": 1, "max": 2}, "sliders", "does not exist"),
+        ({"ref": "F2.links.0", "min": 1, "max": 2}, "sliders", "is not a number"),
+        ({"ref": "F2.capacity", "min": 3, "max": 2}, "sliders[0]", "must be less than max"),
+        ({"ref": "F2.capacity", "min": 1, "max": 2, "step": 0}, "sliders[0]", "must be > 0"),
+        ({"ref": "F2", "min": 1, "max": 2}, "sliders[0].ref", "pattern"),
+        ({"ref": "F2.capacity", "min": 1, "max": 2, "size": 3}, "sliders[0].size", "not permitted"),
+    ],
+)
+def test_bad_sliders_name_the_field_and_the_rule(
+    slider: dict[str, object], where: str, message: str
+) -> None:
+    with pytest.raises(vsdyn.SchemeError) as err:
+        vsdyn.load_scheme(_with_sliders(slider))
+    assert str(err.value).startswith(f"{where}: ")
+    assert message in str(err.value)
+
+
+def test_two_sliders_of_one_parameter_are_refused() -> None:
+    one = {"ref": "F2.capacity", "min": 1.0, "max": 2.0}
+    with pytest.raises(vsdyn.SchemeError, match=r"sliders\[1\].ref 'F2.capacity': a second"):
+        vsdyn.load_scheme(_with_sliders(one, one))

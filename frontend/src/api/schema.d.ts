@@ -673,6 +673,11 @@ export interface components {
              */
             name?: string;
             simulation: components["schemas"]["Simulation"];
+            /**
+             * Sliders
+             * @description The editor's sliders over parameters (optional; the solver ignores them)
+             */
+            sliders?: components["schemas"]["Slider"][] | null;
         };
         /** SchemeCreate */
         SchemeCreate: {
@@ -898,6 +903,32 @@ export interface components {
              * @default 0
              */
             phase?: number;
+        };
+        /**
+         * Slider
+         * @description A slider of the editor over one numeric parameter (the solver ignores it).
+         */
+        Slider: {
+            /**
+             * Max
+             * @description Highest value of the slider (> min)
+             */
+            max: number;
+            /**
+             * Min
+             * @description Lowest value of the slider
+             */
+            min: number;
+            /**
+             * Ref
+             * @description The parameter: '<id>.<field>' or a number inside a field, e.g. 'F2.capacity', 'F2.engagement.table.2.0', 'T1.torque.step.time'
+             */
+            ref: string;
+            /**
+             * Step
+             * @description Increment of the slider (default (max - min) / 100)
+             */
+            step?: number | null;
         };
         /** SpeedCurveLoad */
         SpeedCurveLoad: {
