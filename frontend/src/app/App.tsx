@@ -3,8 +3,8 @@ import { ReactFlowProvider } from "@xyflow/react";
 import { useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
 import { api, ApiError, simulateStream, type SimMessage } from "../api/client";
 import type { Diagnostic, ExampleInfo, RunInfo, Scheme, SchemeInfo } from "../api/types";
-import { Charts, loadPlotly } from "../charts/Charts";
-import { buildPanels, RunAccumulator, toCSV, type RunData } from "../charts/data";
+import { chartColumns, Charts, loadPlotly } from "../charts/Charts";
+import { buildPanels, previewScheme, RunAccumulator, toCSV, type RunData } from "../charts/data";
 import { addItem, Canvas } from "../editor/Canvas";
 import { duplicate, extract, fixPositions, itemOfPath } from "../editor/graph";
 import { Palette, type PaletteItem } from "../editor/Palette";
@@ -19,6 +19,8 @@ import { Dialog } from "./Dialog";
 import { readFragment, shareUrl } from "./share";
 import { EquationsView } from "./EquationsView";
 import { currentLambda } from "./equations";
+import { Sliders, type LiveStats } from "../editor/Sliders";
+import { pruneSliders, removeSlider, setRef } from "../scheme/refs";
 
 type Tab = "results" | "srm" | "equations" | "gears" | "problems";
 type RunStatus = "idle" | "running" | "finished" | "stopped" | "error";
@@ -51,6 +53,9 @@ export function App(): ReactElement {
   const [pastRuns, setPastRuns] = useState<PastRun[]>([]);
   const [overlayKey, setOverlayKey] = useState("");
   const [overlay, setOverlay] = useState<PastRun | null>(null);
+  // the previous run of a live slider, drawn faint; the key of the live run the charts show
+  const [ghost, setGhost] = useState<RunData | null>(null);
+  const [liveKey, setLiveKey] = useState("");
   const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
   // off by default: clicking a mass must not empty the friction charts
   const [onlySelected, setOnlySelected] = useState(false);
@@ -83,7 +88,8 @@ export function App(): ReactElement {
   const origins = useRef(new WeakMap<Scheme, { id: number | null; version: number | null }>());
   const [opened, setOpened] = useState(0);
 
-  const edit = useCallback((s: Scheme, coalesce?: string) => dispatch(coalesce ? { type: "edit", scheme: s, coalesce } : { type: "edit", scheme: s }), []);
+  // sliders of numbers that an edit removed (a deleted item, a table turned into a number) go too
+  const edit = useCallback((s: Scheme, coalesce?: string) => { const p = pruneSliders(s); dispatch(coalesce ? { type: "edit", scheme: p, coalesce } : { type: "edit", scheme: p }); }, []);
   const seal = useCallback(() => dispatch({ type: "seal" }), []);
   const select = useCallback((ids: string[]) => setSelected((old) => (old.size === ids.length && ids.every((i) => old.has(i)) ? old : new Set(ids))), []);
   // New, Examples, Open, Import and shared links replace the scheme: undoable (Ctrl+Z), and the
@@ -101,6 +107,7 @@ export function App(): ReactElement {
     }
     dispatch({ type: "replace", scheme: next });
     setServerId(id); setServerVersion(version); setSelected(new Set()); setPastRuns([]); setOverlay(null); setOverlayKey("");
+    setGhost(null); setLiveKey("");
     setDrafts(new Map()); setFailure(null); setOpened((n) => n + 1);
     acc.current = null;
     setRun((r) => ({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
@@ -189,25 +196,62 @@ export function App(): ReactElement {
     }, 120);
   }, []);
 
-  const start = useCallback(() => {
-    if (!canRun) return;
+  // every run has a token; messages of a run that a newer one replaced are not shown
+  const runToken = useRef(0);
+  // live-slider runs: counts for the page (and the tests), and the previous run drawn faint
+  const [liveStats, setLiveStats] = useState<LiveStats>({ started: 0, superseded: 0, cancelled: 0, finished: 0 });
+  const count = useCallback((k: keyof LiveStats) => setLiveStats((s) => ({ ...s, [k]: s[k] + 1 })), []);
+
+  /** Stream a run of `s`. A live run (a slider moved) supersedes the run in flight: that one is
+   * cancelled, not queued, and the charts keep the last finished run until the new one is done. */
+  const launch = useCallback((s: Scheme, live: boolean, keepGhost = false) => {
+    const token = ++runToken.current;
+    if (cancel.current) {
+      if (live) count("superseded");
+      cancel.current();
+      cancel.current = null;
+    }
     const a = new RunAccumulator();
-    const previous = acc.current;
-    if (previous && previous.time.length) setPastRuns((p) => [...p, { label: `run ${p.length + 1}`, data: previous.data() }]);
-    acc.current = a;
-    runScheme.current = scheme;
     setFailure(null);
-    setTab("results");
-    setRun((r) => ({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
-    cancel.current = simulateStream(scheme, serverId, {
+    if (live) {
+      count("started");
+      setRun((r) => ({ ...r, status: "running", message: "Live run", fraction: 0, t: 0 }));
+    } else {
+      const previous = acc.current;
+      if (previous && previous.time.length) setPastRuns((p) => [...p, { label: `run ${p.length + 1}`, data: previous.data() }]);
+      acc.current = a;
+      runScheme.current = s;
+      setGhost(null);
+      setTab("results");
+      setRun((r) => ({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
+    }
+    cancel.current = simulateStream(s, live ? null : serverId, {
       onMessage: (m: SimMessage) => {
+        if (token !== runToken.current) {
+          // a superseded run: the server confirms that it stopped
+          if (m.type === "summary" && m.status === "stopped") count("cancelled");
+          return;
+        }
+        // a run that has answered needs no cancel: a newer run supersedes nothing
+        if (m.type === "summary" || m.type === "error") cancel.current = null;
         switch (m.type) {
-          case "header": a.header(m.series, m.t_end); setRun((r) => ({ ...r, message: "Running" })); break;
+          case "header": a.header(m.series, m.t_end); if (!live) setRun((r) => ({ ...r, message: "Running" })); break;
           case "rows": a.rows(m.time, m.rows); break;
           case "event": a.event({ time: m.time, device: m.device, event: m.event }); break;
           case "progress": a.progress(m.t, m.t_end); break;
           case "summary":
-            setRun((r) => ({ ...r, status: m.status === "finished" ? "finished" : "stopped", message: m.message || m.status, runId: m.run_id ?? null, fraction: m.status === "finished" ? 1 : a.fraction, t: a.t, revision: a.revision + 1 }));
+            if (live && m.status === "finished") {
+              // the finished run replaces the charts at once; the one it replaces stays faint
+              const previous = acc.current;
+              if (!keepGhost) setGhost(previous && previous.time.length ? previous.data() : null);
+              acc.current = a;
+              runScheme.current = s;
+              count("finished");
+              setLiveKey(`live-${token}`);
+              setRun((r) => ({ status: "finished", message: "finished", runId: null, fraction: 1, t: a.t, revision: a.revision + 1, seq: r.seq + 1 }));
+              return;
+            }
+            setRun((r) => ({ ...r, status: m.status === "finished" ? "finished" : "stopped", message: m.message || m.status, runId: m.run_id ?? null, fraction: m.status === "finished" ? 1 : a.fraction, t: a.t, revision: live ? r.revision : a.revision + 1 }));
             break;
           case "error":
             setRun((r) => ({ ...r, status: "error", message: `at t = ${a.t.toPrecision(4)} s: ${m.message}`, t: a.t }));
@@ -215,14 +259,34 @@ export function App(): ReactElement {
             else setFailure({ message: m.message, t: a.t });
             break;
         }
-        scheduleRedraw();
+        if (!live) scheduleRedraw();
       },
       onClose: (clean, reason) => {
+        if (token !== runToken.current) return;
         cancel.current = null;
         if (!clean) setRun((r) => (r.status === "running" ? { ...r, status: "error", message: `The connection closed: ${reason}` } : r));
       },
     });
-  }, [canRun, scheme, serverId, scheduleRedraw]);
+  }, [serverId, scheduleRedraw, count]);
+
+  const start = useCallback(() => { if (canRun) launch(scheme, false); }, [canRun, scheme, launch]);
+
+  // a slider moved: the number changes in the scheme (one undo step per drag) and a live run starts
+  const canLive = !invalid && (scheme.masses?.length ?? 0) > 0;
+  // While it moves, the run's output grid is no finer than the charts' pixel columns (what the
+  // charts draw is decimated to them anyway); where it is let go, a run on the scheme's own grid
+  // replaces that one (the faint previous run stays).
+  const slide = useCallback((ref: string, v: number) => {
+    const next = setRef(scheme, ref, v);
+    if (next === scheme) return;
+    edit(next, `slider:${ref}`);
+    if (canLive) launch(previewScheme(next, chartColumns()), true);
+  }, [scheme, edit, canLive, launch]);
+  const slideEnd = useCallback((ref: string, v: number) => {
+    const next = setRef(scheme, ref, v);
+    if (next !== scheme) edit(next, `slider:${ref}`);
+    if (canLive) launch(next, true, true);
+  }, [scheme, edit, canLive, launch]);
 
   const stop = useCallback(() => { cancel.current?.(); setRun((r) => ({ ...r, message: "Stopping…" })); }, []);
 
@@ -244,7 +308,7 @@ export function App(): ReactElement {
   // λ of the friction devices at the last streamed row (the equations tab highlights it)
   const lambdaNow = useMemo(() => (runData ? currentLambda(runData.series) : null), [runData]);
   const focus = useMemo(() => (onlySelected ? selected : new Set<string>()), [onlySelected, selected]);
-  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "", speedUnit, hidden }) : []), [runData, focus, overlay, speedUnit, hidden]);
+  const panels = useMemo(() => (runData ? buildPanels(runData, runScheme.current, { focus, overlay: overlay?.data ?? null, overlayLabel: overlay?.label ?? "", ghost, speedUnit, hidden }) : []), [runData, focus, overlay, ghost, speedUnit, hidden]);
 
   // --- saving, files -----------------------------------------------------------------------
   const save = useCallback(async () => {
@@ -338,6 +402,11 @@ export function App(): ReactElement {
         </nav>
         <div className="tab-body">
           {tab === "results" && (
+            <Sliders scheme={scheme} onValue={slide} onCommit={slideEnd} stats={liveStats} liveKey={liveKey} blocked={canLive ? "" : whyNot}
+              onRange={(ref, patch) => edit({ ...scheme, sliders: (scheme.sliders ?? []).map((x) => (x.ref === ref ? { ...x, ...patch } : x)) }, `slider.range.${ref}`)}
+              onRemove={(ref) => edit(removeSlider(scheme, ref))} />
+          )}
+          {tab === "results" && (
             runData ? (
               <div className="results">
                 <div className="row">
@@ -368,7 +437,7 @@ export function App(): ReactElement {
                   {runData.events.map((e, i) => <span key={i} className={`event ev-${e.event}`} data-testid="event-item">{e.device} {e.event} @ {e.time.toFixed(4)} s</span>)}
                   {runData.events.length === 0 && <span className="muted">no lock/unlock events</span>}
                 </div>
-                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} height={chartHeight} />
+                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} height={chartHeight} immediate={!!liveKey && run.status !== "running"} drawKey={liveKey} />
               </div>
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}

@@ -6,7 +6,7 @@ import { useCallback, useEffect, useRef, useState, type ReactElement } from "rea
 import type PlotlyT from "plotly.js-basic-dist-min";
 import type { PlotlyHTMLElement } from "plotly.js-basic-dist-min";
 import type { ResultEvent } from "../api/types";
-import { drawTrace, eventMarks, type Panel } from "./data";
+import { drawTrace, eventMarks, mergeGhosts, type Panel } from "./data";
 
 type PlotlyLib = typeof PlotlyT;
 let plotlyPromise: Promise<PlotlyLib> | null = null;
@@ -25,14 +25,39 @@ export const PLOT_CONFIG = {
   modeBarButtonsToRemove: ["sendDataToCloud", "editInChartStudio", "lasso2d", "select2d"],
 };
 
+/** The width in pixels of the first chart on the page (its pixel columns), or `fallback`. */
+export function chartColumns(fallback = 600): number {
+  const el = document.querySelector<HTMLElement>("[data-testid=charts] .chart");
+  return Math.max(100, Math.round(el?.clientWidth || fallback));
+}
+
 /** The least time between two redraws while a run streams, ms. */
 export const MIN_REDRAW_MS = 150;
 
-interface Props { panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void; large?: boolean; height?: number }
+interface Props {
+  panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void; large?: boolean; height?: number;
+  /** draw the next change at once, without the streaming throttle (a finished live-slider run) */
+  immediate?: boolean;
+  /** a label of what is drawn: once it is on screen it is written to the container's
+   * data-drawn-key, with the time (performance.now()) in data-drawn-at, and the time the charts
+   * in view were on screen (they are drawn first) in data-drawn-visible-at */
+  drawKey?: string;
+}
 
 const nextTask = () => new Promise<void>((r) => setTimeout(r, 0));
+/** Whether an element is at least partly inside the window and its scrolling box. */
+function inView(el: HTMLElement | undefined): boolean {
+  if (!el) return false;
+  const r = el.getBoundingClientRect();
+  const scroller = el.closest<HTMLElement>(".tab-body")?.getBoundingClientRect();
+  const top = Math.max(0, scroller?.top ?? 0), bottom = Math.min(window.innerHeight, scroller?.bottom ?? Infinity);
+  return r.bottom > top && r.top < bottom && r.width > 0;
+}
 
-export function Charts({ panels, events, tEnd, revision, onPick, large = false, height = 290 }: Props): ReactElement {
+/** resolves after the next frame has been produced (what was drawn is on screen) */
+const nextPaint = () => new Promise<void>((r) => requestAnimationFrame(() => setTimeout(r, 0)));
+
+export function Charts({ panels, events, tEnd, revision, onPick, large = false, height = 290, immediate = false, drawKey = "" }: Props): ReactElement {
   const [plotly, setPlotly] = useState<PlotlyLib | null>(null);
   const [failed, setFailed] = useState<string | null>(null);
   const [zoom, setZoom] = useState(0);
@@ -40,8 +65,9 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
   const divs = useRef(new Map<string, HTMLDivElement>());
   const syncing = useRef(false);
   // the latest props to draw, and the redraw loop's state
-  const latest = useRef({ panels, events, tEnd, large, onPick, height });
-  latest.current = { panels, events, tEnd, large, onPick, height };
+  const latest = useRef({ panels, events, tEnd, large, onPick, height, immediate, drawKey });
+  latest.current = { panels, events, tEnd, large, onPick, height, immediate, drawKey };
+  const box = useRef<HTMLDivElement>(null);
   const busy = useRef(false);
   const dirty = useRef(false);
   const lastEnd = useRef(0);
@@ -72,10 +98,14 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
   }, []);
 
   const drawAll = useCallback(async (lib: PlotlyLib) => {
-    const { panels: ps, events: evs, tEnd: t, large: big, height: h } = latest.current;
+    const { panels: ps, events: evs, tEnd: t, large: big, height: h, drawKey: key, immediate: now } = latest.current;
     const [x0, x1] = xRange.current ?? [0, t];
     const marks = eventMarks(evs, x1 - x0);
-    for (const p of ps) {
+    const mark = key && box.current && box.current.dataset.drawnKey !== key ? key : "";
+    // the charts in view first; then, after they are on screen, the ones scrolled away
+    const shown = ps.filter((p) => inView(divs.current.get(p.id)));
+    const order = [...shown, ...ps.filter((p) => !shown.includes(p))];
+    for (const [i, p] of order.entries()) {
       const el = divs.current.get(p.id);
       if (!el || !alive.current) continue;
       const columns = Math.max(100, Math.round(el.clientWidth || 600));
@@ -104,23 +134,34 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
         layout.yaxis = { ...(layout.yaxis as object), domain: [split + 0.06, 1] };
         layout.yaxis2 = { domain: [0, split], range: p.y2Ticks.range, tickvals: p.y2Ticks.vals, ticktext: p.y2Ticks.text, autorange: false, zeroline: false, title: { text: "λ", font: { size: 10 } } };
       } else if (p.y2Title) layout.yaxis2 = { title: { text: p.y2Title }, overlaying: "y", side: "right", showgrid: false };
-      const traces = p.traces.map((tr) => drawTrace(tr, x0, x1, columns));
+      // the faint previous run of a live slider is drawn under the current one, as one path per axis
+      const traces = mergeGhosts(p.traces.map((tr) => drawTrace(tr, x0, x1, columns)));
       el.dataset.drawn = String(Math.max(0, ...traces.map((tr) => (tr.x as unknown[]).length)));
       const gd = await lib.react(el, traces, layout, PLOT_CONFIG);
       // the mode bar's buttons stay usable with the mouse but leave the tab order
       for (const b of el.querySelectorAll(".modebar-btn")) b.setAttribute("tabindex", "-1");
       const g = gd as unknown as { _vsdynBound?: boolean };
       if (!g._vsdynBound) { g._vsdynBound = true; bind(gd, p.id, lib); }
-      await nextTask(); // one panel per task: the page stays responsive between them
+      if (mark && i === shown.length - 1) {
+        await nextPaint();
+        if (box.current) box.current.dataset.drawnVisibleAt = performance.now().toFixed(1);
+      } else if (!now) await nextTask(); // one panel per task: the page stays responsive between them
+    }
+    if (mark) {
+      if (!shown.length && box.current) box.current.dataset.drawnVisibleAt = "";
+      await nextPaint();
+      if (box.current) { box.current.dataset.drawnAt = performance.now().toFixed(1); box.current.dataset.drawnKey = mark; }
     }
   }, [bind]);
+
+
 
   // a redraw loop: never two at once, never sooner than MIN_REDRAW_MS (or twice the last cost)
   const request = useCallback(() => {
     if (!plotly) return;
     dirty.current = true;
     if (busy.current || timer.current !== null) return;
-    const wait = Math.max(0, lastEnd.current + Math.max(MIN_REDRAW_MS, 2 * lastCost.current) - performance.now());
+    const wait = latest.current.immediate ? 0 : Math.max(0, lastEnd.current + Math.max(MIN_REDRAW_MS, 2 * lastCost.current) - performance.now());
     const go = () => {
       timer.current = null;
       if (!alive.current || !dirty.current) return;
@@ -134,17 +175,17 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
         if (dirty.current && alive.current) request();
       });
     };
-    if (wait <= 0 && lastEnd.current === 0) go();
+    if (wait <= 0 && (lastEnd.current === 0 || latest.current.immediate)) go();
     else timer.current = window.setTimeout(go, wait);
   }, [plotly, drawAll]);
 
-  useEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom, height]);
+  useEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom, height, drawKey]);
 
   useEffect(() => () => { if (plotly) for (const el of divs.current.values()) plotly.purge(el); }, [plotly]);
 
   if (failed) return <p className="error">Could not load the charts: {failed}</p>;
   return (
-    <div className={`charts${large ? " large" : ""}`} data-testid="charts">
+    <div className={`charts${large ? " large" : ""}`} data-testid="charts" ref={box}>
       {!plotly && <p className="muted">Loading charts…</p>}
       {panels.map((p) => (
         <div key={p.id} className="chart" style={{ minHeight: large ? Math.max(460, height) : height }} data-testid={`chart-${p.id}`} data-traces={p.traces.length} data-points={p.traces[0]?.x.length ?? 0}

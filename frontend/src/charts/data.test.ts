@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Scheme } from "../api/types";
-import { buildPanels, decimationIndices, drawTrace, eventMarks, RunAccumulator, seriesLabel, seriesOf, toCSV } from "./data";
+import { buildPanels, decimationIndices, drawTrace, eventMarks, mergeGhosts, RunAccumulator, seriesLabel, seriesOf, toCSV } from "./data";
 
 const scheme: Scheme = {
   masses: [{ id: "J1", inertia: 1 }, { id: "J2", inertia: 1 }],
@@ -64,6 +64,26 @@ describe("buildPanels", () => {
       ["ω J1", "legendonly"], ["ω J2", undefined], ["ω J1 (run 1)", "legendonly"], ["ω J2 (run 1)", undefined],
     ]);
     expect(speeds[3]!.line!.dash).toBe("dash");
+  });
+
+  it("a live slider's previous run is a faint ghost in its series' colour, without legend or hover", () => {
+    const run = stream().data();
+    const prev = { ...run, series: { ...run.series, "omega.J1": [5, 5, 5] } };
+    const speeds = buildPanels(run, scheme, { ghost: prev })[0]!.traces;
+    expect(speeds.map((t) => t.name)).toEqual(["ω J1", "ω J2", "ω J1 (previous)", "ω J2 (previous)"]);
+    const [j1, j2, g1] = speeds;
+    expect(g1!.y).toEqual([5, 5, 5]);
+    expect(g1!.line!.color).toBe(j1!.line!.color);
+    expect(j1!.line!.color).not.toBe(j2!.line!.color);
+    expect([g1!.opacity, g1!.showlegend, g1!.hoverinfo, g1!.line!.dash]).toEqual([0.3, false, "skip", undefined]);
+    expect(j1!.opacity).toBeUndefined();
+    // drawn as one path per axis, under the current lines
+    const drawn = mergeGhosts(speeds.map((tr) => drawTrace(tr, 0, 1, 600)));
+    expect(drawn.map((d) => d.name)).toEqual(["previous run", "ω J1", "ω J2"]);
+    expect(drawn[0]!.x).toEqual([0, 0.1, 0.2, null, 0, 0.1, 0.2, null]);
+    expect(drawn[0]!.y).toEqual([5, 5, 5, null, 0, 1, 2, null]);
+    const lanes = buildPanels(run, scheme, { ghost: prev })[2]!.traces;
+    expect(mergeGhosts(lanes.map((tr) => drawTrace(tr, 0, 1, 600))).filter((d) => d.name === "previous run").map((d) => d.yaxis)).toEqual(["y", "y2"]);
   });
 
   it("a selection without series (a load) hides nothing", () => {

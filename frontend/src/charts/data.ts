@@ -87,6 +87,8 @@ export interface Trace {
   yaxis?: "y" | "y2";
   line?: { shape?: "hv" | "linear"; dash?: "solid" | "dash" | "dot"; width?: number; color?: string };
   opacity?: number;
+  showlegend?: boolean;
+  hoverinfo?: "skip";
   visible?: boolean | "legendonly";
   legendgroup?: string;
   meta?: string;
@@ -144,6 +146,8 @@ export interface PanelOptions {
   /** a previous run drawn dashed under the current one */
   overlay?: RunData | null;
   overlayLabel?: string;
+  /** the previous run of a live slider, drawn faint under the current one (no legend, no hover) */
+  ghost?: RunData | null;
   /** series the user unticked in the series list (shown in the legend only) */
   hidden?: ReadonlySet<string>;
   /** speeds in rad/s (default) or rpm */
@@ -151,6 +155,11 @@ export interface PanelOptions {
 }
 
 export const RPM_PER_RAD_S = 60 / (2 * Math.PI);
+
+/** Plotly's default colours: a series keeps its colour in its overlay and its faint ghost. */
+export const COLORWAY = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
+export const GHOST_OPACITY = 0.3;
+export const GHOST_COLOR = "#5b6b7c";
 
 /** Split a run into the chart panels; panels without series are left out. */
 export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {}): Panel[] {
@@ -161,7 +170,8 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
   const owners = new Set(Object.keys(run.series).map(seriesOwner));
   const focus = opts.focus && [...opts.focus].some((id) => owners.has(id)) ? opts.focus : null;
   const panels = new Map<PanelId, Panel>();
-  const add = (source: RunData, name: string, overlay: boolean) => {
+  const colors = new Map<string, string>(), counts = new Map<PanelId, number>();
+  const add = (source: RunData, name: string, overlay: boolean, ghost = false) => {
     const where = panelOf(name, friction, perArea);
     if (!where) return;
     let p = panels.get(where.panel);
@@ -174,7 +184,7 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
     const isLambda = seriesQuantity(name) === "lambda";
     const label = seriesLabel(name, labels);
     const t: Trace = {
-      name: overlay ? `${label} (${opts.overlayLabel ?? "previous"})` : label,
+      name: ghost ? `${label} (previous)` : overlay ? `${label} (${opts.overlayLabel ?? "previous"})` : label,
       series: name,
       x: source.time,
       y: source.series[name]!,
@@ -197,12 +207,17 @@ export function buildPanels(run: RunData, scheme: Scheme, opts: PanelOptions = {
       t.hovertemplate = `λ ${owner} = %{customdata}<extra></extra>`;
       t.line = { shape: "hv", width: 1.5 };
     }
-    if (overlay) { t.line = { ...(t.line ?? {}), dash: "dash", width: 1 }; t.opacity = 0.6; }
+    let color = colors.get(name);
+    if (!color) { const k = counts.get(where.panel) ?? 0; counts.set(where.panel, k + 1); color = COLORWAY[k % COLORWAY.length]!; colors.set(name, color); }
+    t.line = { ...(t.line ?? {}), color };
+    if (overlay) { t.line = { ...t.line, dash: "dash", width: 1 }; t.opacity = 0.6; }
+    if (ghost) { t.line = { ...t.line, width: 1 }; t.opacity = GHOST_OPACITY; t.showlegend = false; t.hoverinfo = "skip"; delete t.hovertemplate; }
     if ((focus && !focus.has(owner)) || opts.hidden?.has(name)) t.visible = "legendonly";
     p.traces.push(t);
   };
   for (const name of Object.keys(run.series)) add(run, name, false);
   if (opts.overlay) for (const name of Object.keys(opts.overlay.series)) add(opts.overlay, name, true);
+  if (opts.ghost) for (const name of Object.keys(opts.ghost.series)) add(opts.ghost, name, false, true);
   const order: PanelId[] = ["speeds", "moments", "clutches", "friction", "specific"];
   return order.map((id) => panels.get(id)).filter((p): p is Panel => !!p && p.traces.length > 0);
 }
@@ -224,6 +239,43 @@ export function eventMarks(events: ResultEvent[], span = 0): { shapes: Shape[]; 
     annotations.push({ x: e.time, y: 1 - 0.24 * level, xref: "x", yref: "paper", text: `${e.device} ${e.event}`, showarrow: false, textangle: "-90", xanchor: "right", yanchor: "top", font: { size: 10, color } });
   }
   return { shapes, annotations };
+}
+
+/** The faint previous-run traces of a panel, already decimated, as one trace per y-axis: the series
+ * one after the other with a gap (null) between them, so that Plotly draws one path instead of one
+ * per series. They come first (drawn underneath); the other traces follow as they are. */
+export function mergeGhosts(traces: Record<string, unknown>[]): Record<string, unknown>[] {
+  const out: Record<string, unknown>[] = [];
+  const merged = new Map<string, { x: (number | null)[]; y: (number | null)[] }>();
+  for (const t of traces) {
+    const ghost = t.hoverinfo === "skip" && t.showlegend === false;
+    if (!ghost) { out.push(t); continue; }
+    if (t.visible === "legendonly") continue; // a series the user hid: its ghost too
+    const axis = (t.yaxis as string | undefined) ?? "y";
+    let m = merged.get(axis);
+    if (!m) { m = { x: [], y: [] }; merged.set(axis, m); }
+    const xs = t.x as number[], ys = t.y as (number | null)[];
+    for (let i = 0; i < xs.length; i++) { m.x.push(xs[i]!); m.y.push(ys[i] ?? null); }
+    m.x.push(null); m.y.push(null);
+  }
+  const ghosts: Record<string, unknown>[] = [];
+  for (const [axis, m] of merged) {
+    ghosts.push({
+      type: "scatter", mode: "lines", name: "previous run", x: m.x, y: m.y, yaxis: axis, connectgaps: false,
+      line: { color: GHOST_COLOR, width: 1 }, opacity: GHOST_OPACITY, showlegend: false, hoverinfo: "skip", meta: "",
+    });
+  }
+  return [...ghosts, ...out];
+}
+
+/** The scheme of a live-slider run while the slider moves: its output grid no finer than
+ * `columns` points over the run (one per pixel column of the charts); the same scheme when its
+ * own grid is already that coarse. */
+export function previewScheme(scheme: Scheme, columns: number): Scheme {
+  const sim = scheme.simulation;
+  const own = sim.output_interval ?? sim.t_end / 1000;
+  const coarse = sim.t_end / Math.max(1, Math.floor(columns));
+  return coarse > own ? { ...scheme, simulation: { ...sim, output_interval: coarse } } : scheme;
 }
 
 /** CSV of a run (header `time,<series…>`), as the server writes it. */

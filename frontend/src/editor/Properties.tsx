@@ -6,6 +6,7 @@ import { NumberField, NumbersField, TextField } from "./fields";
 import { findItem, replaceItem } from "./graph";
 import { DraftScope } from "./drafts";
 import { SignalEditor } from "./SignalEditor";
+import { addSlider, defaultRange, getRef, paramsOf } from "../scheme/refs";
 
 interface Props {
   scheme: Scheme;
@@ -13,6 +14,8 @@ interface Props {
   diagnostics: Diagnostic[];
   onChange: (s: Scheme, coalesce: string) => void;
   onSelect: (id: string) => void;
+  /** add a parameter to the study (the Study tab); absent: no such button */
+  onStudy?: (ref: string) => void;
 }
 
 type Item = Mass | Device | Load;
@@ -35,12 +38,13 @@ function itemDiagnostics(scheme: Scheme, id: string, diagnostics: Diagnostic[]):
   return out;
 }
 
-export function Properties({ scheme, selected, diagnostics, onChange, onSelect }: Props): ReactElement {
+export function Properties({ scheme, selected, diagnostics, onChange, onSelect, onStudy }: Props): ReactElement {
   if (selected.length === 0) return <SchemeProperties scheme={scheme} diagnostics={diagnostics} onChange={onChange} />;
   if (selected.length > 1) return <div className="panel-body"><p className="muted">{selected.length} items selected. Ctrl+C copies them, Delete removes them.</p></div>;
   const found = findItem(scheme, selected[0]!);
   if (!found) return <div className="panel-body" />;
-  return <DraftScope item={found.item.id}><ItemProperties key={found.item.id} scheme={scheme} item={found.item} kind={found.kind} diagnostics={diagnostics} onChange={onChange} onSelect={onSelect} /></DraftScope>;
+  return <DraftScope item={found.item.id}><ItemProperties key={found.item.id} scheme={scheme} item={found.item} kind={found.kind} diagnostics={diagnostics} onChange={onChange} onSelect={onSelect} />
+    <ParamTools scheme={scheme} id={found.item.id} onChange={onChange} {...(onStudy ? { onStudy } : {})} /></DraftScope>;
 }
 
 function ItemProperties({ scheme, item, kind, diagnostics, onChange, onSelect }: { scheme: Scheme; item: Item; kind: "mass" | "device" | "load"; diagnostics: Diagnostic[]; onChange: Props["onChange"]; onSelect: Props["onSelect"] }): ReactElement {
@@ -90,6 +94,34 @@ function ItemProperties({ scheme, item, kind, diagnostics, onChange, onSelect }:
         </label>
       )}
       {spec.fields.map((f) => <Field key={f.key} f={f} item={item} set={set} tEnd={tEnd} error={diag.get(f.key)?.join("; ")} />)}
+    </div>
+  );
+}
+
+/** Pick a number of the item and give it a live slider, or add it to the study. */
+function ParamTools({ scheme, id, onChange, onStudy }: { scheme: Scheme; id: string; onChange: Props["onChange"]; onStudy?: (ref: string) => void }): ReactElement | null {
+  const params = paramsOf(scheme, id);
+  const [ref, setRef] = useState(params[0]?.ref ?? "");
+  if (!params.length) return null;
+  const chosen = params.find((p) => p.ref === ref) ?? params[0]!;
+  const has = (scheme.sliders ?? []).some((s) => s.ref === chosen.ref);
+  const add = () => {
+    const v = getRef(scheme, chosen.ref);
+    if (v === undefined) return;
+    onChange(addSlider(scheme, { ref: chosen.ref, ...defaultRange(chosen.spec, v) }), `slider.add.${chosen.ref}`);
+  };
+  return (
+    <div className="panel-body param-tools" data-testid="param-tools">
+      <h4>Vary a parameter</h4>
+      <label className="field"><span className="field-label">Parameter</span>
+        <select value={chosen.ref} onChange={(e) => setRef(e.target.value)} data-testid="param-pick">
+          {params.map((p) => <option key={p.ref} value={p.ref}>{p.label}{p.unit ? ` (${p.unit})` : ""}</option>)}
+        </select>
+      </label>
+      <div className="row">
+        <button type="button" onClick={add} disabled={has} data-testid="add-slider" title="A slider under Results: dragging it re-runs the simulation">{has ? "Has a slider" : "Add slider"}</button>
+        {onStudy && <button type="button" onClick={() => onStudy(chosen.ref)} data-testid="add-to-study" title="Add this parameter to the study (Study tab)">Add to study</button>}
+      </div>
     </div>
   );
 }

@@ -3,6 +3,7 @@
 // Masses, devices and loads are nodes; an edge joins a device link (or a load) to a mass.
 import type { Device, Load, Mass, Scheme } from "../api/types";
 import { DEVICE_KINDS, allIds } from "../scheme/catalog";
+import { renameRefs } from "../scheme/refs";
 
 export type ItemKind = "mass" | "device" | "load";
 
@@ -203,7 +204,8 @@ export function findItem(scheme: Scheme, id: string): { kind: ItemKind; item: Ma
   return null;
 }
 
-/** Replace one item (possibly renaming it: references to a renamed mass follow). */
+/** Replace one item (possibly renaming it: references to a renamed mass, and the sliders of a
+ * renamed item, follow). */
 export function replaceItem(scheme: Scheme, oldId: string, next: Mass | Device | Load): Scheme {
   const found = findItem(scheme, oldId);
   if (!found) return scheme;
@@ -211,6 +213,7 @@ export function replaceItem(scheme: Scheme, oldId: string, next: Mass | Device |
   const ref = (x: string) => (rename && found.kind === "mass" && x === oldId ? next.id : x);
   return {
     ...scheme,
+    ...(rename && scheme.sliders ? { sliders: renameRefs(scheme.sliders, oldId, next.id) } : {}),
     masses: (scheme.masses ?? []).map((m) => (m.id === oldId ? (next as Mass) : m)),
     devices: (scheme.devices ?? []).map((d) => (d.id === oldId ? (next as Device) : ({ ...d, links: d.links.map(ref) } as Device))),
     loads: (scheme.loads ?? []).map((l) => (l.id === oldId ? (next as Load) : { ...l, mass: ref(l.mass) })),
