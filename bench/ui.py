@@ -68,7 +68,8 @@ WS_PROBE = """
       const rec = { created: performance.now(), summary: null };
       window.__ws.push(rec);
       this.addEventListener("message", (ev) => {
-        if (rec.summary === null && String(ev.data).startsWith('{"type": "summary"')) rec.summary = performance.now();
+        const summary = String(ev.data).startsWith('{"type": "summary"');
+        if (rec.summary === null && summary) rec.summary = performance.now();
       });
     }
   };
@@ -93,7 +94,9 @@ def start_server(data: Path) -> tuple[subprocess.Popen[bytes], str]:
         "PYTHONPATH": os.pathsep.join([str(ROOT / "backend"), os.environ.get("PYTHONPATH", "")]),
     }
     log = open(data / "server.log", "wb")  # noqa: SIM115 - lives as long as the server
-    proc = subprocess.Popen([sys.executable, "-m", "vsdyn.api"], cwd=data, env=env, stdout=log, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vsdyn.api"], cwd=data, env=env, stdout=log, stderr=subprocess.STDOUT
+    )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 90
     while True:
@@ -214,7 +217,9 @@ def run(page: Page, url: str, drags: int, warmup: int) -> dict[str, Any]:
     page.get_by_test_id("add-slider").click()
     expect(page.get_by_test_id(f"{SLIDER}-input")).to_be_visible()
     page.get_by_test_id("btn-run").click()  # the first run warms the server (kernels cached)
-    expect(page.get_by_test_id("run-status")).to_have_attribute("data-status", "finished", timeout=180_000)
+    expect(page.get_by_test_id("run-status")).to_have_attribute(
+        "data-status", "finished", timeout=180_000
+    )
     out: list[dict[str, float]] = []
     released: list[dict[str, float]] = []
     for i in range(warmup + drags):
@@ -232,21 +237,31 @@ def run(page: Page, url: str, drags: int, warmup: int) -> dict[str, Any]:
     page.mouse.up()
     settled(page)
     after = page.get_by_test_id("sliders").evaluate("(el) => ({...el.dataset})")
-    fast = {k: int(after[f"live{k}"]) - int(before[f"live{k}"]) for k in ("Started", "Superseded", "Cancelled", "Finished")}
+    fast = {
+        k: int(after[f"live{k}"]) - int(before[f"live{k}"])
+        for k in ("Started", "Superseded", "Cancelled", "Finished")
+    }
     return {"drags": out, "released": released, "fast": fast}
 
 
 def report(rows: dict[str, Any]) -> None:
-    print(f"Live slider, MZKT-7922 1 -> 2 shift (F2.capacity), {len(rows['drags'])} drags, real "
-          f"Chromium (headless), {platform.machine()}, Python {platform.python_version()}")
+    print(
+        f"Live slider, MZKT-7922 1 -> 2 shift (F2.capacity), {len(rows['drags'])} drags, real "
+        f"Chromium (headless), {platform.machine()}, Python {platform.python_version()}"
+    )
     print("| ms | p50 | p95 | max |")
     print("|---|---|---|---|")
-    for what, d in (("while dragging (input event; the charts' pixel grid)", rows["drags"]),
-                    ("let go (change event; the scheme's own grid)", rows["released"])):
+    for what, d in (
+        ("while dragging (input event; the charts' pixel grid)", rows["drags"]),
+        ("let go (change event; the scheme's own grid)", rows["released"]),
+    ):
         for key, name in (
             ("latency", f"{what} -> the charts in view redrawn on screen"),
             ("to_ws", "  event -> run requested (WebSocket created)"),
-            ("ws_to_summary", "  -> the run's summary received (server: checks, solver, rows; JSON parsed)"),
+            (
+                "ws_to_summary",
+                "  -> the run's summary received (server: checks, solver, rows; JSON parsed)",
+            ),
             ("summary_to_drawn", "  -> charts in view drawn (panels, Plotly.react, next frame)"),
             ("all", "  event -> every chart redrawn (also those scrolled out of view)"),
         ):
@@ -255,10 +270,16 @@ def report(rows: dict[str, Any]) -> None:
     multi = sum(1 for x in rows["drags"] if x["events"] > 1)
     print(f"drags with more than one input event: {multi}")
     f = rows["fast"]
-    print(f"fast drag of 25 moves: runs started {f['Started']}, superseded (cancel sent) "
-          f"{f['Superseded']}, stopped by the server {f['Cancelled']}, finished and drawn {f['Finished']}")
+    print(
+        f"fast drag of 25 moves: runs started {f['Started']}, superseded (cancel sent) "
+        f"{f['Superseded']}, stopped by the server {f['Cancelled']}, "
+        f"finished and drawn {f['Finished']}"
+    )
     p95 = pct([x["latency"] for x in rows["drags"]], 95)
-    print(f"p95 while dragging {p95:.1f} ms: {'meets' if p95 <= TARGET_MS else 'misses'} the target of {TARGET_MS:g} ms")
+    print(
+        f"p95 while dragging {p95:.1f} ms: {'meets' if p95 <= TARGET_MS else 'misses'} "
+        f"the target of {TARGET_MS:g} ms"
+    )
 
 
 if __name__ == "__main__":

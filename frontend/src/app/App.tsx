@@ -199,7 +199,7 @@ export function App(): ReactElement {
   // every run has a token; messages of a run that a newer one replaced are not shown
   const runToken = useRef(0);
   // live-slider runs: counts for the page (and the tests), and the previous run drawn faint
-  const [liveStats, setLiveStats] = useState<LiveStats>({ started: 0, superseded: 0, cancelled: 0, finished: 0 });
+  const [liveStats, setLiveStats] = useState<LiveStats>({ started: 0, accepted: 0, superseded: 0, cancelled: 0, finished: 0 });
   const count = useCallback((k: keyof LiveStats) => setLiveStats((s) => ({ ...s, [k]: s[k] + 1 })), []);
 
   /** Stream a run of `s`. A live run (a slider moved) supersedes the run in flight: that one is
@@ -235,7 +235,7 @@ export function App(): ReactElement {
         // a run that has answered needs no cancel: a newer run supersedes nothing
         if (m.type === "summary" || m.type === "error") cancel.current = null;
         switch (m.type) {
-          case "header": a.header(m.series, m.t_end); if (!live) setRun((r) => ({ ...r, message: "Running" })); break;
+          case "header": a.header(m.series, m.t_end); if (!live) setRun((r) => ({ ...r, message: "Running" })); else count("accepted"); break;
           case "rows": a.rows(m.time, m.rows); break;
           case "event": a.event({ time: m.time, device: m.device, event: m.event }); break;
           case "progress": a.progress(m.t, m.t_end); break;

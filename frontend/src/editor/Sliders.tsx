@@ -7,9 +7,10 @@ import { paramOf, sliderStep, sliderValue, type Slider } from "../scheme/refs";
 import { parseNumber } from "../signals/signal";
 
 export interface LiveStats {
-  /** live runs started, superseded by a newer value (cancel sent), stopped by the server after
-   * that cancel, and finished and drawn */
-  started: number; superseded: number; cancelled: number; finished: number;
+  /** live runs started, accepted by the server (its header arrived: the run is on), superseded by
+   * a newer value (cancel sent, or never sent when not connected yet), stopped by the server
+   * after that cancel, and finished and drawn */
+  started: number; accepted: number; superseded: number; cancelled: number; finished: number;
 }
 
 interface Props {
@@ -34,7 +35,7 @@ export function Sliders({ scheme, onValue, onCommit, onRange, onRemove, blocked,
   if (!list.length) return null;
   return (
     <div className="sliders" data-testid="sliders" role="group" aria-label="Live sliders"
-      data-live-started={stats.started} data-live-superseded={stats.superseded} data-live-cancelled={stats.cancelled} data-live-finished={stats.finished} data-live-key={liveKey}>
+      data-live-started={stats.started} data-live-accepted={stats.accepted} data-live-superseded={stats.superseded} data-live-cancelled={stats.cancelled} data-live-finished={stats.finished} data-live-key={liveKey}>
       {list.map((s) => <SliderRow key={s.ref} scheme={scheme} slider={s} onValue={onValue} onCommit={onCommit} onRange={onRange} onRemove={onRemove} />)}
       {blocked && <span className="why-not small" data-testid="sliders-blocked">{blocked}</span>}
       <span className="muted small">Drag to re-run (on the charts' pixel grid while you drag, on the scheme's output grid when you let go); the previous run stays faint; runs of older values are cancelled.</span>

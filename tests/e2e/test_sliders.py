@@ -1,0 +1,183 @@
+"""Live sliders (issue 10, item 1): dragging re-runs and redraws, the previous run stays faint,
+runs of superseded values are cancelled by the server, and the slider is saved with the scheme.
+Behaviour only; the speed is measured in bench/ui.py (`make bench-ui`)."""
+
+from __future__ import annotations
+
+import json
+import urllib.request
+from typing import Any
+
+from playwright.sync_api import Page, expect
+
+from tests.e2e.helpers import RUN_TIMEOUT, open_app, run_to_end, select, set_field
+
+SLIDER = "slider-F2-capacity"
+
+# the speeds chart's drawn traces: name, opacity, last y
+SPEEDS = """() => document.querySelector("[data-testid='chart-speeds']").data.map((t) => ({
+  name: t.name, opacity: t.opacity ?? 1, n: t.x.length, last: t.y[t.y.length - 1],
+  y: t.y.filter((v) => v !== null) }))"""
+
+SETTLED = """() => {
+  const s = document.querySelector("[data-testid=sliders]");
+  const c = document.querySelector("[data-testid=charts]");
+  const n = (k) => Number(s.getAttribute("data-live-" + k));
+  return n("started") > 0 && n("started") === n("finished") + n("superseded")
+    && s.dataset.liveKey !== "" && c.dataset.drawnKey === s.dataset.liveKey; }"""
+
+
+def stats(page: Page) -> dict[str, int]:
+    data = page.get_by_test_id("sliders").evaluate("(el) => ({...el.dataset})")
+    keys = ("started", "accepted", "superseded", "cancelled", "finished")
+    return {k: int(data[f"live{k.title()}"]) for k in keys}
+
+
+def thumb(page: Page) -> tuple[float, float]:
+    el = page.get_by_test_id(f"{SLIDER}-input")
+    box = el.bounding_box()
+    assert box is not None
+    frac = el.evaluate("(e) => (e.valueAsNumber - Number(e.min)) / (Number(e.max) - Number(e.min))")
+    return box["x"] + 8 + frac * (box["width"] - 16), box["y"] + box["height"] / 2
+
+
+def simulate(server: str, scheme: dict[str, Any]) -> dict[str, Any]:
+    req = urllib.request.Request(
+        server + "/api/simulate",
+        data=json.dumps(scheme).encode(),
+        headers={"Content-Type": "application/json", "Origin": server},
+    )
+    with urllib.request.urlopen(req, timeout=120) as r:
+        out: dict[str, Any] = json.loads(r.read())
+    return out
+
+
+def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
+    page: Page, server: str
+) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-mzkt7922").click()
+    # 100 s of simulated time: a run takes long enough that a superseded one is still running
+    # when its cancel arrives (no timing is asserted)
+    set_field(page, "f-t_end", "100")
+    set_field(page, "f-output_interval", "0.2")
+
+    select(page, "F2")
+    page.get_by_test_id("param-pick").select_option("F2.capacity")
+    page.get_by_test_id("add-slider").click()
+    expect(page.get_by_test_id("add-slider")).to_be_disabled()
+    slider = page.get_by_test_id(f"{SLIDER}-input")
+    expect(slider).to_have_attribute("min", "1500")
+    expect(slider).to_have_attribute("max", "4500")
+    expect(page.get_by_test_id(f"{SLIDER}-value")).to_have_text("3000")
+    expect(slider).to_have_accessible_name("F2 Capacity")
+
+    run_to_end(page)
+    before = page.evaluate(SPEEDS)
+    assert all(t["opacity"] == 1 for t in before), "no ghost before a slider moved"
+
+    # drag the thumb to the left: lower capacity, a slower shift
+    x, y = thumb(page)
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x - 60, y, steps=1)
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    moving = float(page.get_by_test_id(f"{SLIDER}-value").inner_text())
+    assert 1500 <= moving < 3000
+    # the scheme has the new value: the Properties panel shows it
+    expect(page.get_by_test_id("f-capacity")).to_have_value(
+        str(int(moving)) if moving.is_integer() else str(moving)
+    )
+    page.mouse.up()
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    after = page.evaluate(SPEEDS)
+    ghosts = [t for t in after if t["name"] == "previous run"]
+    current = [t for t in after if t["name"] != "previous run"]
+    assert len(ghosts) == 1 and ghosts[0]["opacity"] == 0.3, "the previous run is a faint overlay"
+    assert ghosts[0]["y"] == [v for t in before for v in t["y"]], "the ghost is the run before"
+    assert [t["name"] for t in current] == [t["name"] for t in before]
+    assert [t["last"] for t in current] != [t["last"] for t in before], "the charts changed"
+
+    # values in a row, each as soon as the server has taken up the run of the one before (its
+    # header arrived; a run of 100 s takes far longer): the older runs are cancelled, not queued
+    s0 = stats(page)
+    slider.focus()
+    for k in range(6):
+        page.keyboard.press("ArrowRight")
+        page.wait_for_function(
+            "(n) => Number(document.querySelector('[data-testid=sliders]')"
+            ".getAttribute('data-live-accepted')) >= n",
+            arg=s0["accepted"] + k + 1,
+            timeout=RUN_TIMEOUT,
+        )
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    s1 = stats(page)
+    started = s1["started"] - s0["started"]
+    superseded = s1["superseded"] - s0["superseded"]
+    finished = s1["finished"] - s0["finished"]
+    assert started >= 6
+    assert superseded == started - finished and finished < started / 2, s1
+    # the server stops the taken-up runs that were superseded and says so (all but, rarely, one
+    # that ended before the next key arrived); their answers may come after the last run's
+    page.wait_for_function(
+        "(n) => Number(document.querySelector('[data-testid=sliders]')"
+        ".getAttribute('data-live-cancelled')) >= n",
+        arg=s0["cancelled"] + 4,
+        timeout=60_000,
+    )
+    expect(page.get_by_test_id("run-status")).to_have_attribute("data-status", "finished")
+
+    # what is drawn is the run of the last value: the same as the API's run of that scheme
+    value = float(page.get_by_test_id(f"{SLIDER}-value").inner_text())
+    assert value > moving
+    page.wait_for_function(
+        "(v) => JSON.parse(localStorage.getItem('vsdyn.autosave.v1')).scheme.devices"
+        ".find((d) => d.id === 'F2').capacity === v",
+        arg=value,
+    )
+    scheme = page.evaluate("() => JSON.parse(localStorage.getItem('vsdyn.autosave.v1')).scheme")
+    assert scheme["sliders"] == [{"ref": "F2.capacity", "min": 1500, "max": 4500}]
+    direct = simulate(server, scheme)
+    drawn = {
+        t["name"].split(" ")[1]: t["last"]
+        for t in page.evaluate(SPEEDS)
+        if t["name"] != "previous run"
+    }
+    for mass, last in drawn.items():
+        assert abs(last - direct["series"][f"omega.{mass}"][-1]) <= 1e-9 * max(1.0, abs(last)), mass
+
+    # the slider is saved with the scheme and comes back with it
+    shown = page.get_by_test_id(f"{SLIDER}-value").inner_text()
+    page.reload()
+    expect(page.get_by_test_id(f"{SLIDER}-value")).to_have_text(shown)
+    expect(page.get_by_test_id(f"{SLIDER}-input")).to_have_attribute("max", "4500")
+
+
+def test_slider_range_and_removal_and_a_deleted_item_takes_its_slider(
+    page: Page, server: str
+) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-case3").click()
+    select(page, "F1")
+    page.get_by_test_id("param-pick").select_option("F1.capacity")
+    page.get_by_test_id("add-slider").click()
+    row = page.get_by_test_id("slider-F1-capacity")
+    expect(row).to_be_visible()
+    lo = page.get_by_test_id("slider-F1-capacity-min")
+    hi = page.get_by_test_id("slider-F1-capacity-max")
+    # a range end that breaks min < max is refused where it is typed
+    hi.fill(lo.input_value())
+    expect(hi).to_have_attribute("aria-invalid", "true")
+    expect(row.get_by_role("alert")).to_contain_text("must be above")
+    hi.fill("1000")
+    expect(hi).to_have_attribute("aria-invalid", "false")
+    expect(page.get_by_test_id("slider-F1-capacity-input")).to_have_attribute("max", "1000")
+    # removing the device removes its slider (a saved scheme never names a missing item)
+    page.get_by_test_id("node-F1").click()
+    page.keyboard.press("Delete")
+    expect(row).to_have_count(0)
+    page.keyboard.press("Control+z")
+    expect(page.get_by_test_id("slider-F1-capacity")).to_be_visible()
+    # and the remove button
+    page.get_by_role("button", name="Remove the slider of F1 Capacity").click()
+    expect(page.get_by_test_id("slider-F1-capacity")).to_have_count(0)
