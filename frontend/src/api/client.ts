@@ -3,8 +3,9 @@
 import type { paths } from "./schema";
 import type {
   Diagnostic, ErrorBody, ExampleInfo, GearsResponse, ResultEvent, RunInfo, RunRecord, Scheme, SchemeInfo,
-  SchemeRecord, SRMResponse, ValidateResponse,
+  SchemeRecord, SRMResponse, StudyCreated, StudyInfo, StudyResults, StudyRun, ValidateResponse,
 } from "./types";
+import type { StudyDoc } from "../study/study";
 
 export class ApiError extends Error {
   constructor(readonly status: number, message: string, readonly body: Partial<ErrorBody> | null = null) {
@@ -61,6 +62,12 @@ export const api = {
   runs: (schemeId: number) => request<RunInfo[]>("GET", `/api/schemes/${enc(schemeId)}/runs`),
   run: (runId: number) => request<RunRecord>("GET", `/api/runs/${enc(runId)}`),
   runCsvUrl: (runId: number) => `/api/runs/${enc(runId)}.csv`,
+  createStudy: (doc: StudyDoc) => request<StudyCreated>("POST", "/api/studies", doc as unknown as Json),
+  getStudy: (id: number) => request<StudyInfo>("GET", `/api/studies/${enc(id)}`),
+  cancelStudy: (id: number) => request<StudyInfo>("POST", `/api/studies/${enc(id)}/cancel`),
+  studyResults: (id: number) => request<StudyResults>("GET", `/api/studies/${enc(id)}/results`),
+  studyRun: (id: number, index: number) => request<StudyRun>("GET", `/api/studies/${enc(id)}/runs/${enc(index)}`),
+  studyCsvUrl: (id: number) => `/api/studies/${enc(id)}/results.csv`,
 };
 
 // --- WebSocket /api/simulate/ws ---------------------------------------------------------------

@@ -27,3 +27,7 @@ export type RunInfo = Ok<paths["/api/schemes/{scheme_id}/runs"]["get"]>[number];
 export type RunRecord = Ok<paths["/api/runs/{run_id}"]["get"]>;
 export type ResultEvent = SimulateResponse["events"][number];
 export type ErrorBody = components["schemas"]["ErrorBody"];
+export type StudyCreated = Ok<paths["/api/studies"]["post"]>;
+export type StudyInfo = Ok<paths["/api/studies/{study_id}"]["get"]>;
+export type StudyResults = Ok<paths["/api/studies/{study_id}/results"]["get"]>;
+export type StudyRun = Ok<paths["/api/studies/{study_id}/runs/{index}"]["get"]>;

@@ -21,8 +21,11 @@ import { EquationsView } from "./EquationsView";
 import { currentLambda } from "./equations";
 import { Sliders, type LiveStats } from "../editor/Sliders";
 import { pruneSliders, removeSlider, setRef } from "../scheme/refs";
+import { StudyPanel } from "../study/StudyPanel";
+import { addParam, emptyStudy, type StudyDraft } from "../study/study";
+import type { StudyRun } from "../api/types";
 
-type Tab = "results" | "srm" | "equations" | "gears" | "problems";
+type Tab = "results" | "study" | "srm" | "equations" | "gears" | "problems";
 type RunStatus = "idle" | "running" | "finished" | "stopped" | "error";
 interface RunView { status: RunStatus; message: string; fraction: number; t: number; revision: number; runId: number | null; seq: number }
 interface PastRun { label: string; data: RunData }
@@ -56,6 +59,8 @@ export function App(): ReactElement {
   // the previous run of a live slider, drawn faint; the key of the live run the charts show
   const [ghost, setGhost] = useState<RunData | null>(null);
   const [liveKey, setLiveKey] = useState("");
+  // the study being set up (Study tab)
+  const [study, setStudy] = useState<StudyDraft>(emptyStudy);
   const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
   // off by default: clicking a mass must not empty the friction charts
   const [onlySelected, setOnlySelected] = useState(false);
@@ -288,6 +293,25 @@ export function App(): ReactElement {
     if (canLive) launch(next, true, true);
   }, [scheme, edit, canLive, launch]);
 
+  // "Add to study" in the Properties panel
+  const addToStudy = useCallback((ref: string) => {
+    setStudy((d) => addParam(d, scheme, ref));
+    setTab("study");
+  }, [scheme]);
+  // a point of the study's chart: that run's charts in the Results tab
+  const openStudyRun = useCallback((r: StudyRun, s: Scheme, label: string) => {
+    runToken.current++;
+    cancel.current?.();
+    cancel.current = null;
+    const a = new RunAccumulator();
+    a.load({ time: r.time, series: r.series, events: r.events }, s.simulation.t_end);
+    acc.current = a;
+    runScheme.current = s;
+    setGhost(null); setLiveKey(""); setFailure(null);
+    setRun((x) => ({ status: r.status === "finished" ? "finished" : "stopped", message: label, fraction: 1, t: a.t, revision: a.revision + 1, runId: null, seq: x.seq + 1 }));
+    setTab("results");
+  }, []);
+
   const stop = useCallback(() => { cancel.current?.(); setRun((r) => ({ ...r, message: "Stopping…" })); }, []);
 
   useEffect(() => {
@@ -391,12 +415,12 @@ export function App(): ReactElement {
           <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened * 2 + (present ? 1 : 0)} />
         </ReactFlowProvider>
         <aside className="properties">
-          <DraftsContext.Provider value={registry}><Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} /></DraftsContext.Provider>
+          <DraftsContext.Provider value={registry}><Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} onStudy={addToStudy} /></DraftsContext.Provider>
         </aside>
       </main>
       <section className="bottom" aria-label="Results and analysis">
         <nav className="tabs" role="tablist">
-          {([["results", "Results"], ["srm", "SRM"], ["equations", "Equations"], ["gears", "Gear table"], ["problems", `Problems (${problems.length})`]] as [Tab, string][]).map(([k, l]) => (
+          {([["results", "Results"], ["study", `Study${study.parameters.length ? ` (${study.parameters.length})` : ""}`], ["srm", "SRM"], ["equations", "Equations"], ["gears", "Gear table"], ["problems", `Problems (${problems.length})`]] as [Tab, string][]).map(([k, l]) => (
             <button key={k} role="tab" aria-selected={tab === k} className={tab === k ? "on" : ""} onClick={() => setTab(k)} data-testid={`tab-${k}`}>{l}</button>
           ))}
         </nav>
@@ -441,6 +465,7 @@ export function App(): ReactElement {
               </div>
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}
+          {tab === "study" && <StudyPanel scheme={scheme} draft={study} onDraft={setStudy} onOpenRun={openStudyRun} />}
           {tab === "srm" && <SrmView scheme={scheme} valid={valid !== false} />}
           {tab === "equations" && <EquationsView scheme={scheme} valid={valid !== false} lambda={lambdaNow} lambdaTime={runData?.time.length ? runData.time[runData.time.length - 1]! : null} onNotice={setNotice} />}
           {tab === "gears" && <GearView key={opened} scheme={scheme} valid={valid !== false} />}

@@ -3,15 +3,15 @@
 // (min/max per column, data.ts); the run keeps every point for downloads. Redraws are bounded:
 // one at a time, panels drawn one per task, the next no sooner than twice the last one took.
 import { useCallback, useEffect, useRef, useState, type ReactElement } from "react";
-import type PlotlyT from "plotly.js-basic-dist-min";
-import type { PlotlyHTMLElement } from "plotly.js-basic-dist-min";
+import type PlotlyT from "plotly.js-cartesian-dist-min";
+import type { PlotlyHTMLElement } from "plotly.js-cartesian-dist-min";
 import type { ResultEvent } from "../api/types";
 import { drawTrace, eventMarks, mergeGhosts, type Panel } from "./data";
 
 type PlotlyLib = typeof PlotlyT;
 let plotlyPromise: Promise<PlotlyLib> | null = null;
 export function loadPlotly(): Promise<PlotlyLib> {
-  plotlyPromise ??= import("plotly.js-basic-dist-min").then((m) => m.default);
+  plotlyPromise ??= import("plotly.js-cartesian-dist-min").then((m) => m.default);
   return plotlyPromise;
 }
 

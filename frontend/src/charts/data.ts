@@ -56,6 +56,17 @@ export class RunAccumulator {
     return this.tEnd > 0 ? Math.min(1, this.t / this.tEnd) : 0;
   }
 
+  /** Take a whole finished run at once (e.g. one run of a study). */
+  load(run: RunData, tEnd: number): void {
+    this.names = Object.keys(run.series);
+    this.columns = this.names.map((n) => run.series[n]!);
+    this.time = run.time;
+    this.events = [...run.events];
+    this.tEnd = tEnd;
+    this.t = run.time.length ? run.time[run.time.length - 1]! : 0;
+    this.revision++;
+  }
+
   data(): RunData {
     const series: Record<string, (number | null)[]> = {};
     this.names.forEach((n, k) => (series[n] = this.columns[k]!));

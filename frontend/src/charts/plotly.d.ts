@@ -1,8 +1,8 @@
-// plotly.js-basic-dist-min ships no types; the little of its API the charts use.
-declare module "plotly.js-basic-dist-min" {
+// plotly.js-cartesian-dist-min ships no types; the little of its API the charts and the study use.
+declare module "plotly.js-cartesian-dist-min" {
   export interface PlotlyHTMLElement extends HTMLDivElement {
     on(event: "plotly_relayout", cb: (e: Record<string, unknown>) => void): void;
-    on(event: "plotly_click", cb: (e: { points: { data: { meta?: string } }[] }) => void): void;
+    on(event: "plotly_click", cb: (e: { points: { data: { meta?: string }; customdata?: unknown; pointNumber?: number | number[] }[] }) => void): void;
     removeAllListeners?(event: string): void;
   }
   const Plotly: {
