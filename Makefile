@@ -33,6 +33,7 @@ test: lint typecheck test-py test-frontend
 
 bench: $(STAMP)
 	$(PY) bench/run.py
+	$(MAKE) --no-print-directory bench-ui
 
 clean:
 	rm -rf .venv node_modules frontend/dist results

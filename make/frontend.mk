@@ -3,7 +3,7 @@
 FRONTEND_SRC := $(shell find frontend/src frontend/index.html frontend/scripts -type f 2>/dev/null) \
                 vite.config.ts tsconfig.json package.json package-lock.json
 
-.PHONY: frontend test-frontend test-e2e run-web gen-api
+.PHONY: frontend test-frontend test-e2e run-web gen-api bench-ui
 
 node_modules/.package-lock.json: package.json package-lock.json
 	npm ci --no-audit --no-fund
@@ -27,3 +27,7 @@ gen-api: $(STAMP) node_modules/.package-lock.json
 # the editor and the API on http://127.0.0.1:8000
 run-web: $(STAMP) frontend/dist/index.html
 	VSDYN_STATIC_DIR=$(CURDIR)/frontend/dist $(PY) -m vsdyn.api
+
+# the live slider end to end in the Debian Chromium against the real server (part of `make bench`)
+bench-ui: $(STAMP) frontend/dist/index.html
+	$(PY) bench/ui.py
