@@ -11,6 +11,7 @@ from typing import Any
 from playwright.sync_api import Page, expect
 
 from tests.e2e.helpers import RUN_TIMEOUT, open_app, run_to_end, select, set_field
+from tests.e2e.test_classroom import axe_violations
 
 SLIDER = "slider-F2-capacity"
 
@@ -91,6 +92,7 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
     page.mouse.up()
     page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
     after = page.evaluate(SPEEDS)
+    assert axe_violations(page) == []  # the slider bar and the properties' tools are accessible
     ghosts = [t for t in after if t["name"] == "previous run"]
     current = [t for t in after if t["name"] != "previous run"]
     assert len(ghosts) == 1 and ghosts[0]["opacity"] == 0.3, "the previous run is a faint overlay"

@@ -13,6 +13,7 @@ from typing import Any
 from playwright.sync_api import Page, expect
 
 from tests.e2e.helpers import RUN_TIMEOUT, open_app, select, set_field
+from tests.e2e.test_classroom import axe_violations
 
 # where a data point of the study chart is on the page (Plotly's axes map data to pixels)
 POINT = """([x, y]) => {
@@ -76,6 +77,7 @@ def test_two_parameters_heat_map_and_a_click_opens_that_run(page: Page, server: 
     expect(status).to_contain_text("9 of 9")
     chart = page.get_by_test_id("study-chart")
     expect(chart).to_have_attribute("data-kind", "heatmap")
+    assert axe_violations(page) == []
 
     # the heat map is the service's results: columns, then the figure over the grid
     sid = study_id(page)
