@@ -114,6 +114,13 @@ def test_two_parameters_heat_map_and_a_click_opens_that_run(page: Page, server: 
     other = get(server, f"/api/studies/{sid}/runs/0")
     assert drawn["J11"] != other["series"]["omega.J11"][-1]
 
+    # with the keyboard: the table of the runs has a button per run
+    page.get_by_test_id("tab-study").click()
+    page.get_by_test_id("study-table").locator("summary").click()
+    page.get_by_test_id("study-open-0").focus()
+    page.keyboard.press("Enter")
+    expect(page.get_by_test_id("run-status")).to_contain_text(f"study #{sid}, run 0:")
+
 
 def test_one_parameter_line_progress_and_cancel(page: Page, server: str) -> None:
     open_app(page, server)

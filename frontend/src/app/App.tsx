@@ -21,7 +21,7 @@ import { EquationsView } from "./EquationsView";
 import { currentLambda } from "./equations";
 import { Sliders, type LiveStats } from "../editor/Sliders";
 import { pruneSliders, removeSlider, setRef } from "../scheme/refs";
-import { StudyPanel } from "../study/StudyPanel";
+import { emptySession, StudyPanel, type StudySession } from "../study/StudyPanel";
 import { addParam, emptyStudy, type StudyDraft } from "../study/study";
 import type { StudyRun } from "../api/types";
 
@@ -61,6 +61,7 @@ export function App(): ReactElement {
   const [liveKey, setLiveKey] = useState("");
   // the study being set up (Study tab)
   const [study, setStudy] = useState<StudyDraft>(emptyStudy);
+  const [studySession, setStudySession] = useState<StudySession>(emptySession);
   const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
   // off by default: clicking a mass must not empty the friction charts
   const [onlySelected, setOnlySelected] = useState(false);
@@ -465,7 +466,7 @@ export function App(): ReactElement {
               </div>
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}
-          {tab === "study" && <StudyPanel scheme={scheme} draft={study} onDraft={setStudy} onOpenRun={openStudyRun} />}
+          {tab === "study" && <StudyPanel scheme={scheme} draft={study} onDraft={setStudy} session={studySession} onSession={setStudySession} onOpenRun={openStudyRun} />}
           {tab === "srm" && <SrmView scheme={scheme} valid={valid !== false} />}
           {tab === "equations" && <EquationsView scheme={scheme} valid={valid !== false} lambda={lambdaNow} lambdaTime={runData?.time.length ? runData.time[runData.time.length - 1]! : null} onNotice={setNotice} />}
           {tab === "gears" && <GearView key={opened} scheme={scheme} valid={valid !== false} />}

@@ -11,25 +11,34 @@ import { paramOf, setRef } from "../scheme/refs";
 import { pickedRun, studyPlot } from "./plots";
 import { buildStudy, FIGURE_KINDS, figureName, figureTargets, newFigure, type Figure, type FigureKind, type ParamDraft, type StudyDraft } from "./study";
 
+/** Rows of the runs' table (the CSV has every run). */
+const TABLE_ROWS = 500;
+
 /** How often a running study is asked for its progress and results, ms. */
 export const POLL_MS = 300;
+
+/** What the panel shows of the last study it ran; kept by the App, so that it outlives the tab. */
+export interface StudySession { study: Running | null; res: StudyResults | null; figure: string; error: string | null }
+export const emptySession: StudySession = { study: null, res: null, figure: "", error: null };
 
 interface Props {
   scheme: Scheme;
   draft: StudyDraft;
   onDraft: (d: StudyDraft) => void;
+  session: StudySession;
+  onSession: (f: (s: StudySession) => StudySession) => void;
   /** open the result of one run in the Results tab */
   onOpenRun: (run: StudyRun, scheme: Scheme, label: string) => void;
 }
 
-interface Running { id: number; scheme: Scheme; refs: string[] }
+export interface Running { id: number; scheme: Scheme; refs: string[] }
 
-export function StudyPanel({ scheme, draft, onDraft, onOpenRun }: Props): ReactElement {
+export function StudyPanel({ scheme, draft, onDraft, session, onSession, onOpenRun }: Props): ReactElement {
   const built = useMemo(() => buildStudy(draft, scheme), [draft, scheme]);
-  const [study, setStudy] = useState<Running | null>(null);
-  const [res, setRes] = useState<StudyResults | null>(null);
-  const [error, setError] = useState<string | null>(null);
-  const [figure, setFigure] = useState("");
+  const { study, res, error, figure } = session;
+  const setRes = useCallback((r: StudyResults) => onSession((s) => ({ ...s, res: r })), [onSession]);
+  const setError = useCallback((e: string | null) => onSession((s) => ({ ...s, error: e })), [onSession]);
+  const setFigure = (f: string) => onSession((s) => ({ ...s, figure: f }));
   const random = draft.design === "random";
   const set = (patch: Partial<StudyDraft>) => onDraft({ ...draft, ...patch });
   const setParam = (i: number, patch: Partial<ParamDraft>) => set({ parameters: draft.parameters.map((p, k) => (k === i ? { ...p, ...patch } : p)) });
@@ -41,9 +50,13 @@ export function StudyPanel({ scheme, draft, onDraft, onOpenRun }: Props): ReactE
     setError(null);
     try {
       const c = await api.createStudy(built.doc);
-      setStudy({ id: c.id, scheme, refs: built.doc.parameters.map((p) => p.ref) });
-      setRes({ columns: [], rows: [], failed: [], status: c.status, done: c.done, total: c.total });
-      setFigure((f) => (built.doc.figures.map(figureName).includes(f) ? f : figureName(built.doc.figures[0]!)));
+      const names = built.doc.figures.map(figureName);
+      onSession((s) => ({
+        study: { id: c.id, scheme, refs: built.doc.parameters.map((p) => p.ref) },
+        res: { columns: [], rows: [], failed: [], status: c.status, done: c.done, total: c.total },
+        figure: names.includes(s.figure) ? s.figure : names[0]!,
+        error: null,
+      }));
     } catch (e) {
       setError(e instanceof ApiError ? `${e.message}${e.diagnostics.length ? ` — ${e.diagnostics.map((d) => `${d.path}: ${d.message}`).join("; ")}` : ""}` : String(e));
     }
@@ -65,7 +78,7 @@ export function StudyPanel({ scheme, draft, onDraft, onOpenRun }: Props): ReactE
     };
     void poll();
     return () => { live = false; if (timer !== null) clearTimeout(timer); };
-  }, [study]);
+  }, [study, setRes, setError]);
 
   const cancel = async () => {
     if (!study) return;
@@ -81,7 +94,7 @@ export function StudyPanel({ scheme, draft, onDraft, onOpenRun }: Props): ReactE
       study.refs.forEach((ref, k) => { const v = values[k]; if (typeof v === "number") s = setRef(s, ref, v); });
       onOpenRun(r, s, `study #${study.id}, run ${index}: ${study.refs.map((ref, k) => `${ref} = ${values[k]}`).join(", ")}`);
     } catch (e) { setError(`Cannot open run ${index}: ${e instanceof Error ? e.message : String(e)}`); }
-  }, [study, res, onOpenRun]);
+  }, [study, res, onOpenRun, setError]);
 
   const nParams = study?.refs.length ?? 0;
   const figureCols = res ? res.columns.slice(nParams) : [];
@@ -150,9 +163,22 @@ export function StudyPanel({ scheme, draft, onDraft, onOpenRun }: Props): ReactE
             <div className="row">
               <label>Figure <select value={figure} onChange={(e) => setFigure(e.target.value)} data-testid="study-figure">{figureCols.map((c) => <option key={c} value={c}>{c}</option>)}</select></label>
               {study && <a href={api.studyCsvUrl(study.id)} download data-testid="study-csv">Download CSV</a>}
-              <span className="muted small">Click a point to open that run's charts.</span>
+              <span className="muted small">Click a point to open that run's charts (or use the table below).</span>
             </div>
             {plot && <StudyChart plot={plot} onPick={(i) => void open(i)} />}
+            <details className="study-table" data-testid="study-table">
+              <summary>Table of the runs</summary>
+              <table className="matrix">
+                <thead><tr><th>run</th>{res.columns.map((c) => <th key={c}>{c}</th>)}<th>charts</th></tr></thead>
+                <tbody>
+                  {res.rows.slice(0, TABLE_ROWS).map((r, i) => (
+                    <tr key={i}><td>{i}</td>{r.map((v, k) => <td key={k}>{v === null ? "—" : +v.toPrecision(6)}</td>)}
+                      <td><button type="button" onClick={() => void open(i)} disabled={r.slice(nParams).every((v) => v === null)} data-testid={`study-open-${i}`}>Open run {i}</button></td></tr>
+                  ))}
+                </tbody>
+              </table>
+              {res.rows.length > TABLE_ROWS && <p className="muted small">The first {TABLE_ROWS} of {res.rows.length} runs; the CSV has them all.</p>}
+            </details>
             {res.failed.length > 0 && <details><summary>{res.failed.length} failed runs</summary><ul className="small">{res.failed.map((f) => <li key={f.index}>run {f.index}: {f.error}</li>)}</ul></details>}
           </>
         ) : <p className="muted">Run a study: its chart appears here as the runs finish.</p>}
@@ -201,5 +227,5 @@ function StudyChart({ plot, onPick }: { plot: ReturnType<typeof studyPlot>; onPi
   }, [plot]);
   useEffect(() => () => { if (el.current) void loadPlotly().then((lib) => el.current && lib.purge(el.current)); }, []);
   if (failed) return <p className="error">Could not load the chart: {failed}</p>;
-  return <div ref={el} className="study-chart" data-testid="study-chart" role="img" aria-label={`Study chart (${plot.kind})`} />;
+  return <div ref={el} className="study-chart" data-testid="study-chart" role="figure" aria-label={`Study chart (${plot.kind}); click a point to open its run`} />;
 }
