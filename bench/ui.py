@@ -200,7 +200,9 @@ def main() -> int:
                 browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
                 page = browser.new_page(viewport={"width": 1500, "height": 950})
                 page.add_init_script(WS_PROBE)
+                load0 = os.getloadavg()[0]
                 rows = run(page, url, args.drags, args.warmup)
+                rows["load"] = (load0, os.getloadavg()[0])
                 browser.close()
         finally:
             proc.terminate()
@@ -248,6 +250,11 @@ def report(rows: dict[str, Any]) -> None:
     print(
         f"Live slider, MZKT-7922 1 -> 2 shift (F2.capacity), {len(rows['drags'])} drags, real "
         f"Chromium (headless), {platform.machine()}, Python {platform.python_version()}"
+    )
+    load = rows["load"]
+    print(
+        f"load average (1 min) of this {os.cpu_count()}-core machine: {load[0]:.1f} before, "
+        f"{load[1]:.1f} after"
     )
     print("| ms | p50 | p95 | max |")
     print("|---|---|---|---|")

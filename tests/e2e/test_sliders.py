@@ -174,6 +174,30 @@ def test_slider_range_and_removal_and_a_deleted_item_takes_its_slider(
     hi.fill("1000")
     expect(hi).to_have_attribute("aria-invalid", "false")
     expect(page.get_by_test_id("slider-F1-capacity-input")).to_have_attribute("max", "1000")
+
+    # one undo step per drag
+    value = page.get_by_test_id("slider-F1-capacity-value")
+    original = value.inner_text()
+    box = page.get_by_test_id("slider-F1-capacity-input").bounding_box()
+    assert box is not None
+    y = box["y"] + box["height"] / 2
+
+    def drag_to(*fractions: float) -> None:
+        page.mouse.move(box["x"] + 8 + fractions[0] * (box["width"] - 16), y)
+        page.mouse.down()
+        for f in fractions[1:]:
+            page.mouse.move(box["x"] + 8 + f * (box["width"] - 16), y, steps=2)
+        page.mouse.up()
+
+    drag_to(0.5, 0.3, 0.2)
+    first = value.inner_text()
+    assert first != original
+    drag_to(0.2, 0.6, 0.8)
+    assert value.inner_text() not in (first, original)
+    page.get_by_role("button", name="Undo").click()
+    expect(value).to_have_text(first)
+    page.get_by_role("button", name="Undo").click()
+    expect(value).to_have_text(original)
     # removing the device removes its slider (a saved scheme never names a missing item)
     page.get_by_test_id("node-F1").click()
     page.keyboard.press("Delete")

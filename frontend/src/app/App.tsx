@@ -20,7 +20,7 @@ import { readFragment, shareUrl } from "./share";
 import { EquationsView } from "./EquationsView";
 import { currentLambda } from "./equations";
 import { Sliders, type LiveStats } from "../editor/Sliders";
-import { pruneSliders, removeSlider, setRef } from "../scheme/refs";
+import { pruneSliders, removeSlider, setRef, sliderNumber } from "../scheme/refs";
 import { emptySession, StudyPanel, type StudySession } from "../study/StudyPanel";
 import { addParam, emptyStudy, type StudyDraft } from "../study/study";
 import type { StudyRun } from "../api/types";
@@ -283,16 +283,17 @@ export function App(): ReactElement {
   // charts draw is decimated to them anyway); where it is let go, a run on the scheme's own grid
   // replaces that one (the faint previous run stays).
   const slide = useCallback((ref: string, v: number) => {
-    const next = setRef(scheme, ref, v);
+    const next = setRef(scheme, ref, sliderNumber(scheme, ref, v));
     if (next === scheme) return;
     edit(next, `slider:${ref}`);
     if (canLive) launch(previewScheme(next, chartColumns()), true);
   }, [scheme, edit, canLive, launch]);
   const slideEnd = useCallback((ref: string, v: number) => {
-    const next = setRef(scheme, ref, v);
+    const next = setRef(scheme, ref, sliderNumber(scheme, ref, v));
     if (next !== scheme) edit(next, `slider:${ref}`);
+    seal(); // one undo step per drag
     if (canLive) launch(next, true, true);
-  }, [scheme, edit, canLive, launch]);
+  }, [scheme, edit, seal, canLive, launch]);
 
   // "Add to study" in the Properties panel
   const addToStudy = useCallback((ref: string) => {

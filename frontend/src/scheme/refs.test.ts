@@ -1,7 +1,7 @@
 import { describe, expect, it } from "vitest";
 import type { Scheme } from "../api/types";
 import { replaceItem, removeItems } from "../editor/graph";
-import { addSlider, clampTo, defaultRange, getRef, paramsOf, parseRef, pruneSliders, removeSlider, setRef, sliderValue } from "./refs";
+import { addSlider, clampTo, defaultRange, getRef, paramsOf, parseRef, pruneSliders, removeSlider, setRef, sliderNumber, sliderValue } from "./refs";
 
 const scheme: Scheme = {
   format: "vsdyn.scheme/1",
@@ -57,6 +57,9 @@ describe("refs", () => {
     const t = paramsOf(scheme, "F1").find((p) => p.ref === "F1.engagement.table.1.0")!;
     expect(defaultRange(t.spec, 0.1)).toEqual({ min: 0.05, max: 0.15 });
     expect(defaultRange(t.spec, 0.25)).toEqual({ min: 0.125, max: 0.3 });
+    expect(sliderNumber(scheme, "J1.inertia", 0)).toBeGreaterThan(0); // inertia > 0
+    expect(sliderNumber(scheme, "F1.capacity", 0.1 + 0.2)).toBe(0.3);
+    expect(sliderNumber(scheme, "F1.engagement.table.1.0", 0.5)).toBe(0.3); // its next row's time
     const s = addSlider(scheme, { ref: "F1.capacity", min: 100, max: 120 });
     expect(sliderValue(s, s.sliders![0]!)).toBe(120);
   });

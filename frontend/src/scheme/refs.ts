@@ -175,6 +175,13 @@ export function sliderValue(scheme: Scheme, s: Slider): number | undefined {
   return v === undefined ? undefined : Math.min(s.max, Math.max(s.min, v));
 }
 
+/** The number a slider puts into the scheme for a position `v`: within the parameter's own bounds
+ * (also exclusive ones), without the binary noise of the step (`0.1030000000000001`). */
+export function sliderNumber(scheme: Scheme, ref: string, v: number): number {
+  const p = paramOf(scheme, ref);
+  return Number((p ? clampTo(p.spec, v) : v).toPrecision(12));
+}
+
 /** The error of a value for a parameter (its bounds), or null. */
 export function checkParam(scheme: Scheme, ref: string, v: number): string | null {
   const p = paramOf(scheme, ref);
