@@ -11,9 +11,9 @@ clock (``performance.now()``):
   redrawn charts in view are on screen (the charts in view are drawn first; the charts write
   ``data-drawn-visible-at`` after their ``Plotly.react`` and the next frame, and
   ``data-drawn-at`` once the charts scrolled out of view are redrawn too);
-* its parts: input -> WebSocket opened by the editor, -> the run's ``summary`` received (the
-  server's checks, the solver, encoding and sending the rows), -> charts drawn (JSON already
-  parsed; panels built, Plotly).
+* its parts: input -> the run's request sent on its WebSocket (opened ahead while the slider is
+  pressed), -> the run's ``summary`` received (the server's checks, the solver, encoding and
+  sending the rows), -> charts drawn (JSON already parsed; panels built, Plotly).
 
 Then a fast drag (many input events, no waiting): how many runs started, were superseded
 (cancel sent), stopped by the server, and finished. Prints a table; the figures are recorded in
@@ -53,7 +53,7 @@ CHROMIUM_ARGS = [
 SLIDER = "slider-F2-capacity"
 TARGET_MS = 100.0
 
-# bench-only instrumentation: when each WebSocket is created and when its summary arrives
+# bench-only instrumentation: when each WebSocket is created, sends its run and gets its summary
 WS_PROBE = """
 (() => {
   const Orig = window.WebSocket;
@@ -65,8 +65,10 @@ WS_PROBE = """
   window.WebSocket = class extends Orig {
     constructor(...args) {
       super(...args);
-      const rec = { created: performance.now(), summary: null };
+      const rec = { created: performance.now(), sent: null, summary: null };
       window.__ws.push(rec);
+      const send = this.send.bind(this);
+      this.send = (data) => { if (rec.sent === null) rec.sent = performance.now(); send(data); };
       this.addEventListener("message", (ev) => {
         const summary = String(ev.data).startsWith('{"type": "summary"');
         if (rec.summary === null && summary) rec.summary = performance.now();
@@ -150,14 +152,16 @@ def _timings(page: Page, start: str) -> dict[str, float]:
         })""",
         start,
     )
-    ws = t["ws"][-1]
+    # the run drawn: sent after the event (spare sockets opened ahead send nothing until used)
+    last = t["events"][-1]
+    ws = [w for w in t["ws"] if w["summary"] is not None and (w["sent"] or 0) >= last][-1]
     return {
         "latency": t["visible"] - t["events"][-1],
         "all": t["drawn"] - t["events"][-1],
         "from_first": t["drawn"] - t["events"][0],
         "events": len(t["events"]),
-        "to_ws": ws["created"] - t["events"][-1],
-        "ws_to_summary": ws["summary"] - ws["created"],
+        "to_ws": ws["sent"] - t["events"][-1],
+        "ws_to_summary": ws["summary"] - ws["sent"],
         "summary_to_drawn": t["visible"] - ws["summary"],
     }
 
@@ -173,7 +177,6 @@ def drag(page: Page, dx: float) -> tuple[dict[str, float], dict[str, float]]:
     page.wait_for_function("() => window.__inputs.length > 0", timeout=10_000)
     settled(page)
     moving = _timings(page, "input")
-    page.evaluate("() => { window.__ws = []; }")
     page.mouse.up()
     page.wait_for_function("() => window.__changes.length > 0", timeout=10_000)
     settled(page)
@@ -264,7 +267,7 @@ def report(rows: dict[str, Any]) -> None:
     ):
         for key, name in (
             ("latency", f"{what} -> the charts in view redrawn on screen"),
-            ("to_ws", "  event -> run requested (WebSocket created)"),
+            ("to_ws", "  event -> the run's request sent on its WebSocket"),
             (
                 "ws_to_summary",
                 "  -> the run's summary received (server: checks, solver, rows; JSON parsed)",

@@ -90,11 +90,38 @@ export function simulateUrl(loc: Pick<Location, "protocol" | "host"> = window.lo
   return `${loc.protocol === "https:" ? "wss:" : "ws:"}//${loc.host}/api/simulate/ws`;
 }
 
-/** Start a streamed run. Returns a function that cancels it. */
-export function simulateStream(scheme: Scheme, schemeId: number | null, h: SimHandlers): () => void {
+// A socket opened ahead of a run (a live slider is pressed or moving), so that the run's first
+// message goes out with the input event instead of after the connection and the page's next
+// render. The server closes a socket that sends nothing within VSDYN_HEADER_TIMEOUT (10 s): an
+// older spare is not used.
+const SPARE_MAX_AGE_MS = 8000;
+let spare: { ws: WebSocket; born: number } | null = null;
+
+/** Open a socket for the next run, unless one is open or opening. */
+export function prepareStream(): void {
+  if (spare && performance.now() - spare.born < SPARE_MAX_AGE_MS && spare.ws.readyState <= WebSocket.OPEN) return;
+  spare?.ws.close();
   const ws = new WebSocket(simulateUrl());
+  const mine = { ws, born: performance.now() };
+  ws.onclose = () => { if (spare === mine) spare = null; };
+  spare = mine;
+}
+
+function takeSpare(): WebSocket | null {
+  const s = spare;
+  spare = null;
+  if (!s) return null;
+  if (performance.now() - s.born < SPARE_MAX_AGE_MS && s.ws.readyState <= WebSocket.OPEN) { s.ws.onclose = null; return s.ws; }
+  s.ws.close();
+  return null;
+}
+
+/** Start a streamed run (on the spare socket if there is one). Returns a function that cancels it. */
+export function simulateStream(scheme: Scheme, schemeId: number | null, h: SimHandlers): () => void {
+  const ws = takeSpare() ?? new WebSocket(simulateUrl());
   let finished = false;
-  ws.onopen = () => ws.send(JSON.stringify(schemeId ? { scheme, scheme_id: schemeId } : { scheme }));
+  const first = () => ws.send(JSON.stringify(schemeId ? { scheme, scheme_id: schemeId } : { scheme }));
+  if (ws.readyState === WebSocket.OPEN) first(); else ws.onopen = first;
   ws.onmessage = (ev) => {
     let m: SimMessage;
     try { m = JSON.parse(String(ev.data)) as SimMessage; } catch { return; }

@@ -1,7 +1,7 @@
 // The application: toolbar, palette, canvas, properties, and the tabs below (results, SRM, gears).
 import { ReactFlowProvider } from "@xyflow/react";
 import { useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
-import { api, ApiError, simulateStream, type SimMessage } from "../api/client";
+import { api, ApiError, prepareStream, simulateStream, type SimMessage } from "../api/client";
 import type { Diagnostic, ExampleInfo, RunInfo, Scheme, SchemeInfo } from "../api/types";
 import { chartColumns, Charts, loadPlotly } from "../charts/Charts";
 import { buildPanels, previewScheme, RunAccumulator, toCSV, type RunData } from "../charts/data";
@@ -231,7 +231,7 @@ export function App(): ReactElement {
       setTab("results");
       setRun((r) => ({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
     }
-    cancel.current = simulateStream(s, live ? null : serverId, {
+    const stream = simulateStream(s, live ? null : serverId, {
       onMessage: (m: SimMessage) => {
         if (token !== runToken.current) {
           // a superseded run: the server confirms that it stopped
@@ -273,6 +273,9 @@ export function App(): ReactElement {
         if (!clean) setRun((r) => (r.status === "running" ? { ...r, status: "error", message: `The connection closed: ${reason}` } : r));
       },
     });
+    cancel.current = stream;
+    // while a slider moves, the next run's socket is opened now
+    if (live && !keepGhost) prepareStream();
   }, [serverId, scheduleRedraw, count]);
 
   const start = useCallback(() => { if (canRun) launch(scheme, false); }, [canRun, scheme, launch]);

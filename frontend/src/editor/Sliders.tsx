@@ -4,6 +4,7 @@
 import { useEffect, useRef, useState, type ReactElement } from "react";
 import type { Scheme } from "../api/types";
 import { paramOf, sliderStep, sliderValue, type Slider } from "../scheme/refs";
+import { prepareStream } from "../api/client";
 import { parseNumber } from "../signals/signal";
 
 export interface LiveStats {
@@ -66,7 +67,8 @@ function SliderRow({ scheme, slider, onValue, onCommit, onRange, onRemove }: { s
       <RangeEnd label={`Lowest value of ${label}`} value={slider.min} check={(v) => (v < slider.max ? null : `must be below ${slider.max}`)} onCommit={(v) => onRange(slider.ref, { min: v })} testId={`${id}-min`} />
       <input id={id} ref={input} type="range" min={slider.min} max={slider.max} step={sliderStep(slider)} value={value ?? slider.min}
         aria-valuetext={value === undefined ? "not set" : `${fmt(value)} ${unit}`.trim()}
-        onChange={(e) => onValue(slider.ref, Number(e.target.value))} data-testid={`${id}-input`} />
+        onChange={(e) => onValue(slider.ref, Number(e.target.value))} data-testid={`${id}-input`}
+        onPointerDown={prepareStream} onFocus={prepareStream} />
       <RangeEnd label={`Highest value of ${label}`} value={slider.max} check={(v) => (v > slider.min ? null : `must be above ${slider.min}`)} onCommit={(v) => onRange(slider.ref, { max: v })} testId={`${id}-max`} />
       <output htmlFor={id} className="slider-value" data-testid={`${id}-value`}>{value === undefined ? "—" : fmt(value)}</output>
       {unit && <span className="unit">{unit}</span>}
