@@ -169,7 +169,7 @@ def _timings(page: Page, start: str) -> dict[str, float]:
 def drag(page: Page, dx: float) -> tuple[dict[str, float], dict[str, float]]:
     """One drag of the thumb by dx pixels: press, move (waits for the redraw while the button is
     held), release (waits for the redraw of the run on the scheme's own grid). Timings in ms."""
-    page.evaluate("() => { window.__inputs = []; window.__changes = []; window.__ws = []; }")
+    page.evaluate("() => { window.__inputs = []; window.__changes = []; }")
     x, y = thumb_x(page)
     page.mouse.move(x, y)
     page.mouse.down()

@@ -1,6 +1,6 @@
 // The application: toolbar, palette, canvas, properties, and the tabs below (results, SRM, gears).
 import { ReactFlowProvider } from "@xyflow/react";
-import { useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
+import { startTransition, useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
 import { api, ApiError, prepareStream, simulateStream, type SimMessage } from "../api/client";
 import type { Diagnostic, ExampleInfo, RunInfo, Scheme, SchemeInfo } from "../api/types";
 import { chartColumns, Charts, loadPlotly } from "../charts/Charts";
@@ -274,8 +274,8 @@ export function App(): ReactElement {
       },
     });
     cancel.current = stream;
-    // while a slider moves, the next run's socket is opened now
-    if (live && !keepGhost) prepareStream();
+    // the next live run's socket is opened now (one spare; the server drops it after 10 s unused)
+    if (live) prepareStream();
   }, [serverId, scheduleRedraw, count]);
 
   const start = useCallback(() => { if (canRun) launch(scheme, false); }, [canRun, scheme, launch]);
@@ -288,8 +288,9 @@ export function App(): ReactElement {
   const slide = useCallback((ref: string, v: number) => {
     const next = setRef(scheme, ref, sliderNumber(scheme, ref, v));
     if (next === scheme) return;
-    edit(next, `slider:${ref}`);
     if (canLive) launch(previewScheme(next, chartColumns()), true);
+    // the editor's re-render of the edit may wait: the run's messages and the charts go first
+    startTransition(() => edit(next, `slider:${ref}`));
   }, [scheme, edit, canLive, launch]);
   const slideEnd = useCallback((ref: string, v: number) => {
     const next = setRef(scheme, ref, sliderNumber(scheme, ref, v));

@@ -46,6 +46,12 @@ export function Sliders({ scheme, onValue, onCommit, onRange, onRemove, blocked,
 
 function SliderRow({ scheme, slider, onValue, onCommit, onRange, onRemove }: { scheme: Scheme; slider: Slider; onValue: Props["onValue"]; onCommit: Props["onCommit"]; onRange: Props["onRange"]; onRemove: Props["onRemove"] }): ReactElement {
   const p = paramOf(scheme, slider.ref);
+  // where the thumb is while the scheme's edit is pending (App renders it as a transition)
+  const [pos, setPos] = useState<number | null>(null);
+  const dragging = useRef(false);
+  const inScheme = sliderValue(scheme, slider);
+  // a value from elsewhere (undo, the field) moves the thumb, unless the thumb is held
+  useEffect(() => { if (!dragging.current) setPos(null); }, [inScheme]);
   // React's onChange of a range input is the `input` event; the release is the native `change`
   const input = useRef<HTMLInputElement>(null);
   const commit = useRef(onCommit);
@@ -53,11 +59,11 @@ function SliderRow({ scheme, slider, onValue, onCommit, onRange, onRemove }: { s
   useEffect(() => {
     const el = input.current;
     if (!el) return;
-    const on = () => commit.current(slider.ref, el.valueAsNumber);
+    const on = () => { dragging.current = false; setPos(null); commit.current(slider.ref, el.valueAsNumber); };
     el.addEventListener("change", on);
     return () => el.removeEventListener("change", on);
   }, [slider.ref]);
-  const value = sliderValue(scheme, slider);
+  const value = pos ?? inScheme;
   const id = `slider-${slider.ref.replace(/\./g, "-")}`;
   const label = p?.label ?? slider.ref;
   const unit = p?.unit ?? "";
@@ -67,8 +73,9 @@ function SliderRow({ scheme, slider, onValue, onCommit, onRange, onRemove }: { s
       <RangeEnd label={`Lowest value of ${label}`} value={slider.min} check={(v) => (v < slider.max ? null : `must be below ${slider.max}`)} onCommit={(v) => onRange(slider.ref, { min: v })} testId={`${id}-min`} />
       <input id={id} ref={input} type="range" min={slider.min} max={slider.max} step={sliderStep(slider)} value={value ?? slider.min}
         aria-valuetext={value === undefined ? "not set" : `${fmt(value)} ${unit}`.trim()}
-        onChange={(e) => onValue(slider.ref, Number(e.target.value))} data-testid={`${id}-input`}
-        onPointerDown={prepareStream} onFocus={prepareStream} />
+        onChange={(e) => { setPos(Number(e.target.value)); onValue(slider.ref, Number(e.target.value)); }} data-testid={`${id}-input`}
+        onPointerDown={() => { dragging.current = true; prepareStream(); }} onFocus={prepareStream}
+        onPointerUp={() => { dragging.current = false; }} onPointerCancel={() => { dragging.current = false; }} />
       <RangeEnd label={`Highest value of ${label}`} value={slider.max} check={(v) => (v > slider.min ? null : `must be above ${slider.min}`)} onCommit={(v) => onRange(slider.ref, { max: v })} testId={`${id}-max`} />
       <output htmlFor={id} className="slider-value" data-testid={`${id}-value`}>{value === undefined ? "—" : fmt(value)}</output>
       {unit && <span className="unit">{unit}</span>}
