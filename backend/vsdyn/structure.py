@@ -227,7 +227,10 @@ def _follow(
     return omega
 
 
-def initial_state(scheme: Scheme, srm_: SRM) -> tuple[FloatArray, list[int], list[str]]:
+InitialState = tuple[FloatArray, list[int], list[str]]  # speeds, locked columns, broken
+
+
+def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
     """Initial speeds, the friction devices that start locked, and the devices whose
     constraints the given speeds broke.
 
@@ -342,6 +345,25 @@ def _band_cholesky(
     return cb
 
 
+def _small_band_cholesky(a: FloatArray, check: bool) -> FloatArray | None:
+    """:func:`_band_cholesky` of a small dense a (numpy's Cholesky, then the band layout:
+    the factor keeps within a's band)."""
+    k = a.shape[0]
+    ii, jj = np.nonzero(np.tril(a))
+    bw = int(np.max(ii - jj, initial=0))
+    try:
+        L = np.linalg.cholesky(a)
+    except np.linalg.LinAlgError:
+        return None
+    cb = np.zeros((bw + 1, k))
+    for r in range(bw + 1):
+        cb[r, : k - r] = np.diagonal(L, -r)
+    d = np.abs(cb[0])
+    if not np.all(np.isfinite(cb)) or (check and d.size and d.min() <= PIVOT_TOL * d.max()):
+        return None
+    return cb
+
+
 def _banded(
     A: Any, J: FloatArray, cols: IntArray, check: bool = True
 ) -> tuple[IntArray, Any, FloatArray | None]:
@@ -353,8 +375,7 @@ def _banded(
     if cols.size <= SMALL_K and n * cols.size <= SMALL_SIZE:
         G = np.asarray(A[:, cols].toarray() if hasattr(A, "toarray") else A[:, cols])
         a = G.T @ (G / J[:, None])  # a_ik (16)
-        ii, jj = np.nonzero(np.tril(a))
-        return cols, G, _band_cholesky(cols.size, ii, jj, a[ii, jj], check)
+        return cols, G, _small_band_cholesky(a, check)
     Gs = scipy.sparse.csc_array(A[:, cols])
     a = (Gs.T @ scipy.sparse.diags_array(1.0 / J) @ Gs).tocsr()
     order = scipy.sparse.csgraph.reverse_cuthill_mckee(a, symmetric_mode=True)
@@ -379,12 +400,24 @@ def _independent(G: FloatArray) -> NDArray[np.bool_]:
     return keep
 
 
+def columns(G: Any) -> tuple[IntArray, IntArray, FloatArray]:
+    """The columns of G (dense or sparse) as (pointers, row indices, coefficients)."""
+    if isinstance(G, np.ndarray):
+        cidx, ridx = np.nonzero(G.T)  # by column, then row
+        ptr = np.zeros(G.shape[1] + 1, dtype=np.int64)
+        np.cumsum(np.count_nonzero(G, axis=0), out=ptr[1:])
+        return ptr, ridx.astype(np.int64), np.ascontiguousarray(G[ridx, cidx], dtype=np.float64)
+    import scipy.sparse
+
+    Gs = scipy.sparse.csc_array(G)
+    Gs.sort_indices()
+    return Gs.indptr.astype(np.int64), Gs.indices.astype(np.int64), Gs.data.astype(np.float64)
+
+
 def factorize(A: Any, J: FloatArray, cols: IntArray) -> Factor:
     """Factor a (16) for the constraint columns ``cols`` of the SRM A (dense or sparse),
     rigid columns first. Dependent columns (a statically indeterminate locked set) are
     split off: found by a QR factorisation in the order given, so rigid ones stay."""
-    import scipy.sparse
-
     cols = np.asarray(cols, dtype=np.int64)
     dependent = np.zeros(0, dtype=np.int64)
     C = np.zeros((0, 0))
@@ -414,14 +447,13 @@ def factorize(A: Any, J: FloatArray, cols: IntArray) -> Factor:
         C = np.ascontiguousarray(Cfull[involved])
     else:
         involved = np.zeros(0, dtype=np.int64)
-    Gs = scipy.sparse.csc_array(G)
-    Gs.sort_indices()
+    g_ptr, g_idx, g_coef = columns(G)
     return Factor(
         basis=np.asarray(basis, dtype=np.int64),
         cb=cb,
-        g_ptr=Gs.indptr.astype(np.int64),
-        g_idx=Gs.indices.astype(np.int64),
-        g_coef=Gs.data.astype(np.float64),
+        g_ptr=g_ptr,
+        g_idx=g_idx,
+        g_coef=g_coef,
         dependent=dependent,
         involved=involved,
         C=C,
