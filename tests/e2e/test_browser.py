@@ -227,7 +227,9 @@ def test_stop_cancels_a_long_run(page: Page, server: str, shot: Shot) -> None:
 # the right end of each drawn line against the right end of its plot area, in pixels
 LINE_ENDS = """() => [...document.querySelectorAll("[data-testid='chart-speeds'],"
   + "[data-testid='chart-moments']")].map((chart) => {
-    const area = chart.querySelector(".nsewdrag").getBoundingClientRect();
+    const drag = chart.querySelector(".nsewdrag");
+    if (!drag) return null; // not drawn yet
+    const area = drag.getBoundingClientRect();
     const ends = [...chart.querySelectorAll(".scatterlayer path.js-line")]
       .map((p) => p.getBoundingClientRect().right);
     const line = Math.max(...ends);
@@ -248,7 +250,7 @@ def test_charts_are_drawn_to_the_end_of_the_run(page: Page, server: str) -> None
     def reaches_the_end() -> bool:
         ends[:] = page.evaluate(LINE_ENDS)
         return len(ends) == 2 and all(
-            float(e["line"]) >= float(e["area"]) - 0.02 * float(e["width"])  # type: ignore[arg-type]
+            e is not None and float(e["line"]) >= float(e["area"]) - 0.02 * float(e["width"])  # type: ignore[arg-type]
             for e in ends
         )
 
