@@ -158,6 +158,13 @@ def test_one_parameter_line_progress_and_cancel(page: Page, server: str) -> None
     assert line["customdata"] == [res["rows"].index(r) for r in sorted(done)]
     expect(page.get_by_test_id("study-run")).to_be_enabled()
 
+    # after a reload the set-up and the study are there again
+    page.reload()
+    page.get_by_test_id("tab-study").click()
+    expect(page.get_by_test_id(f"{tid}-values")).to_have_value(values)
+    expect(status).to_contain_text(f"cancelled: {res['done']} of 60")
+    expect(page.get_by_test_id("study-chart")).to_have_attribute("data-kind", "line")
+
 
 def test_three_parameters_parallel_coordinates(page: Page, server: str) -> None:
     open_app(page, server)

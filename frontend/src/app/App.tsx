@@ -22,7 +22,7 @@ import { currentLambda } from "./equations";
 import { Sliders, type LiveStats } from "../editor/Sliders";
 import { pruneSliders, removeSlider, setRef, sliderNumber } from "../scheme/refs";
 import { emptySession, StudyPanel, type StudySession } from "../study/StudyPanel";
-import { addParam, emptyStudy, type StudyDraft } from "../study/study";
+import { addParam, emptyStudy, keepStudy, loadStudy, type StudyDraft } from "../study/study";
 import type { StudyRun } from "../api/types";
 
 type Tab = "results" | "study" | "srm" | "equations" | "gears" | "problems";
@@ -31,6 +31,7 @@ interface RunView { status: RunStatus; message: string; fraction: number; t: num
 interface PastRun { label: string; data: RunData }
 
 const saved = loadAutosave();
+const keptStudy = loadStudy();
 
 function download(name: string, text: string, type: string): void {
   const url = URL.createObjectURL(new Blob([text], { type }));
@@ -60,8 +61,13 @@ export function App(): ReactElement {
   const [ghost, setGhost] = useState<RunData | null>(null);
   const [liveKey, setLiveKey] = useState("");
   // the study being set up (Study tab)
-  const [study, setStudy] = useState<StudyDraft>(emptyStudy);
-  const [studySession, setStudySession] = useState<StudySession>(emptySession);
+  // the study's set-up and the stored study last shown come back after a reload
+  const [study, setStudy] = useState<StudyDraft>(() => keptStudy?.draft ?? emptyStudy());
+  const [studySession, setStudySession] = useState<StudySession>(() => (keptStudy?.last ? { ...emptySession, study: { ...keptStudy.last, scheme: saved?.scheme ?? emptyScheme() } } : emptySession));
+  useEffect(() => {
+    const t = setTimeout(() => keepStudy({ draft: study, last: studySession.study ? { id: studySession.study.id, refs: studySession.study.refs } : null }), 250);
+    return () => clearTimeout(t);
+  }, [study, studySession.study]);
   const [serverRuns, setServerRuns] = useState<RunInfo[]>([]);
   // off by default: clicking a mass must not empty the friction charts
   const [onlySelected, setOnlySelected] = useState(false);

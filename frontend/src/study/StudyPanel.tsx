@@ -98,7 +98,8 @@ export function StudyPanel({ scheme, draft, onDraft, session, onSession, onOpenR
 
   const nParams = study?.refs.length ?? 0;
   const figureCols = res ? res.columns.slice(nParams) : [];
-  const plot = useMemo(() => (res && res.columns.length && figure ? studyPlot(res, nParams, figure) : null), [res, nParams, figure]);
+  const shown = figureCols.includes(figure) ? figure : figureCols[0] ?? "";
+  const plot = useMemo(() => (res && res.columns.length && shown ? studyPlot(res, nParams, shown) : null), [res, nParams, shown]);
 
   return (
     <div className="study" data-testid="study">
@@ -161,7 +162,7 @@ export function StudyPanel({ scheme, draft, onDraft, session, onSession, onOpenR
         {res && res.columns.length > 0 ? (
           <>
             <div className="row">
-              <label>Figure <select value={figure} onChange={(e) => setFigure(e.target.value)} data-testid="study-figure">{figureCols.map((c) => <option key={c} value={c}>{c}</option>)}</select></label>
+              <label>Figure <select value={shown} onChange={(e) => setFigure(e.target.value)} data-testid="study-figure">{figureCols.map((c) => <option key={c} value={c}>{c}</option>)}</select></label>
               {study && <a href={api.studyCsvUrl(study.id)} download data-testid="study-csv">Download CSV</a>}
               <span className="muted small">Click a point to open that run's charts (or use the table below).</span>
             </div>

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Scheme } from "../api/types";
-import { addParam, buildStudy, emptyStudy, figureName, figureTargets, newFigure, type StudyDraft } from "./study";
+import { addParam, buildStudy, emptyStudy, figureName, figureTargets, keepStudy, loadStudy, newFigure, STUDY_KEY, type StudyDraft } from "./study";
 import { pickedRun, studyPlot } from "./plots";
 
 const scheme: Scheme = {
@@ -67,6 +67,21 @@ describe("study document", () => {
     expect(figureName(newFigure(scheme, "final_speed"))).toBe("final_speed.J2");
     expect(figureName({ kind: "shift_duration", release: "F1", apply: "F2" })).toBe("shift_duration.F1.F2");
     expect(figureName({ kind: "energy_residual", name: "balance" })).toBe("balance");
+  });
+});
+
+describe("kept in the browser", () => {
+  it("the set-up and the last study come back; what does not read is ignored", () => {
+    const store = new Map<string, string>();
+    const storage = { getItem: (k: string) => store.get(k) ?? null, setItem: (k: string, v: string) => void store.set(k, v) };
+    expect(loadStudy(storage)).toBeNull();
+    const draft = withParams("F1.capacity");
+    keepStudy({ draft, last: { id: 7, refs: ["F1.capacity"] } }, storage);
+    expect(loadStudy(storage)).toEqual({ draft, last: { id: 7, refs: ["F1.capacity"] } });
+    store.set(STUDY_KEY, "{not json");
+    expect(loadStudy(storage)).toBeNull();
+    store.set(STUDY_KEY, JSON.stringify({ draft: { parameters: [], figures: [] }, last: { id: "x" } }));
+    expect(loadStudy(storage)).toEqual({ draft: emptyStudy(), last: null });
   });
 });
 

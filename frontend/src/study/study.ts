@@ -153,3 +153,25 @@ export function buildStudy(d: StudyDraft, scheme: Scheme): Built {
   if (errors.length) return { ok: false, errors };
   return { ok: true, doc: { format: "vsdyn.study/1", name: d.name || "Study", scheme, parameters, design, figures: d.figures }, total };
 }
+
+// --- kept in the browser: the set-up, and which stored study the panel showed ----------------
+
+export const STUDY_KEY = "vsdyn.study.v1";
+
+export interface KeptStudy { draft: StudyDraft; last: { id: number; refs: string[] } | null }
+
+/** What the Study tab had before a reload, if it reads. */
+export function loadStudy(storage: Pick<Storage, "getItem"> = localStorage): KeptStudy | null {
+  try {
+    const v = JSON.parse(storage.getItem(STUDY_KEY) ?? "null") as KeptStudy | null;
+    if (!v || !Array.isArray(v.draft?.parameters) || !Array.isArray(v.draft?.figures)) return null;
+    const last = v.last && Number.isInteger(v.last.id) && Array.isArray(v.last.refs) ? v.last : null;
+    return { draft: { ...emptyStudy(), ...v.draft }, last };
+  } catch {
+    return null;
+  }
+}
+
+export function keepStudy(k: KeptStudy, storage: Pick<Storage, "setItem"> = localStorage): void {
+  try { storage.setItem(STUDY_KEY, JSON.stringify(k)); } catch { /* full or disabled: nothing kept */ }
+}
