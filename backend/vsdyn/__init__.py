@@ -6,7 +6,7 @@ The public surface is small::
     diagnostics = vsdyn.validate(scheme)         # list[Diagnostic], nothing raised
     table = vsdyn.srm(scheme)                    # the structure-distribution matrix and a_ik
     result = vsdyn.simulate(scheme, rtol=1e-8)   # Result: time, series, events, summary
-    table = vsdyn.sweep("study.json")            # a design study (STUDY-API.md)
+    table = vsdyn.sweep("study.json")            # a design study (docs/study-api.md)
 """
 
 from vsdyn.kinematics import GearTable, gear_table

@@ -1,5 +1,5 @@
 """Design studies (sweeps): a scheme, parameters with values, a design that combines them and
-the figures to extract per run (STUDY-API.md). ``vsdyn.sweep`` runs one.
+the figures to extract per run (docs/study-api.md). ``vsdyn.sweep`` runs one.
 
 * :mod:`.study` — the document ``vsdyn.study/1`` (pydantic)
 * :mod:`.refs` — parameter references into a scheme

@@ -1,4 +1,4 @@
-"""Figures of a run: one number each, from a :class:`vsdyn.Result` (STUDY-API.md, "Figures").
+"""Figures of a run: one number each, from a :class:`vsdyn.Result` (docs/study-api.md, "Figures").
 
 ``None`` is a figure that the run leaves undefined (a device that never unlocks)."""
 

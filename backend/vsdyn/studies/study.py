@@ -1,4 +1,4 @@
-"""Typed model of the study document ``vsdyn.study/1`` (see STUDY-API.md): a scheme, the
+"""Typed model of the study document ``vsdyn.study/1`` (see docs/study-api.md): a scheme, the
 parameters with their values, the design that combines them, and the figures per run."""
 
 from __future__ import annotations

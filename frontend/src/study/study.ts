@@ -1,5 +1,5 @@
 // A design study as the Study panel edits it, and the `vsdyn.study/1` document it sends to
-// POST /api/studies (STUDY-API.md): parameters (a list of values, an even range, or a box side for
+// POST /api/studies (docs/study-api.md): parameters (a list of values, an even range, or a box side for
 // random samples), the design and the figures. What a user types is kept as text; the document
 // is built only when every field reads, with a message naming the field otherwise.
 import type { components } from "../api/schema";
@@ -85,7 +85,7 @@ export function newFigure(scheme: Scheme, kind: FigureKind): Figure {
   }
 }
 
-/** The column name the server gives a figure (STUDY-API.md: `peak_torque.E3`, ...). */
+/** The column name the server gives a figure (docs/study-api.md: `peak_torque.E3`, ...). */
 export function figureName(f: Figure): string {
   if (f.name) return f.name;
   if (f.kind === "shift_duration") return `shift_duration.${f.release}.${f.apply}`;

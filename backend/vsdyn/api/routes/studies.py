@@ -1,5 +1,5 @@
 """/api/studies: design studies (sweeps) stored in SQLite and run in the background
-(STUDY-API.md)."""
+(docs/study-api.md)."""
 
 from __future__ import annotations
 
