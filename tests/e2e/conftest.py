@@ -3,8 +3,10 @@ Debian Chromium, headless. Nothing here skips: a missing browser or build is a t
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -87,7 +89,12 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     }
     log = open(data / "server.log", "w")  # noqa: SIM115 - closed below
     proc = subprocess.Popen(
-        [sys.executable, "-m", "vsdyn.api"], cwd=data, env=env, stdout=log, stderr=subprocess.STDOUT
+        [sys.executable, "-m", "vsdyn.api"],
+        cwd=data,
+        env=env,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,  # its worker processes go with it (killpg below)
     )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 90
@@ -115,6 +122,8 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
             proc.wait(10)
         except subprocess.TimeoutExpired:
             proc.kill()
+        with contextlib.suppress(ProcessLookupError):  # workers a killed server left behind
+            os.killpg(proc.pid, signal.SIGKILL)
         log.close()
 
 

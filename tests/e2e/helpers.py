@@ -40,15 +40,41 @@ def centre(loc: Locator) -> tuple[float, float]:
     return box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
 
 
+def _settled(loc: Locator) -> tuple[float, float]:
+    """The centre of an element once it has stopped moving (a node just dropped or a view
+    still fitting moves for a few frames)."""
+    last = centre(loc)
+    for _ in range(50):
+        loc.page.wait_for_timeout(20)
+        now = centre(loc)
+        if abs(now[0] - last[0]) < 0.5 and abs(now[1] - last[1]) < 0.5:
+            return now
+        last = now
+    return last
+
+
 def wire(page: Page, handle: Locator, target: Locator) -> None:
-    """Drag from a device's link handle to a mass handle, as a user connects them."""
-    x0, y0 = centre(handle)
-    x1, y1 = centre(target)
-    page.mouse.move(x0, y0)
-    page.mouse.down()
-    page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2, steps=8)
-    page.mouse.move(x1, y1, steps=8)
-    page.mouse.up()
+    """Drag from a device's link handle to a mass handle, as a user connects them: from
+    where both have settled, resting on the target before the button is released. A
+    drag that made no edge (the canvas moved under it) is made again, as a user would;
+    the callers' edge counts still fail for a link that never connects."""
+    edges = page.locator(".react-flow__edge")
+    before = edges.count()
+    for _ in range(3):
+        x0, y0 = _settled(handle)
+        x1, y1 = _settled(target)
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2, steps=8)
+        page.mouse.move(x1, y1, steps=8)
+        page.mouse.move(x1 + 0.5, y1 + 0.5)
+        page.wait_for_timeout(30)
+        page.mouse.up()
+        try:
+            expect(edges).not_to_have_count(before, timeout=2_000)
+            return
+        except AssertionError:
+            continue
 
 
 def mass_handle(page: Page, mass: str, side: str) -> Locator:
