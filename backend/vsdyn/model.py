@@ -4,6 +4,7 @@ law (:mod:`vsdyn.layout`), and the factorised structures, one per vector λ."""
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -131,6 +132,7 @@ class Model:
     _columns: Any = None  # the elastic and friction columns packed (reused by a batch)
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
     _packed: dict[tuple[tuple[int, ...], tuple[int, ...]], Structure] = field(default_factory=dict)
+    _used: set[tuple[int, ...]] = field(default_factory=set)
 
     @property
     def n(self) -> int:
@@ -160,7 +162,8 @@ class Model:
 
     @property
     def structures(self) -> int:
-        return len(self._factors)
+        """Structural states (vectors λ) this model has run in."""
+        return len(self._used)
 
     def device_name(self, i: int) -> str:
         return self.srm.devices[self.fric[i]]
@@ -179,6 +182,7 @@ class Model:
     def structure(self, lam: tuple[int, ...], s: tuple[int, ...]) -> Structure:
         """The factorised equations (17) for states lam, packed; cached."""
         key = (lam, s)
+        self._used.add(lam)
         st = self._packed.get(key)
         if st is None:
             f = self._factors.get(lam)
@@ -189,6 +193,25 @@ class Model:
             sf, si = _pack_structure(self, f, lam, s)
             st = self._packed[key] = Structure(lam, s, f, sf, si)
         return st
+
+
+# The factorised structures of small schemes, shared by every model of the same SRM and
+# inertias in this process (they depend on nothing else): a scheme run again, or a slider
+# or study varying anything but a ratio or an inertia, factorises each structure once.
+STRUCTURE_CACHE_SCHEMES = 64
+_STRUCTURES: OrderedDict[bytes, tuple[dict[Any, Factor], dict[Any, Structure]]] = OrderedDict()
+
+
+def _structures_of(srm: SRM, J: FloatArray) -> tuple[dict[Any, Factor], dict[Any, Structure]]:
+    key = b"|".join((repr((srm.A.shape, tuple(srm.groups))).encode(), srm.A.tobytes(), J.tobytes()))
+    hit = _STRUCTURES.get(key)
+    if hit is None:
+        hit = _STRUCTURES[key] = ({}, {})
+        while len(_STRUCTURES) > STRUCTURE_CACHE_SCHEMES:
+            _STRUCTURES.popitem(last=False)
+    else:
+        _STRUCTURES.move_to_end(key)
+    return hit
 
 
 def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
@@ -352,6 +375,9 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         shared["_fric_T"] = reuse._fric_T
         if np.array_equal(reuse.J, J):
             shared.update(_factors=reuse._factors, _packed=reuse._packed)
+    if "_factors" not in shared and srm.A.size <= SMALL_SIZE:
+        factors, packed = _structures_of(srm, J)
+        shared.update(_factors=factors, _packed=packed)
     return Model(
         scheme=scheme,
         srm=srm,

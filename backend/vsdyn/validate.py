@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 from pydantic import BaseModel
@@ -81,14 +81,25 @@ _RULE: dict[str, tuple[str, Callable[[float, float], bool]]] = {
 }
 
 
-_DECLARED: dict[type[BaseModel], list[tuple[str, dict[str, float]]]] = {}
+Declared = tuple[list[tuple[str, dict[str, float]]], list[str]]
+_DECLARED: dict[type[BaseModel], Declared] = {}
 
 
-def _declared(cls: type[BaseModel]) -> list[tuple[str, dict[str, float]]]:
-    """(field, its bounds) of a model class, read once."""
+def _may_hold_model(tp: Any) -> bool:
+    if isinstance(tp, type):
+        return issubclass(tp, BaseModel)
+    return any(_may_hold_model(a) for a in get_args(tp))
+
+
+def _declared(cls: type[BaseModel]) -> Declared:
+    """(field, its bounds) of the bounded fields of a model class, and the fields that may
+    hold a model (a signal); read once per class."""
     out = _DECLARED.get(cls)
     if out is None:
-        out = _DECLARED[cls] = [(name, bounds(fld)) for name, fld in cls.model_fields.items()]
+        fields = cls.model_fields.items()
+        bounded = [(name, bounds(fld)) for name, fld in fields if bounds(fld)]
+        nested = [name for name, fld in fields if _may_hold_model(fld.annotation)]
+        out = _DECLARED[cls] = (bounded, nested)
     return out
 
 
@@ -97,12 +108,14 @@ def _bounds(
 ) -> Iterator[Diagnostic]:
     """The bounds each field declares (:func:`vsdyn.params.param`), on obj and the signal
     models it holds."""
-    for name, rules in _declared(type(obj)):
+    bounded, nested = _declared(type(obj))
+    for name in nested:
         x = getattr(obj, name)
         if isinstance(x, BaseModel):
             yield from _bounds(f"{path}.{name}", dev, x)
-            continue
-        if not rules or name in skip or not isinstance(x, int | float) or isinstance(x, bool):
+    for name, rules in bounded:
+        x = getattr(obj, name)
+        if name in skip or not isinstance(x, int | float) or isinstance(x, bool):
             continue
         broken = [_RULE[k][0].format(v=v) for k, v in rules.items() if not _RULE[k][1](float(x), v)]
         if broken:
