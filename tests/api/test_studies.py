@@ -246,3 +246,20 @@ def test_delete_a_running_study(make_client: Callable[..., TestClient]) -> None:
     # the service goes on: the next study runs
     nid = client.post("/api/studies", json=torque_study([1.0])).json()["id"]
     assert wait_for(client, nid, lambda i: i["status"] == "done")["done"] == 1
+
+
+def test_points_that_finish_after_a_cancel_are_dropped(tmp_path: Path) -> None:
+    # a worker's chunk that ends after the cancel must not change what the cancelled study
+    # shows (its count was given to the client with the cancel): seen as an e2e test that
+    # failed now and then ("cancelled: 12 of 60" in the page, 14 in the results)
+    storage = Storage(tmp_path / "studies.sqlite3")
+    store = StudyStore(storage)
+    sid = store.create({"name": "s"}, 4, ["a", "b"]).id
+    assert store.set_status(sid, "running", None, ("queued",))
+    assert store.add_points(sid, [(0, [1.0], None), (1, [2.0], None)])
+    assert store.set_status(sid, "cancelled", None, ("queued", "running"))
+    assert not store.add_points(sid, [(2, [3.0], None)])
+    info = store.get(sid)
+    assert info.status == "cancelled" and info.done == 2
+    assert sorted(store.points(sid)) == [0, 1]
+    storage.close()

@@ -174,13 +174,18 @@ class StudyStore:
             return bool(getattr(res, "rowcount", 0))
 
     def add_points(
-        self, study_id: int, points: list[tuple[int, list[float | None] | None, str | None]]
-    ) -> None:
-        """Store finished points (one transaction) and count them; a point already stored
-        (a chunk run twice) is kept as it was."""
+        self,
+        study_id: int,
+        points: list[tuple[int, list[float | None] | None, str | None]],
+        when: tuple[str, ...] = ("running",),
+    ) -> bool:
+        """Store finished points (one transaction) and count them, only while the study's
+        status is one of ``when``: a point that finishes after a cancel is dropped, so what a
+        cancelled study shows is final. A point already stored (a chunk run twice) is kept
+        as it was. Returns whether they were taken."""
         with self._tx() as s:
             if s.get(StudyRow, study_id) is None:
-                return  # deleted meanwhile
+                return False  # deleted meanwhile
             have = set(
                 s.scalars(
                     select(PointRow.idx).where(
@@ -189,6 +194,15 @@ class StudyStore:
                 ).all()
             )
             new = [p for p in points if p[0] not in have]
+            n_failed = sum(1 for p in new if p[1] is None)
+            # the count first, conditional on the status: the same transaction writes both
+            res = s.execute(
+                update(StudyRow)
+                .where(StudyRow.id == study_id, StudyRow.status.in_(when))
+                .values(done=StudyRow.done + len(new), failed=StudyRow.failed + n_failed)
+            )
+            if not getattr(res, "rowcount", 0):
+                return False  # cancelled (or finished) meanwhile
             for i, figs, err in new:
                 s.add(
                     PointRow(
@@ -198,12 +212,7 @@ class StudyStore:
                         error=err,
                     )
                 )
-            n_failed = sum(1 for p in new if p[1] is None)
-            s.execute(
-                update(StudyRow)
-                .where(StudyRow.id == study_id)
-                .values(done=StudyRow.done + len(new), failed=StudyRow.failed + n_failed)
-            )
+            return True
 
     def points(self, study_id: int) -> dict[int, tuple[list[float | None] | None, str | None]]:
         with self._tx() as s:
