@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from playwright.sync_api import expect
 
 ROOT = Path(__file__).resolve().parents[2]
 DIST = ROOT / "frontend" / "dist"
@@ -139,6 +140,13 @@ def shot(request: pytest.FixtureRequest, page: Any) -> Callable[[str], Path]:
         return path
 
     return take
+
+
+# a condition the page reaches in well under a second here can take several on this shared
+# 2-core VM when its neighbours are busy (runs of the same e2e file took 23 s and 80 s): the
+# assertions wait up to 20 s for it instead of Playwright's 5 s; a condition never reached
+# still fails
+expect.set_options(timeout=20_000)
 
 
 @pytest.fixture(autouse=True)
