@@ -31,6 +31,22 @@ def get(server: str, path: str) -> Any:
         return json.loads(r.read())
 
 
+def open_mzkt(page: Page) -> None:
+    """Open the MZKT-7922 example from the gallery and wait until its last mass is drawn
+    (on a busy server the example's fetch can take a while); a click the gallery did not
+    take yet is made again."""
+    for _ in range(3):
+        example = page.get_by_test_id("example-mzkt7922")
+        if example.count():
+            example.click()
+        try:
+            expect(page.get_by_test_id("node-J11")).to_be_visible(timeout=30_000)
+            return
+        except AssertionError:
+            continue
+    expect(page.get_by_test_id("node-J11")).to_be_visible()
+
+
 def add_to_study(page: Page, item: str, ref: str) -> None:
     select(page, item)
     page.get_by_test_id("param-pick").select_option(ref)
@@ -55,7 +71,7 @@ def study_id(page: Page) -> int:
 
 def test_two_parameters_heat_map_and_a_click_opens_that_run(page: Page, server: str) -> None:
     open_app(page, server)
-    page.get_by_test_id("example-mzkt7922").click()
+    open_mzkt(page)
     add_to_study(page, "F2", "F2.capacity")
     expect(page.get_by_test_id("study-run")).to_be_disabled()  # no figure yet
     expect(page.get_by_test_id("study-errors")).to_contain_text("figures: add at least one")
@@ -124,7 +140,7 @@ def test_two_parameters_heat_map_and_a_click_opens_that_run(page: Page, server: 
 
 def test_one_parameter_line_progress_and_cancel(page: Page, server: str) -> None:
     open_app(page, server)
-    page.get_by_test_id("example-mzkt7922").click()
+    open_mzkt(page)
     # 100 s runs: the study takes long enough to be cancelled while it runs
     set_field(page, "f-t_end", "100")
     set_field(page, "f-output_interval", "0.5")
@@ -168,7 +184,7 @@ def test_one_parameter_line_progress_and_cancel(page: Page, server: str) -> None
 
 def test_three_parameters_parallel_coordinates(page: Page, server: str) -> None:
     open_app(page, server)
-    page.get_by_test_id("example-mzkt7922").click()
+    open_mzkt(page)
     add_to_study(page, "F2", "F2.capacity")
     add_to_study(page, "F1", "F1.capacity")
     add_to_study(page, "J11", "J11.inertia")
