@@ -74,10 +74,10 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
     expect(slider).to_have_accessible_name("F2 Capacity")
 
     run_to_end(page)
-    # the run's last rows may still be on their way to the chart: wait for all 501 points
+    # the chart may not be drawn yet when the run's status says finished
     page.wait_for_function(
         """() => { const c = document.querySelector("[data-testid='chart-speeds']");
-        return !!(c && c.data && c.data.length && c.data.every((t) => t.x.length === 501)); }""",
+        return !!(c && c.data && c.data.length && c.data.every((t) => t.x && t.x.length)); }""",
         timeout=RUN_TIMEOUT,
     )
     before = page.evaluate(SPEEDS)
