@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from vsdyn.devices import converter, elastic, friction, loads
+from vsdyn.devices import converter, elastic, friction, loads, lossy
 from vsdyn.layout import (
     F_AREA,
     F_J,
@@ -25,11 +25,14 @@ from vsdyn.layout import (
     H_NBL,
     H_NCOLS,
     H_NF,
+    H_NLG,
     H_NG,
     H_NRL,
     H_NT,
     H_NTC,
     H_NTR,
+    I_LGC,
+    I_LGF,
     I_TCL,
     I_TCO,
     I_TCP,
@@ -97,6 +100,8 @@ def moments(
     if mi[H_NF]:
         friction.capacities(t, y, mf, mi, w, si)
         friction.add_slipping(y, mf, mi, sf, si, w, oF)
+    nlg = mi[H_NLG]
+    skew = lossy.before_solve(y, mf, mi, sf, si, w, oF) if nlg else False
     k = si[S_K]
     oJ, ob = mi[F_J], si[W_B]
     ogp, ogi, ogc = si[S_GP], si[S_GI], si[S_GC]
@@ -108,6 +113,10 @@ def moments(
         w[ob + c] = acc
     if k:
         _band_solve(sf, si[S_CB], k, si[S_BW], w, ob, si[W_M])
+    if nlg:  # rolling lossy gears: (17) is non-symmetric, corrected on the factor
+        if skew:
+            lossy.correct(mi, sf, si, w)
+        lossy.after_solve(mi, si, w, oF, si[W_MF])
     return p_ext, p_diss, p_conv
 
 
@@ -165,11 +174,14 @@ def guards(
         friction.trigger_guards(y, mf, mi, g)
     if mi[H_NF] == 0:
         return False
-    if friction.any_locked(mi, si):
+    if mi[H_NLG] or friction.any_locked(mi, si):
         moments(t, y, mf, mi, sf, si, w)
     else:
         friction.capacities(t, y, mf, mi, w, si)
-    return friction.guard_values(y, mf, mi, sf, si, w, g)
+    resolve = friction.guard_values(y, mf, mi, sf, si, w, g)
+    if mi[H_NLG]:
+        lossy.side_guards(y, mf, mi, si, sf, w, g)
+    return resolve
 
 
 @njit(cache=True, error_model="numpy")
@@ -196,6 +208,9 @@ def device_moments(
     oML = si[W_ML]
     for i in range(nf):
         out[i] = w[oML + i]
+    olgc, olgf = mi[I_LGC], mi[I_LGF]
+    for q in range(mi[H_NLG]):  # a lossy gear's moment on link a: tau_a = mu + L
+        out[mi[olgc + q]] += w[oML + mi[olgf + q]]
     for q in range(e):
         out[ncols - e + q] = elastic.moment(q, y, mf, mi)
 

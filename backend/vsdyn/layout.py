@@ -85,8 +85,16 @@ IntArray = NDArray[np.int64]
     F_RLK,
     I_MUN,  # friction: the mass whose speed normalises the slip of the mu table (-1: none)
     F_MUN,  # and the floor of that speed (a wheel's slip ratio |Δω| / max(|ω_v|, floor))
+    H_NLG,  # lossy gears
+    I_LGF,  # lossy gears: their loss device (friction index), mass of link a, SRM column,
+    I_LGA,  # driving side (+1 link a, -1 link b; set by the switching logic), loss table
+    I_LGC,  # offset in mf (5 columns) and length
+    I_LGD,
+    I_LGO,
+    I_LGL,
+    I_FLG,  # friction devices: their lossy gear (-1: none)
     MODEL_HEADER,
-) = range(68)
+) = range(76)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (
@@ -117,9 +125,15 @@ IntArray = NDArray[np.int64]
     W_MB,  # final moments of the basis columns (after the split)
     W_MD,
     W_SPL,
+    S_LGP,  # lossy gears: position of the gear's column in the basis (si), Woodbury terms
+    S_LGZ,  # Z0 (K x k) and W (K x K) (sf); workspace: κ - 1, bearing term, the small
+    S_LGW,  # system's matrix and right-hand side
+    W_LGD,
+    W_LGB,
+    W_LGQ,
     W_LEN,
     STRUCT_HEADER,
-) = range(29)
+) = range(35)
 
 # status codes of kernel.advance()
 AT_STOP, CROSSING, BATCH, UNDERFLOW, RESOLVE, CANCELLED = range(6)

@@ -14,6 +14,7 @@ import scipy.sparse
 from vsdyn import signals
 from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction
 from vsdyn.devices import elastic as elastic_law
+from vsdyn.devices import lossy
 from vsdyn.layout import (
     F_AREA,
     F_CAP,
@@ -44,6 +45,7 @@ from vsdyn.layout import (
     I_FRI,
     I_FRP,
     I_FRS,
+    I_LGA,
     I_OWC,
     I_SK,
     I_SL,
@@ -76,6 +78,9 @@ from vsdyn.layout import (
     W_F,
     W_KIN,
     W_LEN,
+    W_LGB,
+    W_LGD,
+    W_LGQ,
     W_M,
     W_MB,
     W_MD,
@@ -128,6 +133,7 @@ class Model:
     backlash: list[int] = field(default_factory=list)  # elastic devices with a gap
     triggers: list[int] = field(default_factory=list)  # friction devices with a trigger
     actuation: list[FloatArray] = field(default_factory=list)  # packed engagement signals
+    lossy: list[int] = field(default_factory=list)  # SRM columns of the lossy gears
     _fric_T: Any = None
     _columns: Any = None  # the elastic and friction columns packed (reused by a batch)
     _factors: dict[tuple[int, ...], Factor] = field(default_factory=dict)
@@ -148,8 +154,9 @@ class Model:
 
     @property
     def n_guards(self) -> int:
-        """Guards: one per friction device, then per backlash device, per trigger."""
-        return self.n_fric + len(self.backlash) + len(self.triggers)
+        """Guards: one per friction device, then per backlash device, per trigger, per
+        lossy gear (its driving side)."""
+        return self.n_fric + len(self.backlash) + len(self.triggers) + len(self.lossy)
 
     @property
     def n_err(self) -> int:
@@ -237,7 +244,7 @@ def names_of(scheme: Scheme) -> list[str]:
     """The series of a valid scheme, from its SRM alone."""
     tcs = [d.id for d in scheme.devices if isinstance(d, TorqueConverter)]
     srm = build_srm(scheme)
-    dev: dict[str, Any] = {d.id: d for d in scheme.devices}
+    dev: dict[str, Any] = {d.id: d for d in lossy.expand(scheme.devices)}
     th = [k for k, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
     return _names(srm, tcs, [k for k in th if dev[k].thermal()])
 
@@ -286,7 +293,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         and np.array_equal(reuse.srm.A, srm.A)
     )
     index = {m: j for j, m in enumerate(srm.masses)}
-    dev = {d.id: d for d in scheme.devices}
+    dev = {d.id: d for d in lossy.expand(scheme.devices)}
     cols = range(len(srm.devices))
     fric = [c for c in cols if srm.groups[c] == "friction"]
     rigid = [c for c in cols if srm.groups[c] == "rigid"]
@@ -359,6 +366,8 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     friction.pack_wheels(b, fd, index)
     backlash = elastic_law.pack(b, ed, len(fric))
     triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
+    gears = [d for d in scheme.devices if isinstance(d, lossy.LossyGear)]
+    lossy.pack(b, gears, [fd_.id for fd_ in fd], srm.devices, index)
     h = b.head
     h[H_N] = len(J)
     h[H_E] = len(elastic)
@@ -400,6 +409,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         half_gap=np.array([mf[mi[F_GAP] + q] for q in range(len(ed))], dtype=float),
         backlash=backlash,
         triggers=triggers,
+        lossy=[srm.devices.index(g.id) for g in gears],
         actuation=eng,
         **shared,
     )
@@ -456,6 +466,10 @@ def _pack_structure(
     b.floats(S_GC, f.g_coef)
     b.floats(S_CB, cb)
     b.floats(S_C, f.C)
+    nlg = len(m.lossy)
+    a_mass = np.array([int(m.mi[int(m.mi[I_LGA]) + q]) for q in range(nlg)], dtype=np.int64)
+    lossy.pack_structure(b, nlg, f.basis, np.array(m.lossy, dtype=np.int64), a_mass, f.G, m.J,
+                         f.solve)
     n, e = m.n, m.n_elastic
     h = b.head
     h[S_K] = k
@@ -474,6 +488,9 @@ def _pack_structure(
         (W_MB, k),
         (W_MD, nd),
         (W_SPL, ni * ni + ni),
+        (W_LGD, nlg),
+        (W_LGB, nlg),
+        (W_LGQ, nlg * nlg + nlg),
     ]
     off = 0
     for slot, size in sizes:

@@ -197,8 +197,10 @@ class _Run:
             if code == CROSSING:
                 crossed = [int(i) for i in np.flatnonzero(self.crossed)]
                 o = m.n_fric + len(m.backlash)
+                o2 = o + len(m.triggers)
                 sw.contact(t, y, [i - m.n_fric for i in crossed if m.n_fric <= i < o])
-                sw.fire(t, [i - o for i in crossed if i >= o])
+                sw.fire(t, [i - o for i in crossed if o <= i < o2])
+                sw.flip([i - o2 for i in crossed if i >= o2])
                 self._merge_breakpoints(t)
                 crossed = [i for i in crossed if i < m.n_fric]
                 if crossed:
@@ -206,7 +208,7 @@ class _Run:
                 f = self.rhs(t, y, st)
             elif code in (AT_STOP, RESOLVE):
                 y2, st2 = sw.resolve(t, y, st, set())
-                if y2 is not y or st2.lam != st.lam or st2.s != st.s:
+                if y2 is not y or st2.lam != st.lam or st2.s != st.s or m.lossy:
                     y, st = y2, st2
                     f = self.rhs(t, y, st)
                 if code == AT_STOP:  # the grid's row at a breakpoint, after the switch

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vsdyn.devices import GROUP_OF as _GROUP_OF
+from vsdyn.devices import expand
 from vsdyn.scheme import Scheme
 from vsdyn.signals import pack, value
 
@@ -102,7 +103,8 @@ def build_srm(scheme: Scheme) -> SRM:
     index = {m: j for j, m in enumerate(masses)}
     order = {"friction": 0, "rigid": 1, "elastic": 2}
     cols = sorted(
-        (d for d in scheme.devices if d.kind in GROUP_OF), key=lambda d: order[GROUP_OF[d.kind]]
+        (d for d in expand(scheme.devices) if d.kind in GROUP_OF),
+        key=lambda d: order[GROUP_OF[d.kind]],
     )
     A = np.zeros((len(masses), len(cols)))
     for k, d in enumerate(cols):
@@ -252,7 +254,7 @@ def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
         1.0 + float(np.max(np.abs(omega0), initial=0.0))
     ):  # the given speeds contradict the rigid devices: project them (with a warning)
         omega = project_speeds(omega0, weight, srm_.A[:, rigid])
-    dev = {d.id: d for d in scheme.devices}
+    dev = {d.id: d for d in expand(scheme.devices)}
     scale = 1.0 + float(np.max(np.abs(omega), initial=0.0))
     locked = []
     for k, (d_id, g) in enumerate(zip(srm_.devices, srm_.groups, strict=True)):

@@ -14,7 +14,7 @@ import numpy as np
 
 from vsdyn.devices import elastic
 from vsdyn.equations import eval_capacities, eval_guards, eval_moments
-from vsdyn.layout import F_DAMP, F_TRT, I_BLM, FloatArray
+from vsdyn.layout import F_DAMP, F_TRT, I_BLM, I_LGD, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
 from vsdyn.signals import breakpoints
@@ -107,6 +107,23 @@ class Switching:
         for k, q in enumerate(m.backlash):
             m.mi[o + k] = elastic.contact_state(*self._relative(y, q))
 
+    def flip(self, crossed: list[int]) -> None:
+        """Lossy gears whose driving side changed at a located crossing (the loss moment is
+        continuous there; the side is run state in the model buffer)."""
+        o = int(self.m.mi[I_LGD])
+        for q in crossed:
+            self.m.mi[o + q] = -self.m.mi[o + q]
+
+    def sides(self, t: float, y: FloatArray, st: Structure) -> None:
+        """Each rolling lossy gear drives from the side its moment says (MSL's tau_eta);
+        one side is consistent (the loss is monotone in τ_a), so a wrong one is flipped."""
+        m = self.m
+        if not m.lossy:
+            return
+        g, _ = self.guards(t, y, st)
+        o = m.n_fric + len(m.backlash) + len(m.triggers)
+        self.flip([q for q in range(len(m.lossy)) if g[o + q] < 0])
+
     def _direction(self, i: int, moment: float) -> int:
         return 1 if self.m.fric_kind[i] == "one_way_clutch" or moment >= 0 else -1
 
@@ -144,6 +161,7 @@ class Switching:
             new = m.structure(tuple(lam), tuple(s))
             # speeds equalised by the locked constraints, from the speeds before any trial
             y, loss = self.project(y_in, new)
+            self.sides(t, y, new)
             g, _ = self.guards(t, y, new)
             over = [i for i in range(m.n_fric) if lam[i] == 0 and g[i] < 0]
             if not over:
@@ -171,6 +189,7 @@ class Switching:
             if lam[i] == 1 and i not in released and slip[i] != 0:
                 s[i] = 1 if slip[i] > 0 else -1
         new = m.structure(tuple(lam), tuple(s))
+        self.sides(t, y, new)
         for i in range(m.n_fric):
             if lam[i] != st.lam[i]:
                 kind = "lock" if lam[i] == 0 else "unlock"
@@ -214,6 +233,7 @@ class Switching:
         y[: m.n] = omega
         y[m.n : m.n + m.n_elastic] = m.torque0
         y[m.n + m.n_elastic : m.n_err] = m.temperature0
+        m.mi[int(m.mi[I_LGD]) : int(m.mi[I_LGD]) + len(m.lossy)] = 1  # link a drives
         locked = set(locked_cols)
         lam = tuple(0 if c in locked else 1 for c in m.fric)
         slip = m.slip(y)

@@ -2,6 +2,7 @@
 bounds, help), its SRM column (``coefficients``), its links and its law in the kernel.
 
 * :mod:`.rigid` — shaft, gear, differential (constraints only)
+* :mod:`.lossy` — gear with mesh efficiency and bearing friction (MSL LossyGear)
 * :mod:`.friction` — clutch, brake, one-way clutch, bearing friction (laws, heat and
   guards of (20)–(22))
 * :mod:`.elastic` — spring-damper (18), elastic backlash (contact events), damper
@@ -29,12 +30,14 @@ from vsdyn.devices.friction import (
     WheelContact,
 )
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
+from vsdyn.devices.lossy import GearLoss, LossyGear, expand
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
 DEVICE_TYPES: tuple[Any, ...] = (
     Shaft,
     Gear,
     Differential,
+    LossyGear,
     Clutch,
     Brake,
     OneWayClutch,
@@ -56,15 +59,17 @@ def _kind(t: Any) -> str:
 KINDS: dict[str, Any] = {_kind(t): t for t in DEVICE_TYPES}
 LOAD_KINDS: dict[str, Any] = {_kind(t): t for t in LOAD_TYPES}
 LINK_COUNT = {k: len(t.LINKS) for k, t in KINDS.items()}
-GROUP_OF = {k: t.GROUP for k, t in KINDS.items()}
-RIGID_KINDS = tuple(k for k, g in GROUP_OF.items() if g == "rigid")
-FRICTION_KINDS = tuple(k for k, g in GROUP_OF.items() if g == "friction")
-ELASTIC_KINDS = tuple(k for k, g in GROUP_OF.items() if g == "elastic")
+# a lossy gear's loss element is an SRM column of its own, not a scheme device
+GROUP_OF = {k: t.GROUP for k, t in KINDS.items()} | {"gear_loss": GearLoss.GROUP}
+RIGID_KINDS = tuple(k for k, t in KINDS.items() if t.GROUP == "rigid")
+FRICTION_KINDS = tuple(k for k, t in KINDS.items() if t.GROUP == "friction")
+ELASTIC_KINDS = tuple(k for k, t in KINDS.items() if t.GROUP == "elastic")
 
 Device = Annotated[
     Shaft
     | Gear
     | Differential
+    | LossyGear
     | Clutch
     | Brake
     | OneWayClutch
@@ -95,6 +100,8 @@ __all__ = [
     "Differential",
     "ElastoBacklash",
     "Gear",
+    "GearLoss",
+    "LossyGear",
     "Load",
     "OneWayClutch",
     "RoadLoad",
@@ -104,4 +111,5 @@ __all__ = [
     "SpringDamper",
     "TorqueConverter",
     "TorqueLoad",
+    "expand",
 ]

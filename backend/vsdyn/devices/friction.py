@@ -31,6 +31,7 @@ from typing import Any, ClassVar, Literal, TypeAlias
 import numpy as np
 from numba import njit
 
+from vsdyn.devices import lossy
 from vsdyn.devices.loads import signal
 from vsdyn.layout import (
     F_CAP,
@@ -49,11 +50,13 @@ from vsdyn.layout import (
     H_NBL,
     H_NF,
     H_NG,
+    H_NLG,
     H_NRL,
     H_NT,
     H_NTR,
     I_FRI,
     I_FRP,
+    I_FLG,
     I_FRS,
     I_MTL,
     I_MTO,
@@ -73,6 +76,7 @@ from vsdyn.layout import (
     S_INVF,
     S_K,
     S_LAM,
+    S_LGP,
     S_ND,
     S_NI,
     S_POS,
@@ -573,12 +577,15 @@ def capacities(
     """C e(t) mu_T(T) to w[W_KIN:] (times mu(|Δω|) it is the kinetic moment), the static
     capacities C e mu_T * static_factor * peak * mu(0) to w[W_MS:] (inf: one-way)."""
     okin, oms = si[W_KIN], si[W_MS]
-    ocap, ofrs, oowc, osf = mi[F_CAP], mi[I_FRS], mi[I_OWC], mi[F_SF]
+    ocap, ofrs, oowc, osf, oflg = mi[F_CAP], mi[I_FRS], mi[I_OWC], mi[F_SF], mi[I_FLG]
     triggered, heated = mi[H_NTR] > 0, mi[H_NT] > 0
     for i in range(mi[H_NF]):
         if mi[oowc + i] == 1:
             w[okin + i] = 0.0
             w[oms + i] = math.inf
+        elif mi[oflg + i] >= 0:  # a lossy gear's loss: its law is in lossy (it can stick)
+            w[okin + i] = 0.0
+            w[oms + i] = 1.0
         else:
             tt = t
             if triggered:  # a triggered profile runs from its trigger time
@@ -695,6 +702,8 @@ def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatAr
     oM, oMB, oMD, oML, oMf, oms = si[W_M], si[W_MB], si[W_MD], si[W_ML], si[W_MF], si[W_MS]
     for c in range(k):
         w[oMB + c] = w[oM + c]
+    if mi[H_NLG]:
+        lossy.stuck_weights(mf, mi, sf, si, w)
     if nd > 0:
         odep, oinv, oinvf, oC, osp = si[S_DEP], si[S_INV], si[S_INVF], si[S_C], si[W_SPL]
         # weights: static capacities, floored so that the system stays regular
@@ -818,6 +827,11 @@ def guard_values(
             m = w[oML + i]
             if mi[mi[I_OWC] + i] == 1:
                 g[i] = -m
+            elif mi[mi[I_FLG] + i] >= 0:  # a stuck lossy gear: L_min(mu) <= L <= L_max(mu)
+                q = mi[mi[I_FLG] + i]
+                mu = w[si[W_MB] + si[si[S_LGP] + q]]
+                cap = lossy.stuck_capacity(q, mu, m, mf, mi)
+                g[i] = cap - abs(m) + CAPACITY_TOL * (abs(mu) + abs(m) + cap)
             else:
                 cap = w[oms + i]
                 v = abs(m) - cap * (1.0 + CAPACITY_TOL)
