@@ -93,8 +93,9 @@ IntArray = NDArray[np.int64]
     I_LGO,
     I_LGL,
     I_FLG,  # friction devices: their lossy gear (-1: none)
+    I_LGS,  # lossy gears: the support's mass (a carrier; -1: the ground)
     MODEL_HEADER,
-) = range(76)
+) = range(77)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

@@ -46,6 +46,7 @@ from vsdyn.layout import (
     I_FRP,
     I_FRS,
     I_LGA,
+    I_LGS,
     I_OWC,
     I_SK,
     I_SL,
@@ -366,7 +367,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     friction.pack_wheels(b, fd, index)
     backlash = elastic_law.pack(b, ed, len(fric))
     triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
-    gears = [d for d in scheme.devices if isinstance(d, lossy.LossyGear)]
+    gears = [d for d in scheme.devices if isinstance(d, lossy.LossyGear | lossy.LossyDifferential)]
     lossy.pack(b, gears, [fd_.id for fd_ in fd], srm.devices, index)
     h = b.head
     h[H_N] = len(J)
@@ -468,8 +469,9 @@ def _pack_structure(
     b.floats(S_C, f.C)
     nlg = len(m.lossy)
     a_mass = np.array([int(m.mi[int(m.mi[I_LGA]) + q]) for q in range(nlg)], dtype=np.int64)
-    lossy.pack_structure(b, nlg, f.basis, np.array(m.lossy, dtype=np.int64), a_mass, f.G, m.J,
-                         f.solve)
+    s_mass = np.array([int(m.mi[int(m.mi[I_LGS]) + q]) for q in range(nlg)], dtype=np.int64)
+    lossy.pack_structure(b, nlg, f.basis, np.array(m.lossy, dtype=np.int64), a_mass, s_mass,
+                         f.G, m.J, f.solve)
     n, e = m.n, m.n_elastic
     h = b.head
     h[S_K] = k

@@ -288,3 +288,33 @@ def test_lossy_gear_rules_name_the_device_and_field(gear: dict[str, Any], path: 
     assert words in errors[0].message
     with pytest.raises(vsdyn.SchemeInvalid):
         vsdyn.simulate(s)
+
+
+@pytest.mark.parametrize("eta", [1.0, 0.9])
+def test_planetary_set_with_mesh_efficiency_on_the_inner_ratio(eta: float) -> None:
+    # sun S (link 1) driven by T, ring R (link 2) held by a brake, carrier C (link 3) the
+    # output; u = -2 (ring/sun teeth 2). The mesh loses in the carrier's frame (MSL LossyGear
+    # on the carrier as support): C gets τ_a (1 - u η), so ω_c' = (1 - u η) T / (J_c + (1 -
+    # u η)(1 - u) J_s): the set's efficiency (1 - u η)/(1 - u) beats the mesh's.
+    js, jc, u, T = 0.05, 2.0, -2.0, 30.0
+    s = scheme(
+        [{"id": "S", "inertia": js}, {"id": "R", "inertia": 0.5}, {"id": "C", "inertia": jc}],
+        [
+            {"id": "P", "kind": "lossy_differential", "links": ["S", "R", "C"], "ratio": u,
+             "eta_mf1": eta, "eta_mf2": 0.5},
+            {"id": "HOLD", "kind": "brake", "links": ["R"], "capacity": 1e6},
+        ],
+        [torque("T", "S", T)],
+        t_end=0.5,
+        output_interval=0.001,
+    )
+    r = vsdyn.simulate(s)
+    acc = (1 - u * eta) * T / (jc + (1 - u * eta) * (1 - u) * js)
+    np.testing.assert_allclose(r["omega.C"], acc * r.time, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(r["omega.S"], (1 - u) * acc * r.time, rtol=1e-9, atol=1e-12)
+    assert np.max(np.abs(r["omega.R"])) < 1e-12
+    # the loss is (1 - η) τ_a times the relative speed ω_s - ω_c
+    tau_a = T - js * (1 - u) * acc
+    want = (1 - eta) * tau_a * (r["omega.S"] - r["omega.C"])
+    np.testing.assert_allclose(r["power.P.loss"], want, rtol=1e-9, atol=1e-9)
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-8

@@ -70,3 +70,33 @@ def test_backlash_from_the_palette_and_the_msl_backlash_run(
     expect(events).to_contain_text("BL contact")
     assert points(page, "moments") > 50
     shot("02-run")
+
+
+def test_lossy_gear_from_the_palette_and_the_msl_lossy_gear_demo(
+    page: Page, server: str, shot: Shot
+) -> None:
+    open_app(page, server)
+    close_gallery(page)
+    drop(page, "device:lossy_gear", 300, 150)
+    expect(page.get_by_test_id("node-LG1")).to_have_attribute("data-kind", "lossy_gear")
+    select(page, "LG1")
+    expect(page.get_by_test_id("f-eta_mf1")).to_have_value("0.95")
+    expect(page.get_by_test_id("properties")).to_contain_text("Efficiency, b drives")
+    shot("01-palette")
+
+    page.get_by_test_id("btn-examples").click()
+    page.get_by_test_id("example-msl_lossy_gear1").click()
+    expect(page.get_by_test_id("node-gear")).to_have_attribute("data-kind", "lossy_gear")
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+    # the SRM the solver uses: the gear's column and its loss element's
+    page.get_by_test_id("tab-srm").click()
+    head = page.get_by_test_id("srm-table").locator("thead tr").nth(1)
+    expect(head).to_contain_text("gear.loss")
+    page.get_by_test_id("tab-results").click()
+    run_to_end(page)
+    # every mode of MSL's demo: rolling backward, stuck at 0.0805 s, forward at 0.1995 s, ...
+    events = page.get_by_test_id("events")
+    expect(events).to_contain_text("gear.loss lock")
+    expect(events).to_contain_text("gear.loss unlock")
+    assert points(page, "speeds") > 50
+    shot("02-run")

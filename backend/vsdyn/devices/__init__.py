@@ -2,7 +2,8 @@
 bounds, help), its SRM column (``coefficients``), its links and its law in the kernel.
 
 * :mod:`.rigid` — shaft, gear, differential (constraints only)
-* :mod:`.lossy` — gear with mesh efficiency and bearing friction (MSL LossyGear)
+* :mod:`.lossy` — gear and planetary set with mesh efficiency and bearing friction (MSL
+  LossyGear)
 * :mod:`.friction` — clutch, brake, one-way clutch, bearing friction (laws, heat and
   guards of (20)–(22))
 * :mod:`.elastic` — spring-damper (18), elastic backlash (contact events), damper
@@ -30,7 +31,7 @@ from vsdyn.devices.friction import (
     WheelContact,
 )
 from vsdyn.devices.loads import SpeedCurveLoad, TorqueLoad
-from vsdyn.devices.lossy import GearLoss, LossyGear, expand
+from vsdyn.devices.lossy import GearLoss, LossyDifferential, LossyGear, expand
 from vsdyn.devices.rigid import Differential, Gear, Shaft
 
 DEVICE_TYPES: tuple[Any, ...] = (
@@ -38,6 +39,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     Gear,
     Differential,
     LossyGear,
+    LossyDifferential,
     Clutch,
     Brake,
     OneWayClutch,
@@ -70,6 +72,7 @@ Device = Annotated[
     | Gear
     | Differential
     | LossyGear
+    | LossyDifferential
     | Clutch
     | Brake
     | OneWayClutch
@@ -101,6 +104,7 @@ __all__ = [
     "ElastoBacklash",
     "Gear",
     "GearLoss",
+    "LossyDifferential",
     "LossyGear",
     "Load",
     "OneWayClutch",

@@ -41,6 +41,7 @@ from vsdyn.layout import (
     I_LGF,
     I_LGL,
     I_LGO,
+    I_LGS,
     S_C,
     S_INV,
     S_K,
@@ -70,10 +71,9 @@ ETA_EPS = 1e-15
 LOSS_SUFFIX = ".loss"
 
 
-class LossyGear(DeviceBase):
-    """MSL LossyGear between two masses (its support is the ground)."""
+class _Lossy(DeviceBase):
+    """Ratio, mesh efficiencies and bearing friction of a gear mesh (MSL LossyGear)."""
 
-    kind: Literal["lossy_gear"]
     ratio: Num = param("Ratio u: omega_a = u omega_b", ne=0.0)
     eta_mf1: Num = param("Mesh efficiency while link a drives", gt=0.0, le=1.0, default=1.0)
     eta_mf2: Num = param("Mesh efficiency while link b drives", gt=0.0, le=1.0, default=1.0)
@@ -95,10 +95,6 @@ class LossyGear(DeviceBase):
         default=None,
     )
     GROUP: ClassVar[str] = "rigid"
-    LINKS: ClassVar[tuple[str, ...]] = ("a", "b")
-
-    def coefficients(self) -> list[float]:
-        return [1.0, -self.ratio]
 
     def rows(self) -> list[tuple[float, float, float, float, float]]:
         """The loss table (one row for constants)."""
@@ -128,8 +124,47 @@ class LossyGear(DeviceBase):
                 )
                 break
 
+    def support(self) -> str | None:
+        """The mass the mesh turns relative to (None: the ground)."""
+        return None
+
     def loss(self) -> GearLoss:
-        return GearLoss(kind="gear_loss", id=self.id + LOSS_SUFFIX, links=[self.links[0]])
+        links = [self.links[0]] + ([s] if (s := self.support()) is not None else [])
+        return GearLoss(kind="gear_loss", id=self.id + LOSS_SUFFIX, links=links)
+
+
+class LossyGear(_Lossy):
+    """MSL LossyGear between two masses (its support is the ground)."""
+
+    kind: Literal["lossy_gear"]
+    LINKS: ClassVar[tuple[str, ...]] = ("a", "b")
+
+    def coefficients(self) -> list[float]:
+        return [1.0, -self.ratio]
+
+
+class LossyDifferential(_Lossy):
+    """A planetary set (Willis, as :class:`vsdyn.devices.rigid.Differential`) whose mesh has
+    losses: MSL's LossyGear between links 1 and 2 on the carrier as its support, so
+    ω_1 - ω_c = u (ω_2 - ω_c) and the efficiency acts on the power of the relative motion."""
+
+    kind: Literal["lossy_differential"]
+    ratio: Num = param(
+        "Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)",
+        ne=0.0,
+    )
+    LINKS: ClassVar[tuple[str, ...]] = ("1", "2", "carrier")
+
+    def coefficients(self) -> list[float]:
+        return [1.0, -self.ratio, -(1.0 - self.ratio)]
+
+    def support(self) -> str | None:
+        return self.links[2]
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        if self.ratio == 1.0:
+            yield "ratio", "ratio 1 leaves the carrier (link 3) out of the constraint"
+        yield from super().rules()
 
 
 class GearLoss(DeviceBase):
@@ -138,10 +173,10 @@ class GearLoss(DeviceBase):
     kind: Literal["gear_loss"]
     id: str  # type: ignore[assignment]  # <gear id>.loss
     GROUP: ClassVar[str] = "friction"
-    LINKS: ClassVar[tuple[str, ...]] = ("a",)
+    LINKS: ClassVar[tuple[str, ...]] = ("a",)  # and the support (a carrier), if any
 
     def coefficients(self) -> list[float]:
-        return [1.0]
+        return [1.0, -1.0][: len(self.links)]
 
     def base_moment(self) -> float:
         return 1.0
@@ -164,12 +199,12 @@ def expand(devices: list[Any]) -> list[Any]:
     out: list[Any] = []
     for d in devices:
         out.append(d)
-        if isinstance(d, LossyGear):
+        if isinstance(d, _Lossy):
             out.append(d.loss())
     return out
 
 
-def pack(b: Buffers, gears: list[LossyGear], fric_ids: list[str], cols: list[str],
+def pack(b: Buffers, gears: list[_Lossy], fric_ids: list[str], cols: list[str],
          index: dict[str, int]) -> list[int]:
     """The lossy gears into the model buffers: their loss device (friction index), mass a,
     SRM column, driving side (run state, +1: link a drives) and loss table. Returns, per
@@ -186,6 +221,7 @@ def pack(b: Buffers, gears: list[LossyGear], fric_ids: list[str], cols: list[str
             b.floats(-1, rows[:, c])
     b.ints(I_LGF, [fidx[g.id + LOSS_SUFFIX] for g in gears])
     b.ints(I_LGA, [index[g.links[0]] for g in gears])
+    b.ints(I_LGS, [index[x] if (x := g.support()) is not None else -1 for g in gears])
     b.ints(I_LGC, [col[g.id] for g in gears])
     b.ints(I_LGD, [1] * len(gears))
     b.ints(I_LGO, off)
@@ -200,9 +236,9 @@ def pack(b: Buffers, gears: list[LossyGear], fric_ids: list[str], cols: list[str
 
 
 def pack_structure(b: Buffers, gears: int, basis: IntArray, cols: IntArray, a_mass: IntArray,
-                   G: Any, J: FloatArray, solve: Any) -> None:
+                   s_mass: IntArray, G: Any, J: FloatArray, solve: Any) -> None:
     """Per structure: the position of each lossy gear's column in the basis, and the
-    Woodbury terms Z0 = a⁻¹ G^T J⁻¹ e_a (one row per gear) and W = V^T Z0."""
+    Woodbury terms Z0 = a⁻¹ G^T J⁻¹ (e_a - e_support) (one row per gear), W = V^T Z0."""
     pos = np.full(gears, -1, dtype=np.int64)
     where = {int(c): p for p, c in enumerate(basis)}
     k = int(basis.size)
@@ -210,9 +246,11 @@ def pack_structure(b: Buffers, gears: int, basis: IntArray, cols: IntArray, a_ma
     for q in range(gears):
         pos[q] = where.get(int(cols[q]), -1)
         if k and pos[q] >= 0:
-            a = int(a_mass[q])
-            row = G[[a], :].toarray() if hasattr(G, "toarray") else G[a, :]
-            u0 = np.asarray(row, dtype=float).ravel() / J[a]
+            u0 = np.zeros(k)
+            for j, sign in ((int(a_mass[q]), 1.0), (int(s_mass[q]), -1.0)):
+                if j >= 0:
+                    row = G[[j], :].toarray() if hasattr(G, "toarray") else G[j, :]
+                    u0 += sign * np.asarray(row, dtype=float).ravel() / J[j]
             Z[q] = solve(u0)
     W = np.zeros((gears, gears))
     for a in range(gears):
@@ -225,6 +263,13 @@ def pack_structure(b: Buffers, gears: int, basis: IntArray, cols: IntArray, a_ma
 
 
 # --- kernel laws -----------------------------------------------------------------------
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rel(q: int, y: FloatArray, mi: IntArray) -> float:
+    """ω_a relative to the support of lossy gear q."""
+    sp = mi[mi[I_LGS] + q]
+    return y[mi[mi[I_LGA] + q]] - (y[sp] if sp >= 0 else 0.0)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -281,8 +326,8 @@ def before_solve(y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si
             w[odd + q] = 0.0
             w[obb + q] = 0.0
             continue
-        a = mi[olga + q]
-        e1, e2, b1, b2 = losses(q, y[a], mf, mi)
+        a, sp = mi[olga + q], mi[mi[I_LGS] + q]
+        e1, e2, b1, b2 = losses(q, _rel(q, y, mi), mf, mi)
         s = sf[os_ + i]
         if mi[olgd + q] > 0:
             kappa, beta = 1.0 / e1, s * b1
@@ -291,6 +336,8 @@ def before_solve(y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si
         w[odd + q] = kappa - 1.0
         w[obb + q] = kappa * beta
         w[oF + a] -= kappa * beta
+        if sp >= 0:
+            w[oF + sp] += kappa * beta
         if kappa != 1.0:
             any_k = True
     return any_k
@@ -354,6 +401,9 @@ def after_solve(mi: IntArray, si: IntArray, w: FloatArray, oF: int, oMf: int) ->
         mu = w[oM + p] if p >= 0 else 0.0
         extra = w[odd + q] * mu
         w[oF + mi[olga + q]] -= extra
+        sp = mi[mi[I_LGS] + q]
+        if sp >= 0:
+            w[oF + sp] += extra
         w[oMf + i] = extra + w[obb + q]
 
 
@@ -370,7 +420,7 @@ def side_guards(y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, sf: F
         if si[olam + i] == 0:
             g[o + q] = 1.0
             continue
-        e1, e2, b1, b2 = losses(q, y[mi[olga + q]], mf, mi)
+        e1, e2, b1, b2 = losses(q, _rel(q, y, mi), mf, mi)
         s = sf[os_ + i]
         p = si[opos + q]
         mu = w[oM + p] if p >= 0 else 0.0

@@ -917,6 +917,142 @@ export interface components {
             /** Detail */
             detail?: components["schemas"]["ValidationError"][];
         };
+        /**
+         * LossyDifferential
+         * @description A planetary set (Willis, as :class:`vsdyn.devices.rigid.Differential`) whose mesh has
+         *     losses: MSL's LossyGear between links 1 and 2 on the carrier as its support, so
+         *     ω_1 - ω_c = u (ω_2 - ω_c) and the efficiency acts on the power of the relative motion.
+         */
+        LossyDifferential: {
+            /**
+             * Eta Mf1
+             * @description Mesh efficiency while link a drives
+             * @default 1
+             */
+            eta_mf1?: number;
+            /**
+             * Eta Mf2
+             * @description Mesh efficiency while link b drives
+             * @default 1
+             */
+            eta_mf2?: number;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "lossy_differential";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Loss Table
+             * @description MSL lossTable instead of the constants: rows [|omega_a| (rad/s), eta_mf1, eta_mf2, tau_bf1 (N·m), tau_bf2 (N·m)], piecewise linear, held at the ends
+             */
+            loss_table?: [
+                number,
+                number,
+                number,
+                number,
+                number
+            ][] | null;
+            /**
+             * Ratio
+             * @description Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)
+             */
+            ratio: number;
+            /**
+             * Tau Bf1
+             * @description Bearing friction on link a's side while a drives (|tau_bf_a eta_mf1 + tau_bf_b / u|)
+             * @default 0
+             */
+            tau_bf1?: number;
+            /**
+             * Tau Bf2
+             * @description Bearing friction on link a's side while b drives (|tau_bf_a / eta_mf2 + tau_bf_b / u|)
+             * @default 0
+             */
+            tau_bf2?: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
+        /**
+         * LossyGear
+         * @description MSL LossyGear between two masses (its support is the ground).
+         */
+        LossyGear: {
+            /**
+             * Eta Mf1
+             * @description Mesh efficiency while link a drives
+             * @default 1
+             */
+            eta_mf1?: number;
+            /**
+             * Eta Mf2
+             * @description Mesh efficiency while link b drives
+             * @default 1
+             */
+            eta_mf2?: number;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "lossy_gear";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * Loss Table
+             * @description MSL lossTable instead of the constants: rows [|omega_a| (rad/s), eta_mf1, eta_mf2, tau_bf1 (N·m), tau_bf2 (N·m)], piecewise linear, held at the ends
+             */
+            loss_table?: [
+                number,
+                number,
+                number,
+                number,
+                number
+            ][] | null;
+            /**
+             * Ratio
+             * @description Ratio u: omega_a = u omega_b
+             */
+            ratio: number;
+            /**
+             * Tau Bf1
+             * @description Bearing friction on link a's side while a drives (|tau_bf_a eta_mf1 + tau_bf_b / u|)
+             * @default 0
+             */
+            tau_bf1?: number;
+            /**
+             * Tau Bf2
+             * @description Bearing friction on link a's side while b drives (|tau_bf_a / eta_mf2 + tau_bf_b / u|)
+             * @default 0
+             */
+            tau_bf2?: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
         /** Mass */
         Mass: {
             /**
@@ -1135,7 +1271,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["WheelContact"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["LossyGear"] | components["schemas"]["LossyDifferential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["WheelContact"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
             /**
              * Format
              * @default vsdyn.scheme/1

@@ -66,6 +66,7 @@ function handleLayout(n: number, kind: string): { pos: Position; style: CSSPrope
 function deviceParams(d: DeviceData["item"]): string {
   switch (d.kind) {
     case "gear": case "differential": return `u = ${fmt(d.ratio)}`;
+    case "lossy_gear": case "lossy_differential": return `u = ${fmt(d.ratio)}, η ${fmt(d.eta_mf1)}/${fmt(d.eta_mf2)}`;
     case "clutch": case "brake": return d.capacity != null ? `${fmt(d.capacity)} N·m` : `fn ${fmt(d.fn_max)} N`;
     case "road_load": return `${fmt(d.vehicle_mass)} kg`;
     case "wheel_contact": return `N ${fmt(d.normal_load)} N`;

@@ -33,6 +33,29 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <path d="M36 10 L46 10 L46 46" {...S} strokeWidth={1.5} />
     </g>
   ),
+  lossy_gear: () => (
+    <g>
+      <line x1={2} y1={14} x2={22} y2={14} {...S} />
+      <circle cx={30} cy={14} r={9} {...S} />
+      <circle cx={44} cy={31} r={13} {...S} />
+      <line x1={57} y1={31} x2={70} y2={31} {...S} />
+      <path d="M34 20 L38 24 L34 28" {...S} strokeWidth={1} />
+      <text x={4} y={44} fontSize={10} fill="currentColor">η</text>
+      <Ground x={22} y={46} w={18} />
+    </g>
+  ),
+  lossy_differential: () => (
+    <g>
+      <line x1={2} y1={24} x2={24} y2={24} {...S} />
+      <circle cx={36} cy={24} r={7} {...S} />
+      <circle cx={36} cy={24} r={18} {...S} />
+      <circle cx={36} cy={10.5} r={5} {...S} />
+      <circle cx={36} cy={37.5} r={5} {...S} />
+      <line x1={54} y1={24} x2={70} y2={24} {...S} />
+      <path d="M36 10 L46 10 L46 46" {...S} strokeWidth={1.5} />
+      <text x={4} y={44} fontSize={10} fill="currentColor">η</text>
+    </g>
+  ),
   clutch: () => (
     <g>
       <line x1={2} y1={24} x2={30} y2={24} {...S} />

@@ -83,6 +83,14 @@ const FRICTION_UI: UiField[] = [
   { key: "trigger", label: "Start on", type: "trigger" },
 ];
 
+const LOSSY_UI: UiField[] = [
+  { key: "ratio", label: "Ratio u", type: "number" },
+  { key: "eta_mf1", label: "Efficiency, a drives", type: "number" },
+  { key: "eta_mf2", label: "Efficiency, b drives", type: "number" },
+  { key: "tau_bf1", label: "Bearing friction, a drives", type: "number" },
+  { key: "tau_bf2", label: "Bearing friction, b drives", type: "number" },
+];
+
 export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
   shaft: { title: "Rigid shaft", links: ["a", "b"], group: "rigid", fields: [], help: "ω_a = ω_b" },
   gear: {
@@ -94,6 +102,16 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
     title: "Differential", links: ["1", "2", "carrier"], group: "rigid",
     fields: kindFields("differential", [{ key: "ratio", label: "Internal ratio u", type: "number" }]),
     help: "Planetary set; link 3 is the carrier",
+  },
+  lossy_gear: {
+    title: "Lossy gear", links: ["a", "b"], group: "rigid",
+    fields: kindFields("lossy_gear", LOSSY_UI),
+    help: "ω_a = u·ω_b with mesh efficiency and bearing friction (MSL LossyGear); sticks at rest",
+  },
+  lossy_differential: {
+    title: "Lossy planetary set", links: ["1", "2", "carrier"], group: "rigid",
+    fields: kindFields("lossy_differential", LOSSY_UI),
+    help: "Planetary set whose mesh loses in the carrier's frame (MSL LossyGear on the carrier); link 3 is the carrier",
   },
   clutch: { title: "Friction clutch", links: ["a", "b"], group: "friction", fields: kindFields("clutch", FRICTION_UI), help: "Locks or slips between two masses" },
   brake: { title: "Friction brake", links: ["a"], group: "friction", fields: kindFields("brake", FRICTION_UI), help: "Clutch to the ground" },
@@ -239,7 +257,7 @@ export function allIds(scheme: Scheme): Set<string> {
 }
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
-  shaft: "S", gear: "P", differential: "D", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", wheel_contact: "WR", elasto_backlash: "BL",
+  shaft: "S", gear: "P", differential: "D", lossy_gear: "LG", lossy_differential: "LD", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", wheel_contact: "WR", elasto_backlash: "BL",
   spring_damper: "E", damper: "K", torque_converter: "TC",
 };
 
@@ -256,6 +274,8 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "shaft": return { ...base, kind };
     case "gear": return { ...base, kind, ratio: 2 };
     case "differential": return { ...base, kind, ratio: -2 };
+    case "lossy_gear": return { ...base, kind, ratio: 2, eta_mf1: 0.95, eta_mf2: 0.95, tau_bf1: 0, tau_bf2: 0 };
+    case "lossy_differential": return { ...base, kind, ratio: -2, eta_mf1: 0.97, eta_mf2: 0.97, tau_bf1: 0, tau_bf2: 0 };
     case "clutch": return { ...base, kind, capacity: 100, engagement: 1, static_factor: 1 };
     case "brake": return { ...base, kind, capacity: 100, engagement: 1, static_factor: 1 };
     case "one_way_clutch": return { ...base, kind };

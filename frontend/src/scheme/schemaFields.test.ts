@@ -26,6 +26,12 @@ describe("facts from the scheme's JSON Schema", () => {
     expect(DEVICE_KINDS.wheel_contact.fields.find((f) => f.key === "normal_load")).toMatchObject({ unit: "N", required: true, gt: 0 });
     expect(DEVICE_KINDS.elasto_backlash.fields.find((f) => f.key === "b")).toMatchObject({ unit: "rad", min: 0, default: 0 });
     expect(DEVICE_KINDS.elasto_backlash.fields.find((f) => f.key === "c")).toMatchObject({ gt: 0, required: true });
+    // the lossy gear: efficiencies in (0, 1], bearing friction in N·m
+    for (const kind of ["lossy_gear", "lossy_differential"] as const) {
+      expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "eta_mf1")).toMatchObject({ gt: 0, max: 1, default: 1 });
+      expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "tau_bf2")).toMatchObject({ unit: "N·m", min: 0 });
+      expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "ratio")).toMatchObject({ required: true });
+    }
   });
 
   it("every field of the editor is a property of its model (no drift from the backend)", () => {
