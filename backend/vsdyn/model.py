@@ -12,9 +12,8 @@ import numpy as np
 import scipy.sparse
 
 from vsdyn import signals
-from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction
+from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction, lossy
 from vsdyn.devices import elastic as elastic_law
-from vsdyn.devices import lossy
 from vsdyn.layout import (
     F_AREA,
     F_CAP,
@@ -470,8 +469,9 @@ def _pack_structure(
     nlg = len(m.lossy)
     a_mass = np.array([int(m.mi[int(m.mi[I_LGA]) + q]) for q in range(nlg)], dtype=np.int64)
     s_mass = np.array([int(m.mi[int(m.mi[I_LGS]) + q]) for q in range(nlg)], dtype=np.int64)
-    lossy.pack_structure(b, nlg, f.basis, np.array(m.lossy, dtype=np.int64), a_mass, s_mass,
-                         f.G, m.J, f.solve)
+    lossy.pack_structure(
+        b, nlg, f.basis, np.array(m.lossy, dtype=np.int64), a_mass, s_mass, f.G, m.J, f.solve
+    )
     n, e = m.n, m.n_elastic
     h = b.head
     h[S_K] = k

@@ -23,6 +23,7 @@ from vsdyn.devices import (
     TorqueLoad,
 )
 from vsdyn.devices.friction import trigger_terms
+from vsdyn.devices.lossy import LOSS_SUFFIX
 from vsdyn.params import bounds
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import (
@@ -293,6 +294,11 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
         return
     G = srm_.A[:, rigid]
     path_of = {d.id: f"devices[{i}]" for i, d in enumerate(scheme.devices)}
+    owner = {d.id: d.id for d in scheme.devices}
+    for i, d in enumerate(scheme.devices):  # a lossy gear's loss element is the gear's
+        if d.kind in ("lossy_gear", "lossy_differential"):
+            path_of[d.id + LOSS_SUFFIX] = f"devices[{i}]"
+            owner[d.id + LOSS_SUFFIX] = d.id
     for group in dependent_columns(G):
         names = [srm_.devices[rigid[c]] for c in group]
         yield Diagnostic(
@@ -317,7 +323,7 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
                 )
                 yield Diagnostic(
                     path_of[srm_.devices[k]],
-                    srm_.devices[k],
+                    owner[srm_.devices[k]],
                     f"{srm_.kinds[k]} {srm_.devices[k]} can never slip: the rigid devices "
                     f"{', '.join(on) or '(of its masses)'} already fix its slip speed to zero "
                     "(locked, it would over-constrain them)",

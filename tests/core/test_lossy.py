@@ -27,11 +27,21 @@ def _gear(**kw: Any) -> dict[str, Any]:
     return {"id": "G", "kind": "lossy_gear", "links": ["A", "B"], **kw}
 
 
-def _pair(ja: float, jb: float, gear: dict[str, Any], loads: list[dict[str, Any]],
-          t_end: float = 1.0, **sim: Any) -> dict[str, Any]:
+def _pair(
+    ja: float,
+    jb: float,
+    gear: dict[str, Any],
+    loads: list[dict[str, Any]],
+    t_end: float = 1.0,
+    **sim: Any,
+) -> dict[str, Any]:
     return scheme(
         [{"id": "A", "inertia": ja, "omega0": sim.pop("w0", 0.0)}, {"id": "B", "inertia": jb}],
-        [gear], loads, t_end=t_end, output_interval=0.001, **sim,
+        [gear],
+        loads,
+        t_end=t_end,
+        output_interval=0.001,
+        **sim,
     )
 
 
@@ -44,8 +54,9 @@ def test_link_a_driving_transmits_eta_times_its_moment(eta: float) -> None:
     # T on A, B free, from rest: it breaks away at once (L_max(0) = 0) and rolls forward
     # with A driving: J_b ω_b' = u η τ_a, τ_a = T - J_a u ω_b'  =>  ω_b' = u η T/(J_b + η u² J_a)
     ja, jb, u, T = 0.2, 3.0, 4.0, 10.0
-    r = vsdyn.simulate(_pair(ja, jb, _gear(ratio=u, eta_mf1=eta, eta_mf2=0.3),
-                             [torque("T", "A", T)]))
+    r = vsdyn.simulate(
+        _pair(ja, jb, _gear(ratio=u, eta_mf1=eta, eta_mf2=0.3), [torque("T", "A", T)])
+    )
     acc = u * eta * T / (jb + eta * u * u * ja)
     t = r.time
     np.testing.assert_allclose(r["omega.B"], acc * t, rtol=1e-9, atol=1e-12)
@@ -57,8 +68,9 @@ def test_link_a_driving_transmits_eta_times_its_moment(eta: float) -> None:
     np.testing.assert_allclose(r["torque.G.loss"][k], (1 - eta) * tau_a, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(jb * acc, u * (r["torque.G"] - r["torque.G.loss"])[k], rtol=1e-9)
     # loss power (1 - η) τ_a ω_a and its work, in the energy balance
-    np.testing.assert_allclose(r["power.G.loss"], (1 - eta) * tau_a * r["omega.A"], rtol=1e-9,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        r["power.G.loss"], (1 - eta) * tau_a * r["omega.A"], rtol=1e-9, atol=1e-12
+    )
     work = (1 - eta) * tau_a * u * acc * t[-1] ** 2 / 2
     assert r.summary["friction"]["G.loss"]["work"] == pytest.approx(work, rel=1e-8, abs=1e-12)
     assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
@@ -69,8 +81,9 @@ def test_link_b_driving_uses_eta_mf2_and_the_side_is_found_at_the_start() -> Non
     # T on B, A free: B drives, τ_a = -J_a u ω_b' < 0 forward... J_b ω_b' = T + u τ_a / η2
     #  =>  ω_b' = T / (J_b + u² J_a / η2)
     ja, jb, u, T, e2 = 0.5, 2.0, 3.0, 6.0, 0.7
-    r = vsdyn.simulate(_pair(ja, jb, _gear(ratio=u, eta_mf1=0.9, eta_mf2=e2),
-                             [torque("T", "B", T)]))
+    r = vsdyn.simulate(
+        _pair(ja, jb, _gear(ratio=u, eta_mf1=0.9, eta_mf2=e2), [torque("T", "B", T)])
+    )
     acc = T / (jb + u * u * ja / e2)
     np.testing.assert_allclose(r["omega.B"], acc * r.time, rtol=1e-9, atol=1e-12)
     tau_a = -ja * u * acc
@@ -96,8 +109,13 @@ def test_the_driving_side_changes_where_the_moment_turns_and_the_loss_stays_cont
     # B spinning at 10 rad/s, T = 10 - 20 t on A: A drives until T = 0 at 0.5 s, then B's
     # momentum drives A. ω_b' = u c T / (J_b + c u² J_a), c = η1 then 1/η2 (τ_a = T J_b/(...))
     ja, jb, u, e1, e2 = 0.3, 2.0, 2.0, 0.9, 0.6
-    s = _pair(ja, jb, _gear(ratio=u, eta_mf1=e1, eta_mf2=e2),
-              [torque("T", "A", {"table": [[0.0, 10.0], [1.0, -10.0]]})], w0=20.0)
+    s = _pair(
+        ja,
+        jb,
+        _gear(ratio=u, eta_mf1=e1, eta_mf2=e2),
+        [torque("T", "A", {"table": [[0.0, 10.0], [1.0, -10.0]]})],
+        w0=20.0,
+    )
 
     def acc(t: float) -> float:
         T = 10.0 - 20.0 * t
@@ -138,8 +156,9 @@ def test_efficiency_over_speed_from_the_loss_table() -> None:
     # η1(|ω_a|) = 0.9 - 0.004 |ω_a| on [0, 100]: ω_b' = u η T / (J_b + η u² J_a), ω_a = u ω_b
     ja, jb, u, T = 0.2, 1.0, 2.0, 8.0
     table = [[0.0, 0.9, 0.9, 0.0, 0.0], [100.0, 0.5, 0.5, 0.0, 0.0]]
-    r = vsdyn.simulate(_pair(ja, jb, _gear(ratio=u, loss_table=table), [torque("T", "A", T)],
-                             t_end=2.0))
+    r = vsdyn.simulate(
+        _pair(ja, jb, _gear(ratio=u, loss_table=table), [torque("T", "A", T)], t_end=2.0)
+    )
 
     def f(_t: float, w: np.ndarray) -> list[float]:
         eta = 0.9 - 0.004 * min(abs(u * w[0]), 100.0)
@@ -177,8 +196,10 @@ def _msl_bounds(mu: float) -> tuple[float, float]:
         return (1 - 1 / ETA) * ta if ta > 0 else (1 - ETA) * ta
 
     big = 1e3 * (1 + abs(mu))
-    return (brentq(lambda L: L - qm(mu + L), -big, big, xtol=1e-14),
-            brentq(lambda L: L - qp(mu + L), -big, big, xtol=1e-14))
+    return (
+        brentq(lambda L: L - qm(mu + L), -big, big, xtol=1e-14),
+        brentq(lambda L: L - qp(mu + L), -big, big, xtol=1e-14),
+    )
 
 
 def _reference(bearing: bool, t_end: float = 0.5) -> tuple[list[float], Callable[[float], float]]:
@@ -218,17 +239,28 @@ def _reference(bearing: bool, t_end: float = 0.5) -> tuple[list[float], Callable
                 t_br = t
             else:
                 side = 0 if fw[k] < 0 else 1
-                t_br = brentq(lambda x: margin(x)[side], grid[k - 1], grid[k], xtol=1e-15)
+                t_br = brentq(
+                    lambda x, side=side: margin(x)[side], grid[k - 1], grid[k], xtol=1e-15
+                )
                 events.append(t_br)
             pieces.append((t, t_br, None))
             s = 1.0 if margin(t_br + 1e-9)[0] < 0 else -1.0
             t, stuck = t_br, False
         else:
-            def zero(_t: float, y: np.ndarray) -> float:
-                return float(y[0]) if _t > t + 1e-9 else s
+
+            def zero(_t: float, y: np.ndarray, t0: float = t, s0: float = s) -> float:
+                return float(y[0]) if _t > t0 + 1e-9 else s0
+
             zero.terminal = True  # type: ignore[attr-defined]
-            sol = solve_ivp(lambda x, y: [rolling_acc(x, y[0], s)], (t, t_end), [w2],
-                            events=zero, rtol=1e-12, atol=1e-14, dense_output=True)
+            sol = solve_ivp(
+                lambda x, y, s0=s: [rolling_acc(x, y[0], s0)],
+                (t, t_end),
+                [w2],
+                events=zero,
+                rtol=1e-12,
+                atol=1e-14,
+                dense_output=True,
+            )
             pieces.append((t, float(sol.t[-1]), sol.sol))
             if sol.status != 1:
                 break
@@ -261,7 +293,10 @@ def test_msl_lossy_gear_demos_against_an_independent_solution(name: str, bearing
     np.testing.assert_allclose(r["omega.Inertia2"], want, atol=1e-7)
     np.testing.assert_allclose(r["omega.Inertia1"], U * want, atol=2e-7)
     # MSL's check: the power lost in the gear (sum over its flanges) is the loss power
-    lost = r["torque.gear"] * r["omega.Inertia1"] - U * (r["torque.gear"] - r["torque.gear.loss"]) * r["omega.Inertia2"]
+    lost = (
+        r["torque.gear"] * r["omega.Inertia1"]
+        - U * (r["torque.gear"] - r["torque.gear.loss"]) * r["omega.Inertia2"]
+    )
     np.testing.assert_allclose(lost, r["power.gear.loss"], atol=1e-9)
     assert np.all(r["power.gear.loss"] >= -1e-12)
     assert abs(r.summary["energy"]["relative_residual"]) < 1e-7
@@ -275,13 +310,17 @@ def test_msl_lossy_gear_demos_against_an_independent_solution(name: str, bearing
         ({"ratio": 2.0, "eta_mf1": 0.9, "tau_bf1": -1.0}, "tau_bf1", ">= 0"),
         ({"ratio": 0.0}, "ratio", "0"),
         ({"ratio": 2.0, "tau_bf1": 1.0}, "tau_bf2", "tau_bf1 must equal tau_bf2"),
-        ({"ratio": 2.0, "loss_table": [[1, 0.9, 0.9, 0, 0], [0.5, 0.9, 0.9, 0, 0]]},
-         "loss_table", "must increase"),
+        (
+            {"ratio": 2.0, "loss_table": [[1, 0.9, 0.9, 0, 0], [0.5, 0.9, 0.9, 0, 0]]},
+            "loss_table",
+            "must increase",
+        ),
         ({"ratio": 2.0, "loss_table": [[0, 0.9, 1.5, 0, 0]]}, "loss_table", "efficiencies"),
     ],
 )
-def test_lossy_gear_rules_name_the_device_and_field(gear: dict[str, Any], path: str,
-                                                    words: str) -> None:
+def test_lossy_gear_rules_name_the_device_and_field(
+    gear: dict[str, Any], path: str, words: str
+) -> None:
     s = _pair(1.0, 1.0, _gear(**gear), [torque("T", "A", 1.0)])
     errors = [d for d in vsdyn.validate(s) if d.severity == "error"]
     assert [(d.path, d.device) for d in errors] == [(f"devices[0].{path}", "G")], errors
@@ -300,8 +339,14 @@ def test_planetary_set_with_mesh_efficiency_on_the_inner_ratio(eta: float) -> No
     s = scheme(
         [{"id": "S", "inertia": js}, {"id": "R", "inertia": 0.5}, {"id": "C", "inertia": jc}],
         [
-            {"id": "P", "kind": "lossy_differential", "links": ["S", "R", "C"], "ratio": u,
-             "eta_mf1": eta, "eta_mf2": 0.5},
+            {
+                "id": "P",
+                "kind": "lossy_differential",
+                "links": ["S", "R", "C"],
+                "ratio": u,
+                "eta_mf1": eta,
+                "eta_mf2": 0.5,
+            },
             {"id": "HOLD", "kind": "brake", "links": ["R"], "capacity": 1e6},
         ],
         [torque("T", "S", T)],

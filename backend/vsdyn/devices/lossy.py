@@ -22,7 +22,7 @@ Loss power L ω_a >= 0 is the loss device's friction power (``power.<id>.loss``)
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -171,7 +171,7 @@ class GearLoss(DeviceBase):
     """The loss element of a lossy gear (not a scheme device: it comes with the gear)."""
 
     kind: Literal["gear_loss"]
-    id: str  # type: ignore[assignment]  # <gear id>.loss
+    id: str  # <gear id>.loss (not a scheme id: it holds a dot)
     GROUP: ClassVar[str] = "friction"
     LINKS: ClassVar[tuple[str, ...]] = ("a",)  # and the support (a carrier), if any
 
@@ -204,8 +204,9 @@ def expand(devices: list[Any]) -> list[Any]:
     return out
 
 
-def pack(b: Buffers, gears: list[_Lossy], fric_ids: list[str], cols: list[str],
-         index: dict[str, int]) -> list[int]:
+def pack(
+    b: Buffers, gears: Sequence[_Lossy], fric_ids: list[str], cols: list[str], index: dict[str, int]
+) -> list[int]:
     """The lossy gears into the model buffers: their loss device (friction index), mass a,
     SRM column, driving side (run state, +1: link a drives) and loss table. Returns, per
     friction device, its lossy gear (-1: none)."""
@@ -235,8 +236,17 @@ def pack(b: Buffers, gears: list[_Lossy], fric_ids: list[str], cols: list[str],
     return of
 
 
-def pack_structure(b: Buffers, gears: int, basis: IntArray, cols: IntArray, a_mass: IntArray,
-                   s_mass: IntArray, G: Any, J: FloatArray, solve: Any) -> None:
+def pack_structure(
+    b: Buffers,
+    gears: int,
+    basis: IntArray,
+    cols: IntArray,
+    a_mass: IntArray,
+    s_mass: IntArray,
+    G: Any,
+    J: FloatArray,
+    solve: Any,
+) -> None:
     """Per structure: the position of each lossy gear's column in the basis, and the
     Woodbury terms Z0 = a⁻¹ G^T J⁻¹ (e_a - e_support) (one row per gear), W = V^T Z0."""
     pos = np.full(gears, -1, dtype=np.int64)
@@ -269,7 +279,7 @@ def pack_structure(b: Buffers, gears: int, basis: IntArray, cols: IntArray, a_ma
 def _rel(q: int, y: FloatArray, mi: IntArray) -> float:
     """ω_a relative to the support of lossy gear q."""
     sp = mi[mi[I_LGS] + q]
-    return y[mi[mi[I_LGA] + q]] - (y[sp] if sp >= 0 else 0.0)
+    return float(y[mi[mi[I_LGA] + q]] - (y[sp] if sp >= 0 else 0.0))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -313,8 +323,15 @@ def stuck_bounds(q: int, mu: float, mf: FloatArray, mi: IntArray) -> tuple[float
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def before_solve(y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray,
-                 w: FloatArray, oF: int) -> bool:
+def before_solve(
+    y: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    oF: int,
+) -> bool:
     """Rolling gears: κ - 1 to w[W_LGD:], the bearing term κ s β to w[W_LGB:] and into M_(j)
     on link a. Returns whether any κ differs from 1 (the solve needs the correction)."""
     olgf, olga, olgd, odd, obb = mi[I_LGF], mi[I_LGA], mi[I_LGD], si[W_LGD], si[W_LGB]
@@ -408,12 +425,19 @@ def after_solve(mi: IntArray, si: IntArray, w: FloatArray, oF: int, oMf: int) ->
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def side_guards(y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, sf: FloatArray,
-                w: FloatArray, g: FloatArray) -> None:
+def side_guards(
+    y: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    si: IntArray,
+    sf: FloatArray,
+    w: FloatArray,
+    g: FloatArray,
+) -> None:
     """Guards of the driving side, positive while it holds: d s (τ_a - s τ_bf_a) for a
     rolling gear (d = +1 while link a drives), 1 for a stuck one. τ_a = μ + L."""
     o = mi[H_NF] + mi[H_NBL] + mi[H_NTR]
-    olgf, olga, olgd, opos, oM = mi[I_LGF], mi[I_LGA], mi[I_LGD], si[S_LGP], si[W_M]
+    olgf, olgd, opos, oM = mi[I_LGF], mi[I_LGD], si[S_LGP], si[W_M]
     olam, os_ = si[S_LAM], si[S_S]
     for q in range(mi[H_NLG]):
         i = mi[olgf + q]
@@ -447,7 +471,9 @@ def stuck_capacity(q: int, mu: float, sign: float, mf: FloatArray, mi: IntArray)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def stuck_weights(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> None:
+def stuck_weights(
+    mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray
+) -> None:
     """Static capacities of the stuck gears' loss devices (the split's weights) to w[W_MS:],
     in the direction of the moment that their set carries."""
     olgf, opos, olp, oM, oms, olam = mi[I_LGF], si[S_POS], si[S_LGP], si[W_M], si[W_MS], si[S_LAM]
