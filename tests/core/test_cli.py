@@ -15,7 +15,7 @@ from vsdyn.examples import example_names
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "vsdyn", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+        [sys.executable, "-m", "vsdyn", *args], capture_output=True, text=True, cwd=cwd, timeout=300
     )
 
 

@@ -363,3 +363,23 @@ def test_planetary_set_with_mesh_efficiency_on_the_inner_ratio(eta: float) -> No
     want = (1 - eta) * tau_a * (r["omega.S"] - r["omega.C"])
     np.testing.assert_allclose(r["power.P.loss"], want, rtol=1e-9, atol=1e-9)
     assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+
+
+def test_msl_lossy_gear_demo3_where_the_driving_side_is_not_obvious() -> None:
+    # lossTable [0, 0.25, 0.25, 0.625, 2.5], u = 1, J = 1e-3 both at 10 rad/s, no drive:
+    # tau_bf_a = (0.625 - 2.5)/(0.25 - 4) = 0.5. A driving: -τ_a = J ω' = 0.25 τ_a - 0.625;
+    # B driving: -τ_a = 4 τ_a - 2.5: both τ_a = 0.5 = tau_bf_a (the boundary), ω' = -500, so
+    # it sticks at 0.02 s; L = 1 then, and the 1 N·m step at 0.5 s on B stays below the
+    # 1.375 N·m it holds (L_max(μ = -1), quadrant 2: (η - 1) μ + η τ_bf2).
+    r = vsdyn.simulate(example_data("msl_lossy_gear3"))
+    assert [(e.time, e.event) for e in r.events] == [(pytest.approx(0.02, abs=1e-12), "lock")]
+    want = np.maximum(10.0 - 500.0 * r.time, 0.0)
+    np.testing.assert_allclose(r["omega.Inertia1"], want, atol=1e-9)
+    np.testing.assert_allclose(r["omega.Inertia2"], want, atol=1e-9)
+    coast = r.time < 0.02
+    np.testing.assert_allclose(r["torque.gear"][coast], 0.5, rtol=1e-9)
+    np.testing.assert_allclose(r["torque.gear.loss"][coast], 1.0, rtol=1e-9)
+    # held: B's moment balance -1 = μ on B, A's 0 = τ_a; the loss carries the step
+    late = r.time > 0.5
+    np.testing.assert_allclose(r["torque.gear.loss"][late], 1.0, rtol=1e-9)
+    assert r.summary["steps"] < 20  # no chatter between the two equal driving sides

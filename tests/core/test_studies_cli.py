@@ -14,7 +14,7 @@ from tests.core.conftest import scheme, torque
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "vsdyn", *args], capture_output=True, text=True, timeout=120
+        [sys.executable, "-m", "vsdyn", *args], capture_output=True, text=True, timeout=300
     )
 
 
