@@ -383,3 +383,21 @@ def test_msl_lossy_gear_demo3_where_the_driving_side_is_not_obvious() -> None:
     late = r.time > 0.5
     np.testing.assert_allclose(r["torque.gear.loss"][late], 1.0, rtol=1e-9)
     assert r.summary["steps"] < 20  # no chatter between the two equal driving sides
+
+
+def test_a_lossy_gear_on_a_large_scheme_uses_the_sparse_factor() -> None:
+    # 299 masses joined by rigid shafts (n k > SMALL_SIZE: the sparse band path, reordered
+    # by RCM), then a lossy gear to one more mass: one inertia J_a = 299 J on side a
+    n, j, u, eta, T = 300, 0.01, 3.0, 0.75, 40.0
+    masses = [{"id": f"M{i}", "inertia": j} for i in range(n)]
+    shafts = [
+        {"id": f"S{i}", "kind": "shaft", "links": [f"M{i}", f"M{i + 1}"]} for i in range(n - 2)
+    ]
+    gear = {"id": "G", "kind": "lossy_gear", "links": [f"M{n - 2}", f"M{n - 1}"], "ratio": u}
+    gear["eta_mf1"] = eta
+    s = scheme(masses, [*shafts, gear], [torque("T", "M0", T)], t_end=0.2, output_interval=0.01)
+    ja = (n - 1) * j
+    acc = u * eta * T / (j + eta * u * u * ja)
+    r = vsdyn.simulate(s)
+    np.testing.assert_allclose(r[f"omega.M{n - 1}"], acc * r.time, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(r["omega.M0"], u * acc * r.time, rtol=1e-9, atol=1e-12)
