@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import time
 from typing import Any
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from starlette.testclient import WebSocketTestSession
@@ -12,6 +14,7 @@ from starlette.websockets import WebSocketDisconnect
 
 from tests.api.helpers import CLUTCH, PROMPT, clutch, long_run
 from vsdyn import examples
+from vsdyn.api.routes.stream import rows_frame
 
 
 def collect(ws: WebSocketTestSession) -> list[dict[str, Any]]:
@@ -71,6 +74,65 @@ def test_stream_equals_post_result(client: TestClient, scheme: Any) -> None:
     assert any(m["type"] == "progress" for m in msgs)
 
 
+def collect_binary(ws: WebSocketTestSession) -> tuple[list[dict[str, Any]], list[bytes]]:
+    """The JSON messages and the binary frames of a run, in order of arrival."""
+    msgs: list[dict[str, Any]] = []
+    frames: list[bytes] = []
+    while True:
+        raw = ws.receive()
+        if raw.get("bytes") is not None:
+            frames.append(raw["bytes"])
+            continue
+        m = json.loads(raw["text"])
+        assert m["type"] != "rows", "rows must come as binary frames"
+        msgs.append(m)
+        if m["type"] in ("summary", "error"):
+            return msgs, frames
+
+
+@pytest.mark.parametrize("fmt", ["f64", "f32"])
+def test_stream_binary_rows_equal_the_json_rows(client: TestClient, fmt: str) -> None:
+    scheme = client.get("/api/examples/case3").json()
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": scheme})
+        as_json = collect(ws)
+    with client.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": scheme, "rows_format": fmt})
+        msgs, frames = collect_binary(ws)
+    header = msgs[0]
+    assert header["type"] == "header" and header["rows_format"] == fmt
+    assert header["series"] == as_json[0]["series"]
+    assert "rows_format" not in as_json[0]  # a JSON client sees the header it always saw
+    assert msgs[-1]["type"] == "summary" and msgs[-1]["status"] == "finished"
+    assert frames
+    width = 1 + len(header["series"])
+    dtype = "<f8" if fmt == "f64" else "<f4"
+    got = np.concatenate([np.frombuffer(f, dtype=dtype) for f in frames]).reshape(-1, width)
+    time_, series = concatenate(as_json)
+    want = np.column_stack(
+        [time_] + [[np.nan if v is None else v for v in series[n]] for n in header["series"]]
+    )
+    assert got.shape == want.shape
+    if fmt == "f64":  # the same doubles as the JSON text
+        assert np.array_equal(got, want, equal_nan=True)
+    else:
+        assert np.array_equal(got, want.astype(np.float32), equal_nan=True)
+    # the other messages are the same as with JSON rows
+    kinds = [m["type"] for m in as_json if m["type"] != "rows"]
+    assert [m["type"] for m in msgs] == kinds
+
+
+def test_rows_frame_marks_what_is_not_finite_as_nan() -> None:
+    t = np.array([0.0, 1.0])
+    rows = np.array([[1.0, np.inf], [np.nan, 1e300]])
+    f64 = np.frombuffer(rows_frame(t, rows, "<f8"), dtype="<f8").reshape(2, 3)
+    assert f64[0, 1] == 1.0 and f64[1, 2] == 1e300
+    assert np.isnan(f64[0, 2]) and np.isnan(f64[1, 1])
+    f32 = np.frombuffer(rows_frame(t, rows, "<f4"), dtype="<f4").reshape(2, 3)
+    assert np.isnan(f32[1, 2])  # beyond float32: NaN, not inf
+    assert f32[1, 0] == 1.0 and f32[0, 1] == 1.0
+
+
 def test_stream_stores_run_with_scheme_id(client: TestClient) -> None:
     sid = client.post("/api/schemes", json={"name": "c", "scheme": CLUTCH}).json()["id"]
     with client.websocket_connect("/api/simulate/ws") as ws:
@@ -122,6 +184,8 @@ def test_stream_errors(client: TestClient) -> None:
         ({"scheme": bad}, "devices[0]"),
         ({"scheme": CLUTCH, "scheme_id": 12345}, None),
         ({"scheme": clutch(t_end=1e9)}, None),
+        ({"scheme": CLUTCH, "rows_format": "f16"}, None),
+        ({"scheme": CLUTCH, "rows_format": 32}, None),
     ]
     for first, path in cases:
         with client.websocket_connect("/api/simulate/ws") as ws:

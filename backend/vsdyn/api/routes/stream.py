@@ -2,12 +2,17 @@
 
 Protocol (JSON text messages):
 
-client -> server, first: ``{"scheme": {...}, "scheme_id": optional int}``; any time later:
-``{"type": "cancel"}``.
+client -> server, first: ``{"scheme": {...}, "scheme_id": optional int, "rows_format":
+optional "json" | "f32" | "f64"}``; any time later: ``{"type": "cancel"}``.
 
-server -> client, in order: ``header`` (series names, t_end), then ``rows``, ``event`` and
-``progress`` messages, and last ``summary`` (status, message, summary, events, run_id); or
-``error`` (message, diagnostics) and the socket is closed.
+server -> client, in order: ``header`` (series names, t_end, rows_format), then ``rows``,
+``event`` and ``progress`` messages, and last ``summary`` (status, message, summary, events,
+run_id); or ``error`` (message, diagnostics) and the socket is closed.
+
+``rows_format`` (negotiated by the client; "json" by default): with "f32" or "f64" every
+``rows`` message is a binary frame instead of JSON text — little-endian float32 / float64,
+row-major, one row per output time: the time, then one value per series in the header's order;
+a value that JSON sends as null (not finite) is NaN. The other messages stay JSON text.
 """
 
 from __future__ import annotations
@@ -56,6 +61,9 @@ MAX_ROWS = 2000
 QUEUE_MESSAGES = 8
 # kinds of message dropped once the client has cancelled: it waits only for the summary
 DROPPED_AFTER_CANCEL = ("rows", "progress", "event")
+# how the rows go out (the first message's optional "rows_format"): JSON text, or binary frames
+# of little-endian floats (one row: the time, then the series in the header's order)
+ROWS_FORMATS: dict[str, str | None] = {"json": None, "f32": "<f4", "f64": "<f8"}
 
 
 class _BadRequest(Exception):
@@ -72,14 +80,30 @@ def _rows_json(rows: np.ndarray[Any, Any]) -> list[list[float | None]]:
     return [[v if math.isfinite(v) else None for v in row] for row in rows.tolist()]
 
 
+def rows_frame(time_: np.ndarray[Any, Any], rows: np.ndarray[Any, Any], dtype: str) -> bytes:
+    """The binary ``rows`` message: per row the time then the values, as ``dtype`` (``<f4`` or
+    ``<f8``); what is not finite (null in JSON, or beyond float32's range) is NaN."""
+    block = np.empty((len(time_), 1 + rows.shape[1]), dtype=dtype)
+    with np.errstate(over="ignore", invalid="ignore"):
+        block[:, 0] = time_
+        block[:, 1:] = rows
+    block[~np.isfinite(block)] = np.nan
+    return block.tobytes()
+
+
 class _Batcher:
     """Runs in the solver's thread: collects rows and sends a message at most every
     ``interval`` seconds (the first at once), with events and progress in between."""
 
     def __init__(
-        self, out: MemoryObjectSendStream[Message], interval: float, timeout: float
+        self,
+        out: MemoryObjectSendStream[Message],
+        interval: float,
+        timeout: float,
+        dtype: str | None = None,
     ) -> None:
         self.out = out
+        self.dtype = dtype  # binary rows as this numpy dtype, or None for JSON
         self.interval = interval
         self.timeout = timeout
         self.times: list[np.ndarray[Any, Any]] = []
@@ -117,6 +141,9 @@ class _Batcher:
             first = FIRST_CHUNK_ROWS if self.last_send is None else MAX_ROWS
             cuts = [0, *range(min(first, len(t)), len(t), MAX_ROWS), len(t)]
             for a, b in zip(cuts, cuts[1:], strict=False):
+                if self.dtype is not None:
+                    msgs.append({"type": "rows", "frame": rows_frame(t[a:b], r[a:b], self.dtype)})
+                    continue
                 msgs.append(
                     {
                         "type": "rows",
@@ -146,7 +173,7 @@ class _Batcher:
         return False if self.broken else None
 
 
-def _parse_first(data: str | bytes, settings: Settings) -> tuple[Scheme, int | None]:
+def _parse_first(data: str | bytes, settings: Settings) -> tuple[Scheme, int | None, str]:
     max_bytes, max_depth = settings.max_request_bytes, settings.max_json_depth
     size = len(data.encode("utf-8", "surrogatepass")) if isinstance(data, str) else len(data)
     if size > max_bytes:
@@ -173,6 +200,9 @@ def _parse_first(data: str | bytes, settings: Settings) -> tuple[Scheme, int | N
         isinstance(sid, bool) or not isinstance(sid, int) or not 1 <= sid <= MAX_ID
     ):
         raise _BadRequest("scheme_id: must be a positive integer or null")
+    fmt = msg.get("rows_format", "json")
+    if not isinstance(fmt, str) or fmt not in ROWS_FORMATS:
+        raise _BadRequest(f"rows_format: must be one of {', '.join(map(repr, ROWS_FORMATS))}")
     check_counts(msg, settings)  # before the model is built
     try:
         scheme = Scheme.model_validate(msg["scheme"])
@@ -184,7 +214,7 @@ def _parse_first(data: str | bytes, settings: Settings) -> tuple[Scheme, int | N
             for p, m in validation_messages(exc)
         ]
         raise _BadRequest(f"{diags[0]['path']}: {diags[0]['message']}", diags) from exc
-    return scheme, sid
+    return scheme, sid, fmt
 
 
 @router.websocket("/api/simulate/ws")
@@ -197,7 +227,11 @@ async def simulate_ws(ws: WebSocket) -> None:
         connection (the transport is aborted), and its run stops."""
         try:
             with anyio.fail_after(settings.ws_send_timeout):
-                await ws.send_text(json.dumps(msg, allow_nan=False))
+                frame = msg.get("frame")
+                if isinstance(frame, bytes):
+                    await ws.send_bytes(frame)
+                else:
+                    await ws.send_text(json.dumps(msg, allow_nan=False))
             return True
         except TimeoutError:
             _abort(ws)
@@ -223,8 +257,9 @@ async def simulate_ws(ws: WebSocket) -> None:
         data = first.get("bytes") or b""
     version: int | None = None
     unstored = ""
+    rows_format = "json"
     try:
-        scheme, scheme_id = _parse_first(data, settings)
+        scheme, scheme_id, rows_format = _parse_first(data, settings)
         check_limits(scheme, settings)
         runner.ensure_run_capacity()
         if scheme_id is not None:
@@ -264,14 +299,19 @@ async def simulate_ws(ws: WebSocket) -> None:
         return
     spent = time.monotonic() - started
 
-    if not await send({"type": "header", "series": names, "t_end": scheme.simulation.t_end}):
+    header = {"type": "header", "series": names, "t_end": scheme.simulation.t_end}
+    if rows_format != "json":  # JSON clients see the header they always saw
+        header["rows_format"] = rows_format
+    if not await send(header):
         return
 
     out: MemoryObjectSendStream[Message]
     inbox: MemoryObjectReceiveStream[Message]
     out, inbox = anyio.create_memory_object_stream[Message](QUEUE_MESSAGES)
     stop = threading.Event()
-    batcher = _Batcher(out, settings.stream_interval, settings.ws_send_timeout)
+    batcher = _Batcher(
+        out, settings.stream_interval, settings.ws_send_timeout, ROWS_FORMATS[rows_format]
+    )
     recv_scope = anyio.CancelScope()
 
     async def receiver() -> None:
