@@ -113,18 +113,21 @@ class _Batcher:
         self.t_end = 0.0
         self.broken = False
 
-    async def _send(self, msg: Message) -> None:
-        with anyio.fail_after(self.timeout):
-            await self.out.send(msg)
+    async def _send(self, msgs: list[Message]) -> None:
+        for msg in msgs:
+            with anyio.fail_after(self.timeout):
+                await self.out.send(msg)
 
-    def _push(self, msg: Message) -> None:
+    def _push(self, msgs: list[Message]) -> None:
         # blocks while the queue to the client is full: the solver runs no further ahead
         # of the client than QUEUE_MESSAGES, so a cancel takes effect at once; but never
-        # longer than VSDYN_WS_SEND_TIMEOUT: a client that reads nothing loses its run
-        if self.broken:
+        # longer than VSDYN_WS_SEND_TIMEOUT: a client that reads nothing loses its run.
+        # The messages of one step go in one hop to the event loop (each hop costs the
+        # solver thread a round trip through the loop)
+        if self.broken or not msgs:
             return
         try:
-            anyio.from_thread.run(self._send, msg)
+            anyio.from_thread.run(self._send, msgs)
         except (anyio.BrokenResourceError, anyio.ClosedResourceError, TimeoutError):
             self.broken = True
         except RuntimeError:  # the event loop is gone (shutdown)
@@ -165,10 +168,8 @@ class _Batcher:
         due = self.last_send is None or now - self.last_send >= self.interval
         due = due or sum(len(x) for x in self.times) >= MAX_ROWS
         if info.events or (due and (self.times or self.last_send is not None)):
-            for msg in self.pending_messages():
-                self._push(msg)
-            for ev in info.events:
-                self._push({"type": "event", **ev.to_dict()})
+            events = [{"type": "event", **ev.to_dict()} for ev in info.events]
+            self._push(self.pending_messages() + events)
             self.last_send = now
         return False if self.broken else None
 
