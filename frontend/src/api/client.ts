@@ -73,12 +73,34 @@ export const api = {
 // --- WebSocket /api/simulate/ws ---------------------------------------------------------------
 
 export type SimMessage =
-  | { type: "header"; series: string[]; t_end: number }
+  | { type: "header"; series: string[]; t_end: number; rows_format?: RowsFormat }
   | { type: "rows"; time: number[]; rows: (number | null)[][] }
+  /** a binary rows message (rows_format f32 / f64): per row the time, then the series; NaN where
+   * JSON would have null */
+  | { type: "frame"; values: Float32Array | Float64Array }
   | ({ type: "event" } & ResultEvent)
   | { type: "progress"; t: number; t_end: number }
   | { type: "summary"; status: string; message?: string; summary?: Record<string, unknown>; events?: ResultEvent[]; run_id?: number | null }
   | { type: "error"; message: string; diagnostics?: Diagnostic[] };
+
+/** How the server sends the rows (docs/api.md): JSON text, or binary frames of float32 / float64. */
+export type RowsFormat = "json" | "f32" | "f64";
+
+/** A binary rows frame as numbers; null when its size does not fit whole rows of `width`. */
+export function decodeFrame(buf: ArrayBuffer, format: RowsFormat, width: number): Float32Array | Float64Array | null {
+  const size = format === "f32" ? 4 : 8;
+  if (format === "json" || width < 1 || buf.byteLength % (size * width) !== 0) return null;
+  // little-endian on the wire; typed arrays use the platform's order, little-endian everywhere
+  // browsers run (checked once below)
+  if (!LITTLE_ENDIAN) {
+    const v = new DataView(buf), n = buf.byteLength / size;
+    const out = size === 4 ? new Float32Array(n) : new Float64Array(n);
+    for (let i = 0; i < n; i++) out[i] = size === 4 ? v.getFloat32(4 * i, true) : v.getFloat64(8 * i, true);
+    return out;
+  }
+  return size === 4 ? new Float32Array(buf) : new Float64Array(buf);
+}
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
 
 export interface SimHandlers {
   onMessage: (m: SimMessage) => void;
@@ -116,15 +138,28 @@ function takeSpare(): WebSocket | null {
   return null;
 }
 
-/** Start a streamed run (on the spare socket if there is one). Returns a function that cancels it. */
-export function simulateStream(scheme: Scheme, schemeId: number | null, h: SimHandlers): () => void {
+/** Start a streamed run (on the spare socket if there is one). Returns a function that cancels it.
+ * `rowsFormat` asks for binary rows (a server that does not know it sends JSON rows: the header
+ * says which it sends). */
+export function simulateStream(scheme: Scheme, schemeId: number | null, h: SimHandlers, rowsFormat: RowsFormat = "json"): () => void {
   const ws = takeSpare() ?? new WebSocket(simulateUrl());
+  ws.binaryType = "arraybuffer";
   let finished = false;
-  const first = () => ws.send(JSON.stringify(schemeId ? { scheme, scheme_id: schemeId } : { scheme }));
+  let format: RowsFormat = "json", width = 0;
+  const body: Record<string, unknown> = schemeId ? { scheme, scheme_id: schemeId } : { scheme };
+  if (rowsFormat !== "json") body.rows_format = rowsFormat;
+  const first = () => ws.send(JSON.stringify(body));
   if (ws.readyState === WebSocket.OPEN) first(); else ws.onopen = first;
   ws.onmessage = (ev) => {
     let m: SimMessage;
-    try { m = JSON.parse(String(ev.data)) as SimMessage; } catch { return; }
+    if (ev.data instanceof ArrayBuffer) {
+      const values = decodeFrame(ev.data, format, width);
+      if (!values) { finished = true; h.onMessage({ type: "error", message: `a binary rows message of ${ev.data.byteLength} bytes does not fit the header (${format}, ${width} columns)` }); ws.close(); return; }
+      m = { type: "frame", values };
+    } else {
+      try { m = JSON.parse(String(ev.data)) as SimMessage; } catch { return; }
+      if (m.type === "header") { format = m.rows_format ?? "json"; width = m.series.length + 1; }
+    }
     if (m.type === "summary" || m.type === "error") finished = true;
     h.onMessage(m);
   };

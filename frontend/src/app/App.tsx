@@ -1,6 +1,6 @@
 // The application: toolbar, palette, canvas, properties, and the tabs below (results, SRM, gears).
 import { ReactFlowProvider } from "@xyflow/react";
-import { startTransition, useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
+import { memo, startTransition, useCallback, useEffect, useMemo, useReducer, useRef, useState, type ReactElement } from "react";
 import { api, ApiError, prepareStream, simulateStream, type SimMessage } from "../api/client";
 import type { Diagnostic, ExampleInfo, RunInfo, Scheme, SchemeInfo } from "../api/types";
 import { chartColumns, Charts, loadPlotly } from "../charts/Charts";
@@ -30,6 +30,12 @@ type RunStatus = "idle" | "running" | "finished" | "stopped" | "error";
 interface RunView { status: RunStatus; message: string; fraction: number; t: number; revision: number; runId: number | null; seq: number }
 interface PastRun { label: string; data: RunData }
 
+// the editor's big parts re-render only when their props change: not on every message of a run
+// (a live slider's runs change the toolbar's status and the charts, many times a second)
+const PaletteView = memo(Palette);
+const CanvasView = memo(Canvas);
+const PropertiesView = memo(Properties);
+
 const saved = loadAutosave();
 const keptStudy = loadStudy();
 
@@ -39,6 +45,9 @@ function download(name: string, text: string, type: string): void {
   a.href = url; a.download = name; a.click();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
+/** How long a moving slider's edit of the scheme may wait (App's slide), ms. */
+const EDIT_WAIT_MS = 250;
+const sameJson = (a: unknown, b: unknown) => a === b || JSON.stringify(a) === JSON.stringify(b);
 const fileName = (s: Scheme) => (s.name || "scheme").replace(/[^\w.-]+/g, "_");
 
 export function App(): ReactElement {
@@ -60,6 +69,8 @@ export function App(): ReactElement {
   // the previous run of a live slider, drawn faint; the key of the live run the charts show
   const [ghost, setGhost] = useState<RunData | null>(null);
   const [liveKey, setLiveKey] = useState("");
+  // the charts show a preview run of a slider being dragged (drawn quickly, on the axes drawn last)
+  const [liveQuick, setLiveQuick] = useState(false);
   // the study being set up (Study tab)
   // the study's set-up and the stored study last shown come back after a reload
   const [study, setStudy] = useState<StudyDraft>(() => keptStudy?.draft ?? emptyStudy());
@@ -119,7 +130,7 @@ export function App(): ReactElement {
     }
     dispatch({ type: "replace", scheme: next });
     setServerId(id); setServerVersion(version); setSelected(new Set()); setPastRuns([]); setOverlay(null); setOverlayKey("");
-    setGhost(null); setLiveKey("");
+    setGhost(null); setLiveKey(""); setLiveQuick(false);
     setDrafts(new Map()); setFailure(null); setOpened((n) => n + 1);
     acc.current = null;
     setRun((r) => ({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
@@ -165,7 +176,7 @@ export function App(): ReactElement {
     let live = true;
     const t = setTimeout(() => {
       api.validate(scheme).then(
-        (r) => { if (live) { setDiagnostics(r.diagnostics); setValid(r.valid); } },
+        (r) => { if (live) { setDiagnostics((old) => (sameJson(old, r.diagnostics) ? old : r.diagnostics)); setValid(r.valid); } },
         (e: unknown) => {
           if (!live) return;
           if (e instanceof ApiError && e.status === 422) {
@@ -215,7 +226,9 @@ export function App(): ReactElement {
   const count = useCallback((k: keyof LiveStats) => setLiveStats((s) => ({ ...s, [k]: s[k] + 1 })), []);
 
   /** Stream a run of `s`. A live run (a slider moved) supersedes the run in flight: that one is
-   * cancelled, not queued, and the charts keep the last finished run until the new one is done. */
+   * cancelled, not queued, and the charts keep the last finished run until the new one is done.
+   * `keepGhost`: the run where a slider was let go (the faint previous run stays the one from
+   * before); the other live runs are previews while dragging, drawn quickly (Charts `quick`). */
   const launch = useCallback((s: Scheme, live: boolean, keepGhost = false) => {
     const token = ++runToken.current;
     if (cancel.current) {
@@ -234,6 +247,7 @@ export function App(): ReactElement {
       acc.current = a;
       runScheme.current = s;
       setGhost(null);
+      setLiveQuick(false);
       setTab("results");
       setRun((r) => ({ status: "running", message: "Starting…", fraction: 0, t: 0, revision: 0, runId: null, seq: r.seq + 1 }));
     }
@@ -249,6 +263,7 @@ export function App(): ReactElement {
         switch (m.type) {
           case "header": a.header(m.series, m.t_end); if (!live) setRun((r) => ({ ...r, message: "Running" })); else count("accepted"); break;
           case "rows": a.rows(m.time, m.rows); break;
+          case "frame": a.frame(m.values); break;
           case "event": a.event({ time: m.time, device: m.device, event: m.event }); break;
           case "progress": a.progress(m.t, m.t_end); break;
           case "summary":
@@ -260,6 +275,7 @@ export function App(): ReactElement {
               runScheme.current = s;
               count("finished");
               setLiveKey(`live-${token}`);
+              setLiveQuick(!keepGhost);
               setRun((r) => ({ status: "finished", message: "finished", runId: null, fraction: 1, t: a.t, revision: a.revision + 1, seq: r.seq + 1 }));
               return;
             }
@@ -278,7 +294,9 @@ export function App(): ReactElement {
         cancel.current = null;
         if (!clean) setRun((r) => (r.status === "running" ? { ...r, status: "error", message: `The connection closed: ${reason}` } : r));
       },
-    });
+    // rows as binary floats: float32 for a preview while dragging (its pixel grid needs no more),
+    // float64 otherwise (the same numbers as JSON, without encoding and parsing the text)
+    }, live && !keepGhost ? "f32" : "f64");
     cancel.current = stream;
     // the next live run's socket is opened now (one spare; the server drops it after 10 s unused)
     if (live) prepareStream();
@@ -291,19 +309,34 @@ export function App(): ReactElement {
   // While it moves, the run's output grid is no finer than the charts' pixel columns (what the
   // charts draw is decimated to them anyway); where it is let go, a run on the scheme's own grid
   // replaces that one (the faint previous run stays).
+  // The edit of the scheme while it moves (which re-renders the canvas and the properties) is
+  // applied at most every EDIT_WAIT_MS, and at once where it is let go: the browser's CPU goes
+  // to the run and its charts first (the slider shows its value at once).
+  const pendingEdit = useRef<{ scheme: Scheme; key: string } | null>(null);
+  const pendingTimer = useRef<number | null>(null);
+  const flushEdit = useCallback(() => {
+    if (pendingTimer.current !== null) { clearTimeout(pendingTimer.current); pendingTimer.current = null; }
+    const p = pendingEdit.current;
+    pendingEdit.current = null;
+    if (p) startTransition(() => edit(p.scheme, p.key));
+  }, [edit]);
   const slide = useCallback((ref: string, v: number) => {
-    const next = setRef(scheme, ref, sliderNumber(scheme, ref, v));
-    if (next === scheme) return;
+    const base = pendingEdit.current?.scheme ?? scheme;
+    const next = setRef(base, ref, sliderNumber(base, ref, v));
+    if (next === base) return;
     if (canLive) launch(previewScheme(next, chartColumns()), true);
-    // the editor's re-render of the edit may wait: the run's messages and the charts go first
-    startTransition(() => edit(next, `slider:${ref}`));
-  }, [scheme, edit, canLive, launch]);
+    pendingEdit.current = { scheme: next, key: `slider:${ref}` };
+    pendingTimer.current ??= window.setTimeout(flushEdit, EDIT_WAIT_MS);
+  }, [scheme, canLive, launch, flushEdit]);
   const slideEnd = useCallback((ref: string, v: number) => {
-    const next = setRef(scheme, ref, sliderNumber(scheme, ref, v));
+    const base = pendingEdit.current?.scheme ?? scheme;
+    pendingEdit.current = null;
+    flushEdit();
+    const next = setRef(base, ref, sliderNumber(base, ref, v));
     if (next !== scheme) edit(next, `slider:${ref}`);
     seal(); // one undo step per drag
     if (canLive) launch(next, true, true);
-  }, [scheme, edit, seal, canLive, launch]);
+  }, [scheme, edit, seal, canLive, launch, flushEdit]);
 
   // "Add to study" in the Properties panel
   const addToStudy = useCallback((ref: string) => {
@@ -319,7 +352,7 @@ export function App(): ReactElement {
     a.load({ time: r.time, series: r.series, events: r.events }, s.simulation.t_end);
     acc.current = a;
     runScheme.current = s;
-    setGhost(null); setLiveKey(""); setFailure(null);
+    setGhost(null); setLiveKey(""); setLiveQuick(false); setFailure(null);
     setRun((x) => ({ status: r.status === "finished" ? "finished" : "stopped", message: label, fraction: 1, t: a.t, revision: a.revision + 1, runId: null, seq: x.seq + 1 }));
     setTab("results");
   }, []);
@@ -393,6 +426,8 @@ export function App(): ReactElement {
   }, [scheme, edit]);
 
   const general = problems.filter((d) => !(d.device ?? itemOfPath(scheme, d.path)));
+  const selectedItems = useMemo(() => [...selected].filter((id) => !id.includes(":")), [selected]);
+  const selectOne = useCallback((id: string) => setSelected(new Set([id])), []);
 
   return (
     <div className={`app${present ? " present" : ""}`} data-testid="app">
@@ -422,12 +457,12 @@ export function App(): ReactElement {
       </header>
       {notice && <div className="notice" role="status" onClick={() => setNotice(null)}>{notice} <span className="muted">(click to close)</span></div>}
       <main className="main">
-        <Palette onAdd={addFromPalette} />
+        <PaletteView onAdd={addFromPalette} />
         <ReactFlowProvider>
-          <Canvas scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened * 2 + (present ? 1 : 0)} />
+          <CanvasView scheme={scheme} selected={selected} errors={errorsByItem} onEdit={edit} onSeal={seal} onSelect={select} fitKey={opened * 2 + (present ? 1 : 0)} />
         </ReactFlowProvider>
         <aside className="properties">
-          <DraftsContext.Provider value={registry}><Properties scheme={scheme} selected={[...selected].filter((id) => !id.includes(":"))} diagnostics={diagnostics} onChange={(s, k) => edit(s, k)} onSelect={(id) => setSelected(new Set([id]))} onStudy={addToStudy} /></DraftsContext.Provider>
+          <DraftsContext.Provider value={registry}><PropertiesView scheme={scheme} selected={selectedItems} diagnostics={diagnostics} onChange={edit} onSelect={selectOne} onStudy={addToStudy} /></DraftsContext.Provider>
         </aside>
       </main>
       <section className="bottom" aria-label="Results and analysis">
@@ -473,7 +508,7 @@ export function App(): ReactElement {
                   {runData.events.map((e, i) => <span key={i} className={`event ev-${e.event}`} data-testid="event-item">{e.device} {e.event} @ {e.time.toFixed(4)} s</span>)}
                   {runData.events.length === 0 && <span className="muted">no lock/unlock events</span>}
                 </div>
-                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} height={chartHeight} immediate={!!liveKey && run.status !== "running"} drawKey={liveKey} />
+                <Charts panels={panels} events={runData.events} tEnd={runScheme.current.simulation.t_end} revision={run.revision} onPick={(id) => setSelected(new Set([id]))} large={present} height={chartHeight} immediate={!!liveKey && run.status !== "running"} quick={liveQuick && run.status !== "running"} drawKey={liveKey} />
               </div>
             ) : <p className="muted">Press ▶ Run: the charts grow while the solver runs.</p>
           )}

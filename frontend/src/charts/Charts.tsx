@@ -2,11 +2,14 @@
 // x-axis zoom linked across panels. What is drawn is decimated to the chart's pixel columns
 // (min/max per column, data.ts); the run keeps every point for downloads. Redraws are bounded:
 // one at a time, panels drawn one per task, the next no sooner than twice the last one took.
+// While a live slider is dragged, its preview runs are painted quickly over the axes Plotly drew
+// last (quick.ts); the run on release, and every other run, is drawn by Plotly.
 import { useCallback, useEffect, useRef, useState, type ReactElement } from "react";
 import type PlotlyT from "plotly.js-cartesian-dist-min";
 import type { PlotlyHTMLElement } from "plotly.js-cartesian-dist-min";
 import type { ResultEvent } from "../api/types";
 import { drawTrace, eventMarks, mergeGhosts, type Panel } from "./data";
+import { axesUsed, fits, frameOf, paint, traceSignature } from "./quick";
 
 type PlotlyLib = typeof PlotlyT;
 let plotlyPromise: Promise<PlotlyLib> | null = null;
@@ -38,6 +41,9 @@ interface Props {
   panels: Panel[]; events: ResultEvent[]; tEnd: number; revision: number; onPick?: (id: string) => void; large?: boolean; height?: number;
   /** draw the next change at once, without the streaming throttle (a finished live-slider run) */
   immediate?: boolean;
+  /** the run is a preview while a slider is dragged: paint it quickly over the axes Plotly drew
+   * last, where it fits them (see quick.ts) */
+  quick?: boolean;
   /** a label of what is drawn: once it is on screen it is written to the container's
    * data-drawn-key, with the time (performance.now()) in data-drawn-at, and the time the charts
    * in view were on screen (they are drawn first) in data-drawn-visible-at */
@@ -57,7 +63,19 @@ function inView(el: HTMLElement | undefined): boolean {
 /** resolves after the next frame has been produced (what was drawn is on screen) */
 const nextPaint = () => new Promise<void>((r) => requestAnimationFrame(() => setTimeout(r, 0)));
 
-export function Charts({ panels, events, tEnd, revision, onPick, large = false, height = 290, immediate = false, drawKey = "" }: Props): ReactElement {
+/** The canvas of a chart's quick redraws (made on first use, kept over Plotly's drawing). */
+function quickLayer(el: HTMLElement): HTMLCanvasElement {
+  let c = el.querySelector<HTMLCanvasElement>(":scope > canvas.quick-layer");
+  if (!c) {
+    c = document.createElement("canvas");
+    c.className = "quick-layer";
+    c.setAttribute("aria-hidden", "true");
+    el.appendChild(c);
+  }
+  return c;
+}
+
+export function Charts({ panels, events, tEnd, revision, onPick, large = false, height = 290, immediate = false, quick = false, drawKey = "" }: Props): ReactElement {
   const [plotly, setPlotly] = useState<PlotlyLib | null>(null);
   const [failed, setFailed] = useState<string | null>(null);
   const [zoom, setZoom] = useState(0);
@@ -65,8 +83,11 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
   const divs = useRef(new Map<string, HTMLDivElement>());
   const syncing = useRef(false);
   // the latest props to draw, and the redraw loop's state
-  const latest = useRef({ panels, events, tEnd, large, onPick, height, immediate, drawKey });
-  latest.current = { panels, events, tEnd, large, onPick, height, immediate, drawKey };
+  const latest = useRef({ panels, events, tEnd, large, onPick, height, immediate, quick, drawKey });
+  latest.current = { panels, events, tEnd, large, onPick, height, immediate, quick, drawKey };
+  // per chart, what Plotly drew last (its layout and traces without their data): a quick redraw
+  // needs the same
+  const plotted = useRef(new Map<string, string>());
   const box = useRef<HTMLDivElement>(null);
   const busy = useRef(false);
   const dirty = useRef(false);
@@ -98,7 +119,7 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
   }, []);
 
   const drawAll = useCallback(async (lib: PlotlyLib) => {
-    const { panels: ps, events: evs, tEnd: t, large: big, height: h, drawKey: key, immediate: now } = latest.current;
+    const { panels: ps, events: evs, tEnd: t, large: big, height: h, drawKey: key, immediate: now, quick: fast } = latest.current;
     const [x0, x1] = xRange.current ?? [0, t];
     const marks = eventMarks(evs, x1 - x0);
     const mark = key && box.current && box.current.dataset.drawnKey !== key ? key : "";
@@ -137,11 +158,26 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
       // the faint previous run of a live slider is drawn under the current one, as one path per axis
       const traces = mergeGhosts(p.traces.map((tr) => drawTrace(tr, x0, x1, columns)));
       el.dataset.drawn = String(Math.max(0, ...traces.map((tr) => (tr.x as unknown[]).length)));
-      const gd = await lib.react(el, traces, layout, PLOT_CONFIG);
-      // the mode bar's buttons stay usable with the mouse but leave the tab order
-      for (const b of el.querySelectorAll(".modebar-btn")) b.setAttribute("tabindex", "-1");
-      const g = gd as unknown as { _vsdynBound?: boolean };
-      if (!g._vsdynBound) { g._vsdynBound = true; bind(gd, p.id, lib); }
+      const { datarevision: _r, shapes: _s, annotations: _a, ...fixed } = layout;
+      void _r; void _s; void _a;
+      const signature = JSON.stringify(fixed) + traceSignature(traces);
+      const frame = fast && plotted.current.get(p.id) === signature ? frameOf(el, axesUsed(traces)) : null;
+      const q = el as HTMLElement & { quickTraces?: Record<string, unknown>[] };
+      if (frame && fits(traces, frame)) {
+        // a preview while dragging: painted over the axes Plotly drew (quick.ts)
+        paint(quickLayer(el), traces, frame, marks);
+        el.classList.add("quick");
+        q.quickTraces = traces;
+      } else {
+        const gd = await lib.react(el, traces, layout, PLOT_CONFIG);
+        el.classList.remove("quick");
+        delete q.quickTraces;
+        plotted.current.set(p.id, signature);
+        // the mode bar's buttons stay usable with the mouse but leave the tab order
+        for (const b of el.querySelectorAll(".modebar-btn")) b.setAttribute("tabindex", "-1");
+        const g = gd as unknown as { _vsdynBound?: boolean };
+        if (!g._vsdynBound) { g._vsdynBound = true; bind(gd, p.id, lib); }
+      }
       if (mark && i === shown.length - 1) {
         await nextPaint();
         if (box.current) box.current.dataset.drawnVisibleAt = performance.now().toFixed(1);

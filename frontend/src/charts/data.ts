@@ -41,6 +41,20 @@ export class RunAccumulator {
     this.revision++;
   }
 
+  /** A binary rows message: per row the time, then one value per series (NaN: no value). */
+  frame(values: ArrayLike<number>): void {
+    const width = this.columns.length + 1;
+    if (values.length % width !== 0) throw new Error(`frame: ${values.length} values are not rows of ${width}`);
+    const n = values.length / width;
+    for (let i = 0; i < n; i++) {
+      const o = i * width;
+      this.time.push(values[o]!);
+      for (let k = 1; k < width; k++) { const v = values[o + k]!; this.columns[k - 1]!.push(Number.isNaN(v) ? null : v); }
+    }
+    if (n) this.t = Math.max(this.t, values[(n - 1) * width]!);
+    this.revision++;
+  }
+
   event(e: ResultEvent): void {
     this.events.push(e);
     this.revision++;
