@@ -213,3 +213,89 @@ def test_slider_range_and_removal_and_a_deleted_item_takes_its_slider(
     # and the remove button
     page.get_by_role("button", name="Remove the slider of F1 Capacity").click()
     expect(page.get_by_test_id("slider-F1-capacity")).to_have_count(0)
+
+
+# the speeds chart while a preview is painted quickly: Plotly's traces hidden, the canvas shown,
+# and whether the canvas has ink where the last point of each current trace is drawn
+QUICK = """() => {
+  const gd = document.querySelector("[data-testid='chart-speeds']");
+  const canvas = gd.querySelector("canvas.quick-layer");
+  const layer = gd.querySelector(".scatterlayer");
+  const fl = gd._fullLayout;
+  const traces = gd.quickTraces ?? null;
+  const out = { quick: gd.classList.contains("quick"), traces: null, ink: [],
+    canvas: canvas ? getComputedStyle(canvas).display : null,
+    plotlyTraces: layer ? getComputedStyle(layer).visibility : null };
+  if (!traces || !canvas) return out;
+  const ctx = canvas.getContext("2d");
+  const k = canvas.width / fl.width;
+  const X = fl.xaxis, Y = fl.yaxis;
+  const cur = traces.filter((t) => t.name !== "previous run" && t.visible !== "legendonly");
+  out.traces = traces.map((t) => ({ name: t.name, n: t.x.length, last: t.y[t.y.length - 1] }));
+  for (const t of cur) {
+    const i = t.y.length - 1;
+    const x = X._offset + (t.x[i] - X.range[0]) / (X.range[1] - X.range[0]) * X._length;
+    const y = Y._offset + Y._length - (t.y[i] - Y.range[0]) / (Y.range[1] - Y.range[0]) * Y._length;
+    // the last point is at the plot's right edge: look a little to its left
+    const px = ctx.getImageData(Math.round((x - 4) * k), Math.round((y - 3) * k),
+      Math.ceil(5 * k), Math.ceil(7 * k)).data;
+    let a = 0;
+    for (let j = 3; j < px.length; j += 4) a = Math.max(a, px[j]);
+    out.ink.push(a);
+  }
+  return out;
+}"""
+
+
+def test_while_dragging_the_preview_is_painted_over_the_axes_and_plotly_draws_the_release(
+    page: Page, server: str
+) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-mzkt7922").click()
+    select(page, "F2")
+    page.get_by_test_id("param-pick").select_option("F2.capacity")
+    page.get_by_test_id("add-slider").click()
+    run_to_end(page)
+    page.wait_for_function(
+        """() => { const c = document.querySelector("[data-testid='chart-speeds']");
+        return !!(c && c.data && c.data.length && c.data.every((t) => t.x && t.x.length)); }""",
+        timeout=RUN_TIMEOUT,
+    )
+
+    def drag(dx: float, hold: bool) -> None:
+        x, y = thumb(page)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        page.mouse.move(x + dx, y, steps=1)
+        page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+        if not hold:
+            page.mouse.up()
+            page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+
+    # the first drag adds the faint previous run: new traces, so Plotly draws them
+    drag(-20, hold=False)
+    released = page.evaluate(SPEEDS)
+    assert not page.evaluate(QUICK)["quick"]
+    assert any(t["name"] == "previous run" for t in released)
+
+    # held: the preview of the new value is painted on the canvas, Plotly's traces are hidden
+    drag(-40, hold=True)
+    q = page.evaluate(QUICK)
+    assert q["quick"] and q["canvas"] == "block" and q["plotlyTraces"] == "hidden", q
+    names = [t["name"] for t in q["traces"]]
+    assert names == [t["name"] for t in released], "the same traces, the faint run first"
+    assert q["ink"] and all(a > 0 for a in q["ink"]), f"no line at a last point: {q['ink']}"
+    # the painted run is the new value's: a lower capacity, other speeds than drawn before
+    current = [t for t in q["traces"] if t["name"] != "previous run"]
+    before = [t for t in released if t["name"] != "previous run"]
+    assert [t["last"] for t in current] != [t["last"] for t in before]
+
+    # let go: Plotly draws the run of the scheme's own grid; the canvas is hidden again
+    page.mouse.up()
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    q2 = page.evaluate(QUICK)
+    assert not q2["quick"] and q2["canvas"] == "none" and q2["plotlyTraces"] == "visible", q2
+    final = [t for t in page.evaluate(SPEEDS) if t["name"] != "previous run"]
+    # the preview (float32, the pixel grid) and the full run of the same value end alike
+    for p, f in zip(current, final, strict=True):
+        assert abs(p["last"] - f["last"]) <= 1e-3 * max(1.0, abs(f["last"])), (p, f)
