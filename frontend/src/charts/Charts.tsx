@@ -4,7 +4,7 @@
 // one at a time, panels drawn one per task, the next no sooner than twice the last one took.
 // While a live slider is dragged, its preview runs are painted quickly over the axes Plotly drew
 // last (quick.ts); the run on release, and every other run, is drawn by Plotly.
-import { useCallback, useEffect, useRef, useState, type ReactElement } from "react";
+import { useCallback, useEffect, useLayoutEffect, useRef, useState, type ReactElement } from "react";
 import type PlotlyT from "plotly.js-cartesian-dist-min";
 import type { PlotlyHTMLElement } from "plotly.js-cartesian-dist-min";
 import type { ResultEvent } from "../api/types";
@@ -215,7 +215,9 @@ export function Charts({ panels, events, tEnd, revision, onPick, large = false, 
     else timer.current = window.setTimeout(go, wait);
   }, [plotly, drawAll]);
 
-  useEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom, height, drawKey]);
+  // a layout effect: a redraw that goes at once (a finished live run) starts before the browser
+  // paints the render that brought it, so that its charts are on that frame, not one later
+  useLayoutEffect(() => { request(); }, [request, panels, events, tEnd, revision, large, zoom, height, drawKey]);
 
   useEffect(() => () => { if (plotly) for (const el of divs.current.values()) plotly.purge(el); }, [plotly]);
 
