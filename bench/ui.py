@@ -13,7 +13,10 @@ clock (``performance.now()``):
   ``data-drawn-at`` once the charts scrolled out of view are redrawn too);
 * its parts: input -> the run's request sent on its WebSocket (opened ahead while the slider is
   pressed), -> the run's ``summary`` received (the server's checks, the solver, encoding and
-  sending the rows), -> charts drawn (JSON already parsed; panels built, Plotly).
+  sending the rows), -> charts drawn (rows already decoded; panels built; while dragging the
+  preview painted on the canvas over the axes Plotly drew last where it fits them, else and on
+  release ``Plotly.react``). How many drags were painted quickly is counted (charts with the
+  ``quick`` class).
 
 Then a fast drag (many input events, no waiting): how many runs started, were superseded
 (cancel sent), stopped by the server, and finished. Prints a table; the figures are recorded in
@@ -149,6 +152,7 @@ def _timings(page: Page, start: str) -> dict[str, float]:
           ws: window.__ws,
           drawn: Number(document.querySelector("[data-testid=charts]").dataset.drawnAt),
           visible: Number(document.querySelector("[data-testid=charts]").dataset.drawnVisibleAt),
+          quick: document.querySelectorAll("[data-testid=charts] .chart.quick").length,
         })""",
         start,
     )
@@ -163,6 +167,7 @@ def _timings(page: Page, start: str) -> dict[str, float]:
         "to_ws": ws["sent"] - t["events"][-1],
         "ws_to_summary": ws["summary"] - ws["sent"],
         "summary_to_drawn": t["visible"] - ws["summary"],
+        "quick": t["quick"],
     }
 
 
@@ -272,13 +277,21 @@ def report(rows: dict[str, Any]) -> None:
                 "ws_to_summary",
                 "  -> the run's summary received (server: checks, solver, rows; JSON parsed)",
             ),
-            ("summary_to_drawn", "  -> charts in view drawn (panels, Plotly.react, next frame)"),
+            (
+                "summary_to_drawn",
+                "  -> charts in view drawn (panels, canvas paint or Plotly.react, next frame)",
+            ),
             ("all", "  event -> every chart redrawn (also those scrolled out of view)"),
         ):
             v = [x[key] for x in d]
             print(f"| {name} | {statistics.median(v):.1f} | {pct(v, 95):.1f} | {max(v):.1f} |")
     multi = sum(1 for x in rows["drags"] if x["events"] > 1)
     print(f"drags with more than one input event: {multi}")
+    quick = sum(1 for x in rows["drags"] if x["quick"] > 0)
+    print(
+        f"drags whose preview was painted on the canvas (the others: Plotly): {quick} of "
+        f"{len(rows['drags'])}; charts painted so, at most {max(x['quick'] for x in rows['drags'])}"
+    )
     f = rows["fast"]
     print(
         f"fast drag of 25 moves: runs started {f['Started']}, superseded (cancel sent) "
