@@ -128,8 +128,13 @@ HEAVY = {
 def test_health_stays_fast_while_saturated(tmp_path: Path, clients: int) -> None:
     """Issue 12.2: both solver slots busy, the check slots busy and queued, and more requests
     refused with 503: /api/health (async, on the event loop) stays fast. Measured p99 is
-    printed; the bound asserted is loose for a shared CI machine."""
-    with live_server(tmp_path, max_queued_checks=4, max_queued_runs=2) as (url, app):
+    printed; the bound asserted is loose for a shared CI machine. The checks' time budget is
+    raised: on a loaded machine a check in a fresh worker process took over the default 2 s,
+    every answer was then 422 or 503, and the test failed on its `200 in codes`."""
+    with live_server(tmp_path, max_queued_checks=4, max_queued_runs=2, max_check_time=60.0) as (
+        url,
+        app,
+    ):
         port = int(url.rsplit(":", 1)[1])
         runs = [RawWebSocket(port) for _ in range(2)]
         for ws in runs:
