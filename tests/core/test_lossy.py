@@ -401,3 +401,43 @@ def test_a_lossy_gear_on_a_large_scheme_uses_the_sparse_factor() -> None:
     r = vsdyn.simulate(s)
     np.testing.assert_allclose(r[f"omega.M{n - 1}"], acc * r.time, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(r["omega.M0"], u * acc * r.time, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("t_max", [250.0, 400.0])
+def test_a_stuck_gear_and_a_locked_brake_behind_it_start_moving_when_no_split_holds(
+    t_max: float,
+) -> None:
+    # A (0.5) -> lossy gear u = 2, η1 = 0.9 -> B (2.0), a 400 N·m brake on B stops both at
+    # 0.575 s (ω_B = 50 - 10.53 at the end of the 0.2 s ramp, then -400/3.8 rad/s²). Then a
+    # moment T on A ramps up from 1 s: stuck, τ_a = T, the brake carries u μ <= 400 and the
+    # loss L = T - μ <= L_max(μ) = (1 - η) μ / η. A split exists while 0.9 T <= 200, so the
+    # motion starts at T = 222.2 N·m, whatever the split said before (indeterminate set).
+    s = _pair(
+        0.5,
+        2.0,
+        _gear(ratio=2.0, eta_mf1=0.9, eta_mf2=0.8),
+        [torque("T", "A", {"table": [[0.0, 0.0], [1.0, 0.0], [1.2, t_max]]})],
+        t_end=1.5,
+    )
+    s["masses"][0]["omega0"] = 100.0
+    s["masses"][1]["omega0"] = 50.0
+    s["devices"].append(
+        {
+            "id": "K",
+            "kind": "brake",
+            "links": ["B"],
+            "capacity": 400.0,
+            "engagement": {"table": [[0.0, 0.0], [0.2, 1.0]]},
+        }
+    )
+    r = vsdyn.simulate(s)
+    stop = 0.2 + (50.0 - 40.0 / 3.8) / (400.0 / 3.8)
+    locks = [e for e in r.events if e.event == "lock"]
+    assert {e.device for e in locks} == {"G.loss", "K"}
+    assert all(e.time == pytest.approx(stop, abs=1e-9) for e in locks)
+    start = 1.0 + 0.2 * (200.0 / 0.9) / t_max
+    moving = r.time[np.abs(r["omega.A"]) > 1e-9]
+    assert moving[moving > 1.0][0] == pytest.approx(start, abs=1.5e-3)  # the next grid row
+    gear_unlock = [e.time for e in r.events if e.device == "G.loss" and e.event == "unlock"]
+    assert gear_unlock == [pytest.approx(start, abs=1e-9)]
+    assert r.summary["steps"] < 40
