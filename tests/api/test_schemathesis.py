@@ -10,12 +10,14 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+import pytest
 import schemathesis
 from hypothesis import HealthCheck, settings
 from schemathesis.specs.openapi.checks import negative_data_rejection, positive_data_acceptance
 
 import vsdyn
 from vsdyn.api import Settings, create_app
+from vsdyn.api.checks import shared_pool
 
 _tmp = tempfile.TemporaryDirectory(prefix="vsdyn-schemathesis-")
 app = create_app(
@@ -33,6 +35,14 @@ app = create_app(
 schema = schemathesis.openapi.from_asgi("/openapi.json", app)
 if not hasattr(vsdyn, "gear_table"):  # answered 501 until the core has it (tested elsewhere)
     schema = schema.exclude(path="/api/gears")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _started_check_workers() -> None:
+    """The check workers started before the first generated request: the first start forks
+    the forkserver, which imports vsdyn (seconds on a loaded machine), and a request that
+    waited for it passed its 10 s read timeout once in CI (a warm-up, not the API's answer)."""
+    shared_pool(max(1, app.state.settings.max_concurrent_checks)).warm()
 
 
 @schema.parametrize()
