@@ -100,3 +100,12 @@ def test_lossy_gear_from_the_palette_and_the_msl_lossy_gear_demo(
     expect(events).to_contain_text("gear.loss unlock")
     assert points(page, "speeds") > 50
     shot("02-run")
+
+    # MSL's lossTable (five numbers per row) in the properties of LossyGearDemo3's gear
+    page.get_by_test_id("btn-examples").click()
+    page.get_by_test_id("example-msl_lossy_gear3").click()
+    expect(page.get_by_test_id("node-gear")).to_be_visible()
+    select(page, "gear")
+    expect(page.get_by_test_id("f-loss_table")).to_have_value("0 0.25 0.25 0.625 2.5")
+    page.get_by_test_id("f-loss_table").fill("0 0.25 0.25 0.625")
+    expect(page.get_by_test_id("properties")).to_contain_text("line 1: expected 5 numbers")

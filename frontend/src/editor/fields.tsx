@@ -97,6 +97,7 @@ interface TableFieldProps { spec: FieldSpec; value: number[][] | undefined; onCh
 /** Rows [x, value], one per line; empty leaves the field out (its default). */
 export function TableField({ spec, value, onChange, serverError }: TableFieldProps): ReactElement {
   const shown = value ? formatTable(value) : "";
+  const cols = spec.columns ?? 2;
   const { key: draftKey, item, registry } = useDraft(spec.key);
   const draft = registry.get(draftKey);
   const [text, setText] = useState(draft?.text ?? shown);
@@ -104,14 +105,14 @@ export function TableField({ spec, value, onChange, serverError }: TableFieldPro
   const first = useRef(true);
   useEffect(() => {
     if (first.current) { first.current = false; return; }
-    setText((t) => { const p = parseTable(t); return p.ok && formatTable(p.value) === shown ? t : shown; });
+    setText((t) => { const p = parseTable(t, cols); return p.ok && formatTable(p.value) === shown ? t : shown; });
   }, [shown]);
   const error = err ?? serverError ?? null;
   return (
     <label className={`field${error ? " invalid" : ""}`} title={spec.help}>
       <span className="field-label">{spec.label}{spec.required ? " *" : ""}</span>
       <span className="field-input">
-        <textarea data-testid={`f-${spec.key}`} rows={3} value={text} placeholder="x value (one row per line)" aria-invalid={!!error} onChange={(e) => {
+        <textarea data-testid={`f-${spec.key}`} rows={3} value={text} placeholder={cols === 2 ? "x value (one row per line)" : `${cols} numbers per row (one row per line)`} aria-invalid={!!error} onChange={(e) => {
           const t = e.target.value;
           setText(t);
           if (t.trim() === "") {
@@ -121,7 +122,7 @@ export function TableField({ spec, value, onChange, serverError }: TableFieldPro
             if (!req) onChange(undefined);
             return;
           }
-          const p = parseTable(t);
+          const p = parseTable(t, cols);
           if (p.ok) { setErr(null); registry.set(draftKey, null); onChange(p.value); }
           else { setErr(p.error); registry.set(draftKey, { item, label: spec.label, field: spec.key, text: t, error: p.error }); }
         }} />

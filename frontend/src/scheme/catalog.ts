@@ -25,6 +25,8 @@ export interface FieldSpec {
   /** exclusive upper bound */
   lt?: number;
   default?: number;
+  /** numbers per row of a "table" (default 2) */
+  columns?: number;
   help: string;
 }
 
@@ -38,7 +40,7 @@ export interface KindSpec {
   help: string;
 }
 
-type UiField = Pick<FieldSpec, "key" | "label" | "type">;
+type UiField = Pick<FieldSpec, "key" | "label" | "type" | "columns">;
 const SCHEMAS = (components as unknown as { schemas: Record<string, SchemaNode> }).schemas;
 /** A model by name; pydantic may split one into `Name-Input` / `Name-Output`. */
 const model = (name: string): SchemaNode | undefined => SCHEMAS[name] ?? SCHEMAS[`${name}-Input`];
@@ -89,6 +91,7 @@ const LOSSY_UI: UiField[] = [
   { key: "eta_mf2", label: "Efficiency, b drives", type: "number" },
   { key: "tau_bf1", label: "Bearing friction, a drives", type: "number" },
   { key: "tau_bf2", label: "Bearing friction, b drives", type: "number" },
+  { key: "loss_table", label: "Loss table |ω| η₁ η₂ τ_bf1 τ_bf2", type: "table", columns: 5 },
 ];
 
 export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {

@@ -31,6 +31,7 @@ describe("facts from the scheme's JSON Schema", () => {
       expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "eta_mf1")).toMatchObject({ gt: 0, max: 1, default: 1 });
       expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "tau_bf2")).toMatchObject({ unit: "N·m", min: 0 });
       expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "ratio")).toMatchObject({ required: true });
+      expect(DEVICE_KINDS[kind].fields.find((f) => f.key === "loss_table")).toMatchObject({ type: "table", columns: 5 });
     }
   });
 

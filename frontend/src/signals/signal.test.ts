@@ -33,6 +33,11 @@ describe("parse", () => {
   it("tables", () => {
     expect(parseTable("0 0\n0.1, 1\n# comment\n\n0.2;1")).toEqual({ ok: true, value: [[0, 0], [0.1, 1], [0.2, 1]] });
     expect(parseTable("0 0\n-1 2")).toEqual({ ok: false, error: "line 2: time goes back (-1 < 0)" });
+    // wider rows (a lossy gear's loss table: |ω| η1 η2 τ_bf1 τ_bf2)
+    expect(parseTable("0 0.9 0.8 0 0\n100, 0.5, 0.5, 1, 2", 5)).toEqual({ ok: true, value: [[0, 0.9, 0.8, 0, 0], [100, 0.5, 0.5, 1, 2]] });
+    expect(parseTable("0 0.9 0.8", 5)).toEqual({ ok: false, error: "line 1: expected 5 numbers" });
+    expect(parseTable("1 1 1 0 0\n0 1 1 0 0", 5)).toEqual({ ok: false, error: "line 2: the first column goes back (0 < 1)" });
+    expect(formatTable([[0, 0.25, 0.25, 0.625, 2.5]])).toBe("0 0.25 0.25 0.625 2.5");
     expect(parseTable("0 0 0").ok).toBe(false);
     expect(parseTable("").ok).toBe(false);
     expect(formatTable([[0, 0], [0.1, 1]])).toBe("0 0\n0.1 1");

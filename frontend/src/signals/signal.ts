@@ -78,26 +78,32 @@ export function parseNumber(text: string): ParseResult<number> {
 }
 
 /** Parse a table typed as lines "t v" (space, tab, comma or semicolon between); time must not decrease. */
-export function parseTable(text: string): ParseResult<[number, number][]> {
-  const rows: [number, number][] = [];
+export function parseTable(text: string): ParseResult<[number, number][]>;
+export function parseTable(text: string, columns: number): ParseResult<number[][]>;
+/** Rows of `columns` numbers (default 2: "t value"), the first column not decreasing. */
+export function parseTable(text: string, columns = 2): ParseResult<number[][]> {
+  const rows: number[][] = [];
   const lines = text.split(/\r?\n/);
   for (let i = 0; i < lines.length; i++) {
     const line = lines[i]!.trim();
     if (line === "" || line.startsWith("#")) continue;
     const parts = line.split(/[\s;,]+/).filter(Boolean);
-    if (parts.length !== 2) return { ok: false, error: `line ${i + 1}: expected two numbers "t value"` };
-    const t = Number(parts[0]), v = Number(parts[1]);
-    if (!Number.isFinite(t) || !Number.isFinite(v)) return { ok: false, error: `line ${i + 1}: not a number` };
+    if (parts.length !== columns) {
+      const what = columns === 2 ? `two numbers "t value"` : `${columns} numbers`;
+      return { ok: false, error: `line ${i + 1}: expected ${what}` };
+    }
+    const row = parts.map(Number);
+    if (!row.every(Number.isFinite)) return { ok: false, error: `line ${i + 1}: not a number` };
     const prev = rows[rows.length - 1];
-    if (prev && t < prev[0]) return { ok: false, error: `line ${i + 1}: time goes back (${t} < ${prev[0]})` };
-    rows.push([t, v]);
+    if (prev && row[0]! < prev[0]!) return { ok: false, error: `line ${i + 1}: ${columns === 2 ? "time" : "the first column"} goes back (${row[0]} < ${prev[0]})` };
+    rows.push(row);
   }
   if (rows.length === 0) return { ok: false, error: "a table needs at least one row" };
   return { ok: true, value: rows };
 }
 
 export function formatTable(table: ReadonlyArray<readonly number[]>): string {
-  return table.map((r) => `${r[0]} ${r[1]}`).join("\n");
+  return table.map((r) => r.join(" ")).join("\n");
 }
 
 /** Parse a list of numbers separated by spaces, commas or semicolons. */
