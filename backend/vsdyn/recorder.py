@@ -36,8 +36,11 @@ class Recorder:
         self.grid = output_grid(sim)
         self.names = names
         # column-major: each series is one contiguous column (the kernel fills every row
-        # up to next_out before anything reads it)
-        self.out = np.empty((len(self.grid), len(names)), order="F")
+        # up to next_out before anything reads it). At least 2 x 2: an array with one row or
+        # column is C- and F-contiguous at once, numba would type it 'C' and compile the
+        # whole kernel again (12 s) for a scheme that small
+        self.out = np.empty((max(len(self.grid), 2), max(len(names), 2)), order="F")
+        self.width = len(names)
         self.next_out = 0
         self.events = events
         self.callback = callback
@@ -53,7 +56,7 @@ class Recorder:
             t_end=self.t_end,
             series_names=self.names,
             time=self.grid[self.sent_rows : self.next_out].copy(),
-            rows=self.out[self.sent_rows : self.next_out].copy(),
+            rows=self.out[self.sent_rows : self.next_out, : self.width].copy(),
             events=self.events[self.sent_events :],
         )
         self.sent_rows = self.next_out

@@ -16,7 +16,6 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 import vsdyn
 from vsdyn.api import errors
 from vsdyn.api.checks import shared_pool
-from vsdyn.api.deps import CLUTCH_SCHEME
 from vsdyn.api.routes import (
     analysis,
     examples,
@@ -33,6 +32,7 @@ from vsdyn.api.settings import Settings
 from vsdyn.api.storage import Storage
 from vsdyn.api.studies import StudyManager
 from vsdyn.api.study_storage import StudyStore
+from vsdyn.examples import load_example
 
 DESCRIPTION = """\
 Simulation of drivetrains (variable-structure dynamics by the method of internal moments).
@@ -122,10 +122,11 @@ class BodyLimitMiddleware:
 
 
 def _warmup() -> None:
-    """Compile and load the solver's kernels before the first request needs them."""
+    """Compile and load the solver's kernels before the first request needs them: a run
+    whose clutches lock and unlock calls every compiled entry point (the Python switching
+    logic's too), so no request compiles one later."""
     try:
-        scheme = vsdyn.load_scheme({**CLUTCH_SCHEME, "simulation": {"t_end": 0.01}})
-        vsdyn.simulate(scheme)
+        vsdyn.simulate(load_example("case3"))
     except Exception:  # never let a warm-up problem stop the service
         pass
 
