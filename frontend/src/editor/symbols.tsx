@@ -10,52 +10,53 @@ function Ground({ x, y, w }: { x: number; y: number; w: number }): ReactElement 
   return <g><line x1={x} y1={y} x2={x + w} y2={y} {...S} />{hatch}</g>;
 }
 
+function GearPair(): ReactElement {
+  return (
+    <g>
+      <line x1={2} y1={14} x2={22} y2={14} {...S} />
+      <circle cx={30} cy={14} r={9} {...S} />
+      <circle cx={44} cy={31} r={13} {...S} />
+      <line x1={57} y1={31} x2={70} y2={31} {...S} />
+    </g>
+  );
+}
+
+function Planetary(): ReactElement {
+  return (
+    <g>
+      <line x1={2} y1={24} x2={24} y2={24} {...S} />
+      <circle cx={36} cy={24} r={7} {...S} />
+      <circle cx={36} cy={24} r={18} {...S} />
+      <circle cx={36} cy={10.5} r={5} {...S} />
+      <circle cx={36} cy={37.5} r={5} {...S} />
+      <line x1={54} y1={24} x2={70} y2={24} {...S} />
+      <path d="M36 10 L46 10 L46 46" {...S} strokeWidth={1.5} />
+    </g>
+  );
+}
+
+const Eta = (): ReactElement => <text x={4} y={44} fontSize={10} fill="currentColor">η</text>;
+
 const symbols: Record<DeviceKind, () => ReactElement> = {
   shaft: () => <g><line x1={2} y1={24} x2={70} y2={24} {...S} strokeWidth={4} /></g>,
   gear: () => (
     <g>
-      <line x1={2} y1={14} x2={22} y2={14} {...S} />
-      <circle cx={30} cy={14} r={9} {...S} />
-      <circle cx={44} cy={31} r={13} {...S} />
-      <line x1={57} y1={31} x2={70} y2={31} {...S} />
+      <GearPair />
       <line x1={30} y1={5} x2={30} y2={23} {...S} strokeWidth={1} />
       <line x1={44} y1={18} x2={44} y2={44} {...S} strokeWidth={1} />
     </g>
   ),
-  differential: () => (
-    <g>
-      <line x1={2} y1={24} x2={24} y2={24} {...S} />
-      <circle cx={36} cy={24} r={7} {...S} />
-      <circle cx={36} cy={24} r={18} {...S} />
-      <circle cx={36} cy={10.5} r={5} {...S} />
-      <circle cx={36} cy={37.5} r={5} {...S} />
-      <line x1={54} y1={24} x2={70} y2={24} {...S} />
-      <path d="M36 10 L46 10 L46 46" {...S} strokeWidth={1.5} />
-    </g>
-  ),
+  differential: () => <Planetary />,
+  // the lossy kinds: the same wheels, marked η (and the gear's support, the ground)
   lossy_gear: () => (
     <g>
-      <line x1={2} y1={14} x2={22} y2={14} {...S} />
-      <circle cx={30} cy={14} r={9} {...S} />
-      <circle cx={44} cy={31} r={13} {...S} />
-      <line x1={57} y1={31} x2={70} y2={31} {...S} />
+      <GearPair />
       <path d="M34 20 L38 24 L34 28" {...S} strokeWidth={1} />
-      <text x={4} y={44} fontSize={10} fill="currentColor">η</text>
+      <Eta />
       <Ground x={22} y={46} w={18} />
     </g>
   ),
-  lossy_differential: () => (
-    <g>
-      <line x1={2} y1={24} x2={24} y2={24} {...S} />
-      <circle cx={36} cy={24} r={7} {...S} />
-      <circle cx={36} cy={24} r={18} {...S} />
-      <circle cx={36} cy={10.5} r={5} {...S} />
-      <circle cx={36} cy={37.5} r={5} {...S} />
-      <line x1={54} y1={24} x2={70} y2={24} {...S} />
-      <path d="M36 10 L46 10 L46 46" {...S} strokeWidth={1.5} />
-      <text x={4} y={44} fontSize={10} fill="currentColor">η</text>
-    </g>
-  ),
+  lossy_differential: () => <g><Planetary /><Eta /></g>,
   clutch: () => (
     <g>
       <line x1={2} y1={24} x2={30} y2={24} {...S} />
