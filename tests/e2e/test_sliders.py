@@ -74,13 +74,22 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
     expect(slider).to_have_accessible_name("F2 Capacity")
 
     run_to_end(page)
-    # the chart may not be drawn yet when the run's status says finished
+    # the chart may not be drawn yet, or drawn only up to the last streamed rows, when the run's
+    # status says finished (a partial `before` failed the ghost check once): wait for the run's
+    # end, t = 100 s, on the chart, then for two reads of it in a row that agree
     page.wait_for_function(
         """() => { const c = document.querySelector("[data-testid='chart-speeds']");
-        return !!(c && c.data && c.data.length && c.data.every((t) => t.x && t.x.length)); }""",
+        return !!(c && c.data && c.data.length && c.data.every((t) => t.x && t.x.length)
+          && Math.max(...c.data.map((t) => t.x[t.x.length - 1])) >= 100 - 1e-9); }""",
         timeout=RUN_TIMEOUT,
     )
     before = page.evaluate(SPEEDS)
+    for _ in range(50):
+        page.wait_for_timeout(200)
+        again = page.evaluate(SPEEDS)
+        if again == before:
+            break
+        before = again
     assert all(t["opacity"] == 1 for t in before), "no ghost before a slider moved"
 
     # drag the thumb to the left: lower capacity, a slower shift
