@@ -24,6 +24,7 @@ from vsdyn.layout import (
     H_N,
     H_NBL,
     H_NCOLS,
+    H_NCV,
     H_NF,
     H_NG,
     H_NLG,
@@ -31,6 +32,7 @@ from vsdyn.layout import (
     H_NT,
     H_NTC,
     H_NTR,
+    I_KNS,
     I_LGC,
     I_LGF,
     I_TCL,
@@ -184,6 +186,37 @@ def guards(
     return resolve
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def n_knots(mi: IntArray) -> int:
+    """Tables over a state, each with a guard of its piece: one per speed curve, converter
+    and friction device."""
+    return int(mi[H_NCV] + mi[H_NTC] + mi[H_NF])
+
+
+@njit(cache=True, error_model="numpy")
+def hold_pieces(y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, on: bool) -> None:
+    """Hold every table over a state (speed curves, converters, slipping devices' mu) on
+    the piece its argument is on at y (``on``: the stepper, for the steps that follow), or
+    release them (looked up again: Python's evaluations between runs of the stepper)."""
+    loads.hold_pieces(y, mf, mi, on)
+    converter.hold_pieces(y, mf, mi, on)
+    if mi[H_NF]:
+        friction.hold_pieces(y, mf, mi, si, on)
+
+
+@njit(cache=True, error_model="numpy")
+def knot_guards(
+    y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, g: FloatArray, o: int
+) -> None:
+    """The guards of the held pieces to g[o:], positive while each table's argument is
+    inside its piece: a knot is a kink of the law, and the stepper cuts its step there
+    instead of stepping across it (the law is held on the piece up to the crossing)."""
+    loads.knot_guards(y, mf, mi, g, o)
+    converter.knot_guards(y, mf, mi, g, o + mi[H_NCV])
+    if mi[H_NF]:
+        friction.knot_guards(y, mf, mi, si, g, o + mi[H_NCV] + mi[H_NTC])
+
+
 @njit(cache=True, error_model="numpy")
 def device_moments(
     t: float,
@@ -234,9 +267,10 @@ def row(
     device_moments(t, y, mf, mi, sf, si, w, out[r, n : n + ncols])
     base = n + ncols
     otcp, otct, otco, otcl = mi[I_TCP], mi[I_TCT], mi[I_TCO], mi[I_TCL]
+    oks = mi[I_KNS] + mi[H_NCV]
     for q in range(ntc):
         wp, wt = y[mi[otcp + q]], y[mi[otct + q]]
-        mp, mt = converter.moments(wp, wt, mf, mi[otco + q], mi[otcl + q])
+        mp, mt = converter.moments(wp, wt, mf, mi[otco + q], mi[otcl + q], mi[oks + q])
         out[r, base + q] = mp
         out[r, base + ntc + q] = mt
     base += 2 * ntc

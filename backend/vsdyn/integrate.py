@@ -2,10 +2,21 @@
 crossings located on the dense output, and output rows on the grid — compiled.
 
 The method is data: its tableau, error weights and dense-output matrix are those of
-:class:`scipy.integrate.DOP853`. Only masses' speeds and elastic moments enter the error
-norm; the energy and friction-work accumulators are quadratures that follow.
+:class:`scipy.integrate.DOP853`. The error norm is over the masses' speeds, the elastic
+moments and the temperatures; the energy and friction-work accumulators have a norm of
+their own, and a step must pass both (in one norm the accumulators loosened it by ~√2).
 Guards (21)–(22) are looked at on every step end and at GUARD_SAMPLES points inside it,
 so a locked device under a varying load breaks away even while the state stands still.
+A table over a state (an engine's curve, a converter's, a friction law's mu) is held on the
+piece its argument is on, and the piece's guard is looked at like the others: where the
+argument crosses a knot (a kink of the law) the step is cut at the located crossing and the
+next one starts on the new piece, so no step integrates across a kink.
+Near a steady state the error test cannot see an unstable step (the state hardly moves),
+so the caller bounds the step by the stability boundary, STIFF_CAP / rho with rho the
+spectral radius of the structure's Jacobian (:func:`spectral_radius`). An estimate of
+h |lambda| from the last two stages (Hairer's) is no substitute: in a gearbox's elastic
+speed-moment pairs the Jacobian is far from normal, the estimate ran to 10 times rho and
+rejected good steps, and it sees the stiff mode only once the step is already too long.
 """
 
 from __future__ import annotations
@@ -16,12 +27,15 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from vsdyn.equations import guards, rhs, row
+from vsdyn.equations import guards, hold_pieces, knot_guards, n_knots, rhs, row
 from vsdyn.layout import (
     AT_STOP,
     BATCH,
     CANCELLED,
     CROSSING,
+    F_J,
+    H_E,
+    H_N,
     H_NERR,
     H_NG,
     RESOLVE,
@@ -44,11 +58,11 @@ ERROR_EXPONENT = -1.0 / 8.0  # 1 / (error estimator order + 1)
 SAFETY = 0.9  # step-size safety factor
 MIN_FACTOR = 0.2  # largest step decrease per try
 MAX_FACTOR = 10.0  # largest step increase per step
-STIFF_LIMIT = 3.0  # largest h |lambda| aimed at (the stability boundary is near 6) ...
-STIFF_REJECT = 5.0  # ... and above which a step is rejected
-STIFF_FLOOR = 1e-20  # (dy / tolerance)^2 below which the estimate is rounding noise
 GUARD_SAMPLES = 3  # guards looked at inside each step (at 1/4, 1/2, 3/4)
 H_FLOOR = 64.0 * 2.220446049250313e-16  # smallest step, relative to |t| (or 1 s)
+STIFF_CAP = 4.0  # largest h |lambda| (the stability boundary is near 6 in every direction)
+DENSE_JACOBIAN = 64  # up to this many speeds and elastic moments rho is from eigenvalues
+POWER_STEPS = 40  # ... above, from this many steps of a power iteration
 EVENT_XTOL = 1e-12  # event times to this fraction of the step (and a few ulps of t)
 
 
@@ -92,11 +106,109 @@ def initial_step(
     return min(100.0 * h0, h1, max_step)
 
 
+@njit(cache=True, error_model="numpy")
+def jacobian(
+    t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
+) -> FloatArray:
+    """d f / d y over the speeds and elastic moments (forward differences), or, for a large
+    scheme, the first columns of a power iteration's last steps (see spectral_radius)."""
+    nen = mi[H_N] + mi[H_E]
+    w = np.empty(si[W_LEN])
+    f0 = np.empty(y.size)
+    f1 = np.empty(y.size)
+    rhs(t, y, mf, mi, sf, si, w, f0)
+    yp = y.copy()
+    if nen <= DENSE_JACOBIAN:
+        jac = np.empty((nen, nen))
+        for q in range(nen):
+            eps = 1e-7 * max(1.0, abs(y[q]))
+            yp[q] = y[q] + eps
+            rhs(t, yp, mf, mi, sf, si, w, f1)
+            yp[q] = y[q]
+            for r in range(nen):
+                jac[r, q] = (f1[r] - f0[r]) / eps
+        return jac
+    # power iteration on J v (forward differences); |J^k v|^(1/k)-like growth per step
+    v = np.empty(nen)
+    for q in range(nen):
+        v[q] = 1.0 + 0.5 * math.sin(1.7 * q + 0.3)  # fixed, touches every mode
+    scale = 0.0
+    for q in range(nen):
+        scale = max(scale, abs(y[q]))
+    out = np.zeros((1, POWER_STEPS))
+    for k in range(POWER_STEPS):
+        norm = math.sqrt(np.sum(v * v))
+        eps = 1e-7 * max(1.0, scale) / norm
+        for q in range(nen):
+            yp[q] = y[q] + eps * v[q]
+        rhs(t, yp, mf, mi, sf, si, w, f1)
+        for q in range(nen):
+            v[q] = (f1[q] - f0[q]) / eps / norm
+        out[0, k] = math.sqrt(np.sum(v * v))
+    return out
+
+
+def stability_cap(
+    t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
+) -> float:
+    """The longest step inside the stability region for the structure at (t, y):
+    STIFF_CAP / rho, rho the spectral radius of its Jacobian (inf where it is 0)."""
+    jac = jacobian(t, y, mf, mi, sf, si)
+    if mi[H_N] + mi[H_E] > DENSE_JACOBIAN:
+        g = jac[0, POWER_STEPS // 2 :]
+        rho = 1.25 * float(np.exp(np.mean(np.log(np.maximum(g, 1e-300)))))  # late growth
+    else:
+        ev = np.linalg.eigvals(jac) if jac.size else np.zeros(0)
+        rho = float(np.max(np.abs(ev), initial=0.0))
+    return STIFF_CAP / rho if rho > 0.0 and math.isfinite(rho) else math.inf
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _factor(err: float) -> float:
     if err == 0.0:
         return MAX_FACTOR
     return float(min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _error(
+    h: float,
+    y: FloatArray,
+    ynew: FloatArray,
+    K: FloatArray,
+    lo: int,
+    hi: int,
+    rtol: float,
+    atol: float,
+    scale: float,
+) -> tuple[float, int]:
+    """The 8(5,3) error estimate over y[lo:hi] (scipy's DOP853 norm), each relative to its
+    own size (scale < 0) or to ``scale``, and the state whose 5th-order estimate is the
+    worst."""
+    e5 = 0.0
+    e3 = 0.0
+    worst = 0.0
+    iw = lo
+    for q in range(lo, hi):
+        if scale < 0.0:
+            sc = atol + rtol * max(abs(y[q]), abs(ynew[q]))
+        else:  # relative to the energy in play (atol is no measure of an energy)
+            sc = rtol * scale + 1e-3 * atol
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(N_STAGES + 1):
+            a5 += RK_E5[r] * K[r, q]
+            a3 += RK_E3[r] * K[r, q]
+        a5 /= sc
+        a3 /= sc
+        e5 += a5 * a5
+        e3 += a3 * a3
+        if a5 * a5 > worst:
+            worst = a5 * a5
+            iw = q
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0, iw
+    return h * e5 / math.sqrt((e5 + 0.01 * e3) * max(hi - lo, 1)), iw
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -200,9 +312,11 @@ def _locate(
     w: FloatArray,
     g: FloatArray,
     xtol: float,
+    nd: int,
 ) -> float:
     """Earliest time in [ta, tb] where guard i falls to <= 0, on the dense output:
-    bracketing regula falsi (Illinois); returns the right end, where the guard is <= 0."""
+    bracketing regula falsi (Illinois); returns the right end, where the guard is <= 0.
+    Guards from nd on are the tables' pieces'."""
     a, b = ta, tb
     side = 0
     for _ in range(200):
@@ -213,7 +327,10 @@ def _locate(
             c = 0.5 * (a + b)
         c = min(max(c, a + 0.01 * (b - a)), b - 0.01 * (b - a))
         _dense((c - t0) / h, y_old, Fd, yt)
-        guards(c, yt, mf, mi, sf, si, w, g)
+        if i < nd:
+            guards(c, yt, mf, mi, sf, si, w, g)
+        else:
+            knot_guards(yt, mf, mi, si, g, nd)
         gc = g[i]
         if gc > 0.0:
             a, ga = c, gc
@@ -228,8 +345,8 @@ def _locate(
     return b
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
-def advance(
+@njit(cache=True, error_model="numpy")
+def _advance(
     t: float,
     y: FloatArray,
     f: FloatArray,
@@ -250,26 +367,24 @@ def advance(
     counters: IntArray,
     cancel: IntArray,
 ) -> tuple[int, float, float, int]:
-    """Step from t towards t_stop until a guard crosses zero (the run stops at the
-    crossing, y = y(t_event), crossed[i] = 1 for the devices that cross then), t_stop is
-    reached, the state must be resolved, max_attempts tries are done or cancel[0] is set.
-    y and f are updated in place; rows of the grid up to the new t are written to out.
-    counters += [steps, rejected, nfev, worst state at underflow].
-    Returns (status, t, h, next_out)."""
+    """:func:`advance`, with the tables held on their pieces."""
     size = y.size
     nf = mi[H_NG]  # guards: friction devices', then the other devices' (backlash)
+    ng = nf + n_knots(mi)  # ... then the tables' pieces' (a crossing is a kink: cut there)
     ne = mi[H_NERR]
+    oJ = mi[F_J]
     w = np.empty(si[W_LEN])
     K = np.empty((N_EXTENDED, size))
     Fd = np.empty((N_DENSE, size))
-    g0 = np.empty(nf)
-    g1 = np.empty(nf)
-    gs = np.empty((GUARD_SAMPLES + 2, nf))
+    g0 = np.empty(ng)
+    g1 = np.empty(ng)
+    gs = np.empty((GUARD_SAMPLES + 2, ng))
     ts = np.empty(GUARD_SAMPLES + 2)
     ynew = np.empty(size)
     y_old = np.empty(size)
     ytmp = np.empty(size)
     guards(t, y, mf, mi, sf, si, w, g0)
+    knot_guards(y, mf, mi, si, g0, nf)
     for i in range(nf):
         crossed[i] = 0
     for _attempt in range(max_attempts):
@@ -300,64 +415,40 @@ def advance(
         t1 = t_stop if at_stop else t + h
         rhs(min(t1, t_cap), ynew, mf, mi, sf, si, w, K[N_STAGES])
         counters[2] += N_STAGES
-        # stiffness (Hairer): the last stage is at t + h too, so h |lambda| ~ h |df|/|dy|;
-        # trusted only where dy is above rounding (relative to the tolerance)
-        num = 0.0
-        den = 0.0
-        for q in range(ne):
-            sc = atol + rtol * abs(ynew[q])
-            num += ((K[N_STAGES, q] - K[N_STAGES - 1, q]) / sc) ** 2
-            den += ((ynew[q] - ytmp[q]) / sc) ** 2
-        h_lambda = h * math.sqrt(num / den) if den > STIFF_FLOOR else 0.0
-        e5 = 0.0
-        e3 = 0.0
-        worst = 0.0
-        for q in range(ne):
-            sc = atol + rtol * max(abs(y[q]), abs(ynew[q]))
-            a5 = 0.0
-            a3 = 0.0
-            for r in range(N_STAGES + 1):
-                a5 += RK_E5[r] * K[r, q]
-                a3 += RK_E3[r] * K[r, q]
-            a5 /= sc
-            a3 /= sc
-            e5 += a5 * a5
-            e3 += a3 * a3
-            if a5 * a5 > worst:
-                worst = a5 * a5
-                counters[3] = q
-        if e5 == 0.0 and e3 == 0.0:
-            err = 0.0
-        else:
-            err = h * e5 / math.sqrt((e5 + 0.01 * e3) * max(ne, 1))
-        if not math.isfinite(err) or err > 1.0 or h_lambda > STIFF_REJECT:
+        err, worst = _error(h, y, ynew, K, 0, ne, rtol, atol, -1.0)
+        counters[3] = worst
+        # the friction works and energy accumulators on their own, relative to the energy in
+        # play (the largest of them, or the kinetic energy): a long step where the state
+        # stands still (a stuck set) must still integrate them to the tolerance, and in one
+        # norm with the state their errors would loosen it
+        energy = 0.0
+        for q in range(mi[H_N]):
+            energy += 0.5 * mf[oJ + q] * ynew[q] * ynew[q]
+        for q in range(ne, size):
+            energy = max(energy, abs(ynew[q]))
+        err = max(err, _error(h, y, ynew, K, ne, size, rtol, atol, energy)[0])
+        if not math.isfinite(err) or err > 1.0:
             counters[1] += 1
-            if not math.isfinite(err):
-                h *= MIN_FACTOR
-            elif err > 1.0:
-                h *= _factor(err)
-            else:  # outside the stability region: the error estimate cannot be trusted
-                h *= max(MIN_FACTOR, STIFF_LIMIT / h_lambda)
+            h *= _factor(err) if math.isfinite(err) else MIN_FACTOR
             continue
         counters[0] += 1
         h_next = h * _factor(err)
-        if h_lambda > STIFF_LIMIT:  # keep the stages (and the dense output) stable
-            h_next = min(h_next, h * STIFF_LIMIT / h_lambda)
         # at a breakpoint the guards see the signals' values just before it (their left
         # limit): what the breakpoint itself switches on is resolved there, not a crossing
         tg1 = min(t1, t_cap)
         resolve = guards(tg1, ynew, mf, mi, sf, si, w, g1) if nf else False
+        knot_guards(ynew, mf, mi, si, g1, nf)
         for q in range(size):
             y_old[q] = y[q]
         dense_ready = False
         first = -1
-        if nf:
+        if ng:
             _dense_coefficients(t, h, y_old, ynew, K, Fd, ytmp, mf, mi, sf, si, w, t_cap)
             counters[2] += N_EXTENDED - N_STAGES - 1
             dense_ready = True
             ts[0] = t
             ts[GUARD_SAMPLES + 1] = tg1
-            for i in range(nf):
+            for i in range(ng):
                 gs[0, i] = g0[i]
                 gs[GUARD_SAMPLES + 1, i] = g1[i]
             for p in range(1, GUARD_SAMPLES + 1):
@@ -365,19 +456,21 @@ def advance(
                 ts[p] = t + x * h
                 _dense(x, y_old, Fd, ytmp)
                 guards(ts[p], ytmp, mf, mi, sf, si, w, gs[p])
+                knot_guards(ytmp, mf, mi, si, gs[p], nf)
             for p in range(GUARD_SAMPLES + 1):
-                for i in range(nf):
+                for i in range(ng):
                     if _crosses(gs[p, i], gs[p + 1, i]):
                         first = p
                         break
                 if first >= 0:
                     break
         t_new = t1
+        kink = False
         if first >= 0:
             xtol = EVENT_XTOL * h + 4.0 * 2.220446049250313e-16 * abs(t1)
             t_ev = ts[first + 1]
-            times = np.full(nf, np.inf)
-            for i in range(nf):
+            times = np.full(ng, np.inf)
+            for i in range(ng):
                 if _crosses(gs[first, i], gs[first + 1, i]):
                     times[i] = _locate(
                         i,
@@ -397,10 +490,13 @@ def advance(
                         w,
                         g1,
                         xtol,
+                        nf,
                     )
                     t_ev = min(t_ev, times[i])
+            kink = True  # only tables' pieces cross: the step is cut there, the run goes on
             for i in range(nf):
                 crossed[i] = 1 if times[i] <= t_ev + xtol else 0
+                kink = kink and crossed[i] == 0
             t_new = t_ev
         # output rows on the grid inside (t, t_new]
         while next_out < grid.size and grid[next_out] <= t_new * (1.0 + 1e-15) + 1e-300:
@@ -423,6 +519,17 @@ def advance(
                     y[q] = ynew[q]
             else:
                 _dense((t_new - t) / h, y_old, Fd, y)
+            if kink:  # on from the knot, on the new piece (t_stop is not reached)
+                hold_pieces(y, mf, mi, si, True)
+                rhs(t_new, y, mf, mi, sf, si, w, f)
+                counters[2] += 1
+                resolve = guards(t_new, y, mf, mi, sf, si, w, g0) if nf else False
+                knot_guards(y, mf, mi, si, g0, nf)
+                t = t_new
+                h = h_next
+                if resolve:
+                    return RESOLVE, t, h, next_out
+                continue
             rhs(t_new, y, mf, mi, sf, si, w, f)
             return CROSSING, t_new, h_next, next_out
         for q in range(size):
@@ -431,7 +538,7 @@ def advance(
         if at_stop:  # the next step starts from the right limit
             rhs(t1, y, mf, mi, sf, si, w, f)
             counters[2] += 1
-        for i in range(nf):
+        for i in range(ng):
             g0[i] = g1[i]
         t = t1
         h = h_next
@@ -440,3 +547,58 @@ def advance(
         if resolve:
             return RESOLVE, t, h, next_out
     return BATCH, t, h, next_out
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def advance(
+    t: float,
+    y: FloatArray,
+    f: FloatArray,
+    h: float,
+    t_stop: float,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    grid: FloatArray,
+    next_out: int,
+    out: FloatArray,
+    max_attempts: int,
+    crossed: IntArray,
+    counters: IntArray,
+    cancel: IntArray,
+) -> tuple[int, float, float, int]:
+    """Step from t towards t_stop until a guard crosses zero (the run stops at the
+    crossing, y = y(t_event), crossed[i] = 1 for the devices that cross then), t_stop is
+    reached, the state must be resolved, max_attempts tries are done or cancel[0] is set.
+    y and f are updated in place; rows of the grid up to the new t are written to out.
+    counters += [steps, rejected, nfev, worst state at underflow].
+    Returns (status, t, h, next_out). The tables over a state are held on their pieces
+    while it runs (and looked up again after it)."""
+    hold_pieces(y, mf, mi, si, True)
+    res = _advance(
+        t,
+        y,
+        f,
+        h,
+        t_stop,
+        rtol,
+        atol,
+        max_step,
+        mf,
+        mi,
+        sf,
+        si,
+        grid,
+        next_out,
+        out,
+        max_attempts,
+        crossed,
+        counters,
+        cancel,
+    )
+    hold_pieces(y, mf, mi, si, False)
+    return res

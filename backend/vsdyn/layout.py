@@ -94,8 +94,10 @@ IntArray = NDArray[np.int64]
     I_LGL,
     I_FLG,  # friction devices: their lossy gear (-1: none)
     I_LGS,  # lossy gears: the support's mass (a carrier; -1: the ground)
+    I_KNS,  # tables over a state (speed curves, converters, friction mu): the piece each is
+    # held on during a step (-1: none, looked up), set by the stepper (signals.segment)
     MODEL_HEADER,
-) = range(77)
+) = range(78)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

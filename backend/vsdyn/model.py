@@ -44,6 +44,7 @@ from vsdyn.layout import (
     I_FRI,
     I_FRP,
     I_FRS,
+    I_KNS,
     I_LGA,
     I_LGS,
     I_OWC,
@@ -368,6 +369,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
     gears = [d for d in scheme.devices if isinstance(d, lossy.LossyGear | lossy.LossyDifferential)]
     lossy.pack(b, gears, [fd_.id for fd_ in fd], srm.devices, index)
+    b.ints(I_KNS, [-1] * (len(cl) + len(tcs) + len(fd)))  # tables' held pieces (the stepper's)
     h = b.head
     h[H_N] = len(J)
     h[H_E] = len(elastic)

@@ -40,6 +40,9 @@ def pack(sig: Signal) -> FloatArray:
     return np.array([CONST, float(sig)])
 
 
+KNOT_BAND = 1e-9  # relative: a table's argument this close to a knot is at it, not across
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def interp(x: float, buf: FloatArray, ox: int, of: int, n: int) -> float:
     """Piecewise linear in buf[ox:ox+n] -> buf[of:of+n], held at the ends (as np.interp)."""
@@ -56,6 +59,44 @@ def interp(x: float, buf: FloatArray, ox: int, of: int, n: int) -> float:
             hi = mid
     x0, x1 = buf[ox + lo], buf[ox + hi]
     return float(buf[of + lo] + (buf[of + hi] - buf[of + lo]) * (x - x0) / (x1 - x0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def segment(x: float, buf: FloatArray, ox: int, n: int) -> int:
+    """The piece of a table that x is on: the number of its knots buf[ox:ox+n] at or below
+    x (0 and n: the held ends)."""
+    lo, hi = 0, n
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if buf[ox + mid] <= x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def interp_on(x: float, buf: FloatArray, ox: int, of: int, n: int, seg: int) -> float:
+    """:func:`interp` on piece ``seg`` of the table, its line extended past its knots (as a
+    friction law past zero slip, until the stepper has located the crossing); seg < 0: on
+    x's own piece."""
+    if seg < 0:
+        return interp(x, buf, ox, of, n)
+    if seg == 0:
+        return float(buf[of])
+    if seg >= n:
+        return float(buf[of + n - 1])
+    x0, x1 = buf[ox + seg - 1], buf[ox + seg]
+    return float(buf[of + seg - 1] + (buf[of + seg] - buf[of + seg - 1]) * (x - x0) / (x1 - x0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def margin(x: float, buf: FloatArray, ox: int, n: int, seg: int, cap: float) -> float:
+    """How far x is inside piece ``seg`` of the table (within -cap..cap), widened by a band
+    of rounding: a guard, <= 0 once x has crossed a knot (a kink of the law)."""
+    lo = buf[ox + seg - 1] if seg > 0 else -math.inf
+    hi = buf[ox + seg] if seg < n else math.inf
+    return min(x - max(lo, -cap), min(hi, cap) - x) + KNOT_BAND * (1.0 + abs(x))
 
 
 @njit(cache=True, error_model="numpy", inline="always")

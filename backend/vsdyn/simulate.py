@@ -11,7 +11,7 @@ import numpy as np
 
 from vsdyn.devices.elastic import elastic_energy
 from vsdyn.equations import eval_rhs, row
-from vsdyn.integrate import advance, initial_step
+from vsdyn.integrate import advance, initial_step, stability_cap
 from vsdyn.layout import (
     AT_STOP,
     CANCELLED,
@@ -145,6 +145,16 @@ class _Run:
         self.counters = np.zeros(4, dtype=np.int64)
         self.crossed = np.zeros(model.n_guards, dtype=np.int64)
         self.bps = [b for b in model.breakpoints if 0.0 < b < self.t_end]
+        self.caps: dict[int, float] = {}  # structure -> its stability bound on the step
+
+    def step_bound(self, t: float, y: FloatArray, st: Structure) -> float:
+        """max_step, and the stability region of the structure (computed on its first use
+        in the run: the stiff modes are the linear elastic ones)."""
+        cap = self.caps.get(id(st))
+        if cap is None:
+            m = self.m
+            cap = self.caps[id(st)] = stability_cap(t, y, m.mf, m.mi, st.sf, st.si)
+        return min(self.max_step, cap)
 
     def rhs(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         out: FloatArray = eval_rhs(t, y, self.m.mf, self.m.mi, st.sf, st.si)
@@ -183,7 +193,7 @@ class _Run:
                 bp += 1
             t_stop = self.bps[bp] if bp < len(self.bps) else self.t_end
             code, t, h, rec.next_out = advance(
-                t, y, f, h, t_stop, self.rtol, self.atol, self.max_step, m.mf, m.mi,
+                t, y, f, h, t_stop, self.rtol, self.atol, self.step_bound(t, y, st), m.mf, m.mi,
                 st.sf, st.si, rec.grid, rec.next_out, rec.out,
                 FIRST_BATCH if first else BATCH_TRIES, self.crossed, self.counters,
                 self.cancel.flag,

@@ -299,7 +299,8 @@ def test_msl_lossy_gear_demos_against_an_independent_solution(name: str, bearing
     )
     np.testing.assert_allclose(lost, r["power.gear.loss"], atol=1e-9)
     assert np.all(r["power.gear.loss"] >= -1e-12)
-    assert abs(r.summary["energy"]["relative_residual"]) < 1e-7
+    # the target (1.6e-6 in Demo2 when the works were not error-controlled)
+    assert abs(r.summary["energy"]["relative_residual"]) <= 1e-8
 
 
 @pytest.mark.parametrize(

@@ -12,9 +12,9 @@ from typing import ClassVar, Literal
 
 from numba import njit
 
-from vsdyn.layout import H_NTC, I_TCL, I_TCO, I_TCP, I_TCT, FloatArray, IntArray
+from vsdyn.layout import H_NCV, H_NTC, I_KNS, I_TCL, I_TCO, I_TCP, I_TCT, FloatArray, IntArray
 from vsdyn.params import DeviceBase, Num, param
-from vsdyn.signals import interp
+from vsdyn.signals import interp_on, margin, segment
 
 
 class TorqueConverter(DeviceBase):
@@ -29,15 +29,18 @@ class TorqueConverter(DeviceBase):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def moments(wp: float, wt: float, buf: FloatArray, o: int, n: int) -> tuple[float, float]:
-    """(pump load M_P, turbine moment M_T); tables i, lambda, K at buf[o:o+3n]."""
-    if abs(wt) <= abs(wp):
+def moments(wp: float, wt: float, buf: FloatArray, o: int, n: int, seg: int) -> tuple[float, float]:
+    """(pump load M_P, turbine moment M_T); tables i, lambda, K at buf[o:o+3n]; held on
+    piece ``seg`` (0..n driving, n+1.. overrun; -1: none)."""
+    if abs(wt) <= abs(wp) if seg < 0 else seg <= n:
         if wp == 0.0:
             return 0.0, 0.0
         i = wt / wp
-        mp = interp(i, buf, o, o + n, n) * wp * abs(wp)
-        return mp, interp(i, buf, o, o + 2 * n, n) * mp
-    m = interp(wp / wt, buf, o, o + n, n) * wt * abs(wt)
+        mp = interp_on(i, buf, o, o + n, n, seg) * wp * abs(wp)
+        return mp, interp_on(i, buf, o, o + 2 * n, n, seg) * mp
+    if wt == 0.0:
+        return 0.0, 0.0
+    m = interp_on(wp / wt, buf, o, o + n, n, seg - n - 1 if seg >= 0 else -1) * wt * abs(wt)
     return -m, -m
 
 
@@ -46,11 +49,46 @@ def add_moments(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: 
     """Converter moments into M_(j) at w[oF:]; returns the power lost in the converter."""
     p_conv = 0.0
     otcp, otct, otco, otcl = mi[I_TCP], mi[I_TCT], mi[I_TCO], mi[I_TCL]
+    oks = mi[I_KNS] + mi[H_NCV]
     for q in range(mi[H_NTC]):
         jp, jt = mi[otcp + q], mi[otct + q]
         wp, wt = y[jp], y[jt]
-        mp, mt = moments(wp, wt, mf, mi[otco + q], mi[otcl + q])
+        mp, mt = moments(wp, wt, mf, mi[otco + q], mi[otcl + q], mi[oks + q])
         w[oF + jp] -= mp
         w[oF + jt] += mt
         p_conv += mp * wp - mt * wt
     return p_conv
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def hold_pieces(y: FloatArray, mf: FloatArray, mi: IntArray, on: bool) -> None:
+    """Hold each converter on the branch and the piece of its speed ratio (``on``), or
+    release it."""
+    otcp, otct, otco, otcl = mi[I_TCP], mi[I_TCT], mi[I_TCO], mi[I_TCL]
+    oks = mi[I_KNS] + mi[H_NCV]
+    for q in range(mi[H_NTC]):
+        wp, wt = y[mi[otcp + q]], y[mi[otct + q]]
+        o, n = mi[otco + q], mi[otcl + q]
+        seg = -1
+        if on and abs(wt) <= abs(wp):
+            seg = segment(wt / wp, mf, o, n) if wp != 0.0 else -1
+        elif on:
+            seg = n + 1 + segment(wp / wt, mf, o, n)
+        mi[oks + q] = seg
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def knot_guards(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray, o: int) -> None:
+    """Guards to g[o:]: how far each held converter's ratio is inside its piece and branch
+    (the switch to overrun at |omega_t| = |omega_p| is a kink too)."""
+    otcp, otct, otco, otcl = mi[I_TCP], mi[I_TCT], mi[I_TCO], mi[I_TCL]
+    oks = mi[I_KNS] + mi[H_NCV]
+    for q in range(mi[H_NTC]):
+        wp, wt = y[mi[otcp + q]], y[mi[otct + q]]
+        tab, n, seg = mi[otco + q], mi[otcl + q], mi[oks + q]
+        v = 1.0
+        if 0 <= seg <= n and wp != 0.0:
+            v = margin(wt / wp, mf, tab, n, seg, 1.0)
+        elif seg > n and wt != 0.0:
+            v = margin(wp / wt, mf, tab, n, seg - n - 1, 1.0)
+        g[o + q] = v

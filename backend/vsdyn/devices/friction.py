@@ -48,16 +48,19 @@ from vsdyn.layout import (
     F_TRT,
     F_TRV,
     H_NBL,
+    H_NCV,
     H_NF,
     H_NG,
     H_NLG,
     H_NRL,
     H_NT,
+    H_NTC,
     H_NTR,
     I_FLG,
     I_FRI,
     I_FRP,
     I_FRS,
+    I_KNS,
     I_MTL,
     I_MTO,
     I_MUL,
@@ -94,7 +97,7 @@ from vsdyn.layout import (
     IntArray,
 )
 from vsdyn.params import DeviceBase, Model, Num, Signal, param
-from vsdyn.signals import interp
+from vsdyn.signals import interp, interp_on, margin, segment
 
 # a locked moment may exceed the static capacity by this fraction before it slips
 CAPACITY_TOL = 1e-12
@@ -610,6 +613,48 @@ def slip(i: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _mu_argument(i: int, v: float, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
+    """What device i's mu table is over at slip speed |v| (v signed past zero slip): v, or
+    a wheel's slip ratio."""
+    x = v
+    ref = mi[mi[I_MUN] + i]
+    if ref >= 0:  # a wheel: mu over the slip ratio
+        x /= max(abs(y[ref]), mf[mi[F_MUN] + i])
+    return x
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def hold_pieces(y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, on: bool) -> None:
+    """Hold each slipping device's mu table on the piece of its slip (``on``), or release
+    it."""
+    olam, omuo, omul = si[S_LAM], mi[I_MUO], mi[I_MUL]
+    oks = mi[I_KNS] + mi[H_NCV] + mi[H_NTC]
+    for i in range(mi[H_NF]):
+        nmu = mi[omul + i]
+        seg = -1
+        if on and si[olam + i] == 1 and nmu > 1:
+            x = _mu_argument(i, abs(slip(i, y, mf, mi)), y, mf, mi)
+            seg = segment(x, mf, mi[omuo + i], nmu)
+        mi[oks + i] = seg
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def knot_guards(
+    y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, g: FloatArray, o: int
+) -> None:
+    """Guards to g[o:]: how far each held mu table's slip is inside its piece."""
+    omuo, omul = mi[I_MUO], mi[I_MUL]
+    oks = mi[I_KNS] + mi[H_NCV] + mi[H_NTC]
+    for i in range(mi[H_NF]):
+        seg = mi[oks + i]
+        v = 1.0
+        if seg >= 0:
+            x = _mu_argument(i, abs(slip(i, y, mf, mi)), y, mf, mi)
+            v = margin(x, mf, mi[omuo + i], mi[omul + i], seg, math.inf)
+        g[o + i] = v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def add_slipping(
     y: FloatArray,
     mf: FloatArray,
@@ -622,18 +667,21 @@ def add_slipping(
     """Friction moments of slipping devices (20) to w[W_MF:] and into M_(j) at w[oF:]."""
     olam, os_, okin, oms, oMf = si[S_LAM], si[S_S], si[W_KIN], si[W_MS], si[W_MF]
     ofrp, ofri, ofrc = mi[I_FRP], mi[I_FRI], mi[F_FRC]
-    omuo, omul, omun, ofmun = mi[I_MUO], mi[I_MUL], mi[I_MUN], mi[F_MUN]
+    omuo, omul = mi[I_MUO], mi[I_MUL]
+    oks = mi[I_KNS] + mi[H_NCV] + mi[H_NTC]
     for i in range(mi[H_NF]):
         if si[olam + i] == 1:
             m = w[okin + i]
             nmu = mi[omul + i]
             if m != 0.0 and (nmu > 0 or w[oms + i] <= 0.0):
                 v = slip(i, y, mf, mi)
-                x = abs(v)
-                ref = mi[omun + i]
-                if ref >= 0:  # a wheel: mu over the slip ratio
-                    x /= max(abs(y[ref]), mf[ofmun + i])
-                m *= _table(x, mf, mi[omuo + i], nmu)
+                if nmu > 0:
+                    seg = mi[oks + i]
+                    # held on a piece, a law that can stick extends its line past zero slip
+                    # (smooth up to the located lock) instead of folding back with |v|
+                    xv = v * sf[os_ + i] if seg >= 0 and w[oms + i] > 0.0 else abs(v)
+                    x = _mu_argument(i, xv, y, mf, mi)
+                    m *= interp_on(x, mf, mi[omuo + i], mi[omuo + i] + nmu, nmu, seg)
                 if w[oms + i] > 0.0:
                     m *= sf[os_ + i]
                 else:  # no static moment: continuous through zero slip, never sticks

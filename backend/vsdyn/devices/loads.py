@@ -3,6 +3,7 @@ characteristic, a road load) scaled over time."""
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 from numba import njit
@@ -14,6 +15,7 @@ from vsdyn.layout import (
     I_CVM,
     I_CVO,
     I_CVS,
+    I_KNS,
     I_SK,
     I_SL,
     I_SO,
@@ -23,7 +25,7 @@ from vsdyn.layout import (
     IntArray,
 )
 from vsdyn.params import Id, Num, Placed, Signal, param
-from vsdyn.signals import at, interp
+from vsdyn.signals import at, interp_on, margin, segment
 
 
 class TorqueLoad(Placed):
@@ -60,11 +62,30 @@ def add_moments(
         v = signal(mi[otls + q], t, mf, mi)
         w[oF + j] += v
         p_ext += v * y[j]
-    ocvm, ocvo, ocvl, ocvs = mi[I_CVM], mi[I_CVO], mi[I_CVL], mi[I_CVS]
+    ocvm, ocvo, ocvl, ocvs, oks = mi[I_CVM], mi[I_CVO], mi[I_CVL], mi[I_CVS], mi[I_KNS]
     for q in range(mi[H_NCV]):
         j = mi[ocvm + q]
         o, n = mi[ocvo + q], mi[ocvl + q]
-        v = signal(mi[ocvs + q], t, mf, mi) * interp(y[j], mf, o, o + n, n)
+        v = signal(mi[ocvs + q], t, mf, mi) * interp_on(y[j], mf, o, o + n, n, mi[oks + q])
         w[oF + j] += v
         p_ext += v * y[j]
     return p_ext
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def hold_pieces(y: FloatArray, mf: FloatArray, mi: IntArray, on: bool) -> None:
+    """Hold each speed curve on the piece its mass's speed is on (``on``), or release it."""
+    ocvm, ocvo, ocvl, oks = mi[I_CVM], mi[I_CVO], mi[I_CVL], mi[I_KNS]
+    for q in range(mi[H_NCV]):
+        n = mi[ocvl + q]
+        mi[oks + q] = segment(y[mi[ocvm + q]], mf, mi[ocvo + q], n) if on and n > 1 else -1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def knot_guards(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray, o: int) -> None:
+    """Guards to g[o:]: how far each held speed curve's speed is inside its piece."""
+    ocvm, ocvo, ocvl, oks = mi[I_CVM], mi[I_CVO], mi[I_CVL], mi[I_KNS]
+    for q in range(mi[H_NCV]):
+        seg = mi[oks + q]
+        x = y[mi[ocvm + q]]
+        g[o + q] = margin(x, mf, mi[ocvo + q], mi[ocvl + q], seg, math.inf) if seg >= 0 else 1.0
