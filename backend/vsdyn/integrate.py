@@ -107,11 +107,12 @@ def initial_step(
 
 
 @njit(cache=True, error_model="numpy")
-def jacobian(
+def spectral_radius(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
-) -> FloatArray:
-    """d f / d y over the speeds and elastic moments (forward differences), or, for a large
-    scheme, the first columns of a power iteration's last steps (see spectral_radius)."""
+) -> float:
+    """rho of d f / d y over the speeds and elastic moments (forward differences). Up to
+    DENSE_JACOBIAN of them ||J^64||^(1/64) by repeated squaring (>= rho, and within a few
+    per cent of it); above, the growth of a power iteration on J v, times 1.25."""
     nen = mi[H_N] + mi[H_E]
     w = np.empty(si[W_LEN])
     f0 = np.empty(y.size)
@@ -119,23 +120,31 @@ def jacobian(
     rhs(t, y, mf, mi, sf, si, w, f0)
     yp = y.copy()
     if nen <= DENSE_JACOBIAN:
-        jac = np.empty((nen, nen))
+        b = np.empty((nen, nen))
         for q in range(nen):
             eps = 1e-7 * max(1.0, abs(y[q]))
             yp[q] = y[q] + eps
             rhs(t, yp, mf, mi, sf, si, w, f1)
             yp[q] = y[q]
             for r in range(nen):
-                jac[r, q] = (f1[r] - f0[r]) / eps
-        return jac
-    # power iteration on J v (forward differences); |J^k v|^(1/k)-like growth per step
+                b[r, q] = (f1[r] - f0[r]) / eps
+        log_c = 0.0  # J^(2^m) = b * exp(log_c)
+        for _ in range(6):
+            norm = math.sqrt(np.sum(b * b))
+            if norm == 0.0 or not math.isfinite(norm):
+                return 0.0 if norm == 0.0 else math.inf
+            b /= norm
+            log_c = 2.0 * (log_c + math.log(norm))
+            b = b @ b
+        norm = math.sqrt(np.sum(b * b))
+        return math.exp((math.log(norm) + log_c) / 64.0) if norm > 0.0 else 0.0
     v = np.empty(nen)
     for q in range(nen):
         v[q] = 1.0 + 0.5 * math.sin(1.7 * q + 0.3)  # fixed, touches every mode
     scale = 0.0
     for q in range(nen):
         scale = max(scale, abs(y[q]))
-    out = np.zeros((1, POWER_STEPS))
+    log_g = 0.0
     for k in range(POWER_STEPS):
         norm = math.sqrt(np.sum(v * v))
         eps = 1e-7 * max(1.0, scale) / norm
@@ -144,22 +153,20 @@ def jacobian(
         rhs(t, yp, mf, mi, sf, si, w, f1)
         for q in range(nen):
             v[q] = (f1[q] - f0[q]) / eps / norm
-        out[0, k] = math.sqrt(np.sum(v * v))
-    return out
+        growth = math.sqrt(np.sum(v * v))
+        if growth == 0.0:
+            return 0.0
+        if k >= POWER_STEPS // 2:  # the late growth factors' geometric mean
+            log_g += math.log(growth)
+    return 1.25 * math.exp(log_g / (POWER_STEPS - POWER_STEPS // 2))
 
 
 def stability_cap(
     t: float, y: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
 ) -> float:
     """The longest step inside the stability region for the structure at (t, y):
-    STIFF_CAP / rho, rho the spectral radius of its Jacobian (inf where it is 0)."""
-    jac = jacobian(t, y, mf, mi, sf, si)
-    if mi[H_N] + mi[H_E] > DENSE_JACOBIAN:
-        g = jac[0, POWER_STEPS // 2 :]
-        rho = 1.25 * float(np.exp(np.mean(np.log(np.maximum(g, 1e-300)))))  # late growth
-    else:
-        ev = np.linalg.eigvals(jac) if jac.size else np.zeros(0)
-        rho = float(np.max(np.abs(ev), initial=0.0))
+    STIFF_CAP / rho (inf where rho is 0)."""
+    rho = float(spectral_radius(t, y, mf, mi, sf, si))
     return STIFF_CAP / rho if rho > 0.0 and math.isfinite(rho) else math.inf
 
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 import vsdyn
 from tests.core.conftest import scheme, torque
@@ -216,7 +215,8 @@ def test_a_converter_and_an_engine_curve_cross_their_knots_without_a_cascade() -
 def test_the_step_bound_is_the_stability_region_over_the_spectral_radius() -> None:
     # J1 = J2 = 1 on a spring c = 2500: eigenvalues 0 and +-i sqrt(2 c), rho = sqrt(5000);
     # a free chain of 100 unit masses on springs c = 1e4 (199 states: the power iteration)
-    # has rho = 2 sqrt(c) sin(99 pi / 200) (its highest mode), the bound STIFF_CAP / rho
+    # has rho = 2 sqrt(c) sin(99 pi / 200) (its highest mode). The bound is STIFF_CAP / rho
+    # from an estimate of rho that is never below it (so the bound is inside the region)
     from vsdyn.model import compile_model
     from vsdyn.switching import Switching
 
@@ -225,9 +225,8 @@ def test_the_step_bound_is_the_stability_region_over_the_spectral_radius() -> No
         y, st = Switching(m).initial()
         return rk.stability_cap(0.0, y, m.mf, m.mi, st.sf, st.si)
 
-    assert cap(_oscillator(2500.0, 1.0, 1.0, 1.0)[0]) == pytest.approx(
-        rk.STIFF_CAP / math.sqrt(5000.0), rel=1e-5
-    )
+    exact = rk.STIFF_CAP / math.sqrt(5000.0)
+    assert 0.95 * exact <= cap(_oscillator(2500.0, 1.0, 1.0, 1.0)[0]) <= exact
     n = 100
     masses = [{"id": f"M{k}", "inertia": 1.0, "omega0": math.sin(k)} for k in range(n)]
     springs = [
