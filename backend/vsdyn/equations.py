@@ -35,6 +35,7 @@ from vsdyn.layout import (
     I_KNS,
     I_LGC,
     I_LGF,
+    I_MUL,
     I_TCL,
     I_TCO,
     I_TCP,
@@ -189,8 +190,13 @@ def guards(
 @njit(cache=True, error_model="numpy", inline="always")
 def n_knots(mi: IntArray) -> int:
     """Tables over a state, each with a guard of its piece: one per speed curve, converter
-    and friction device."""
-    return int(mi[H_NCV] + mi[H_NTC] + mi[H_NF])
+    and friction device; 0 when none has a kink (no curve, no converter, no mu table of
+    more than one point), and the stepper looks at none."""
+    omul = mi[I_MUL]
+    kinked = mi[H_NCV] + mi[H_NTC] > 0
+    for i in range(mi[H_NF]):
+        kinked = kinked or mi[omul + i] > 1
+    return int(mi[H_NCV] + mi[H_NTC] + mi[H_NF]) if kinked else 0
 
 
 @njit(cache=True, error_model="numpy")

@@ -391,7 +391,8 @@ def _advance(
     y_old = np.empty(size)
     ytmp = np.empty(size)
     guards(t, y, mf, mi, sf, si, w, g0)
-    knot_guards(y, mf, mi, si, g0, nf)
+    if ng > nf:
+        knot_guards(y, mf, mi, si, g0, nf)
     for i in range(nf):
         crossed[i] = 0
     for _attempt in range(max_attempts):
@@ -444,7 +445,8 @@ def _advance(
         # limit): what the breakpoint itself switches on is resolved there, not a crossing
         tg1 = min(t1, t_cap)
         resolve = guards(tg1, ynew, mf, mi, sf, si, w, g1) if nf else False
-        knot_guards(ynew, mf, mi, si, g1, nf)
+        if ng > nf:
+            knot_guards(ynew, mf, mi, si, g1, nf)
         for q in range(size):
             y_old[q] = y[q]
         dense_ready = False
@@ -463,7 +465,8 @@ def _advance(
                 ts[p] = t + x * h
                 _dense(x, y_old, Fd, ytmp)
                 guards(ts[p], ytmp, mf, mi, sf, si, w, gs[p])
-                knot_guards(ytmp, mf, mi, si, gs[p], nf)
+                if ng > nf:
+                    knot_guards(ytmp, mf, mi, si, gs[p], nf)
             for p in range(GUARD_SAMPLES + 1):
                 for i in range(ng):
                     if _crosses(gs[p, i], gs[p + 1, i]):
@@ -531,7 +534,8 @@ def _advance(
                 rhs(t_new, y, mf, mi, sf, si, w, f)
                 counters[2] += 1
                 resolve = guards(t_new, y, mf, mi, sf, si, w, g0) if nf else False
-                knot_guards(y, mf, mi, si, g0, nf)
+                if ng > nf:
+                    knot_guards(y, mf, mi, si, g0, nf)
                 t = t_new
                 h = h_next
                 if resolve:
