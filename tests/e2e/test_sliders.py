@@ -82,6 +82,7 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
         return !!(c && c.data && c.data.length && c.data.every((t) => t.x && t.x.length)
           && Math.max(...c.data.map((t) => t.x[t.x.length - 1])) >= 100 - 1e-9); }""",
         timeout=RUN_TIMEOUT,
+        polling=200,  # on a timer: animation frames can stall here while the chart is complete
     )
     before = page.evaluate(SPEEDS)
     for _ in range(50):
