@@ -308,7 +308,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     if same and reuse is not None:
         A = reuse.A
     else:
-        A = srm.A if srm.A.size <= SMALL_SIZE else scipy.sparse.csc_array(srm.A)
+        A = srm.A if srm.A.size <= SMALL_SIZE else srm.sparse()
     t_end = float(scheme.simulation.t_end)
 
     load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]

@@ -44,6 +44,18 @@ class SRM:
     groups: list[str]
     A: FloatArray
     inertia: FloatArray
+    # A's nonzero entries (rows, columns, values), duplicates summed: a large scheme's
+    # sparse A is built from them, not by scanning the dense N x N array
+    entries: tuple[IntArray, IntArray, FloatArray] | None = None
+
+    def sparse(self) -> Any:
+        """A as a scipy CSC array, in time linear in the number of links."""
+        import scipy.sparse
+
+        if self.entries is None:
+            return scipy.sparse.csc_array(self.A)
+        r, c, v = self.entries
+        return scipy.sparse.csc_array((v, (r, c)), shape=self.A.shape)
 
     @property
     def a_devices(self) -> list[str]:
@@ -107,9 +119,15 @@ def build_srm(scheme: Scheme) -> SRM:
         key=lambda d: order[GROUP_OF[d.kind]],
     )
     A = np.zeros((len(masses), len(cols)))
+    rows: list[int] = []
+    at: list[int] = []
+    vals: list[float] = []
     for k, d in enumerate(cols):
         for link, coef in zip(d.links, coefficients(d), strict=True):
             A[index[link], k] += coef
+            rows.append(index[link])
+            at.append(k)
+            vals.append(coef)
     inertia = np.array([m.inertia for m in scheme.masses], dtype=float)
     return SRM(
         masses=masses,
@@ -118,6 +136,11 @@ def build_srm(scheme: Scheme) -> SRM:
         groups=[GROUP_OF[d.kind] for d in cols],
         A=A,
         inertia=inertia,
+        entries=(
+            np.array(rows, dtype=np.int64),
+            np.array(at, dtype=np.int64),
+            np.array(vals, dtype=np.float64),
+        ),
     )
 
 

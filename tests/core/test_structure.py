@@ -35,6 +35,8 @@ def test_case3_srm_follows_the_coefficient_table() -> None:
     np.testing.assert_allclose(t.a, a, rtol=1e-15)
     d = t.to_dict()
     assert d["a_devices"] == ["F1", "F2", "D"] and len(d["A"]) == 4
+    # the sparse A of large schemes is built from the links, not from the dense array
+    np.testing.assert_array_equal(t.sparse().toarray(), expected)
 
 
 def test_srm_table_text_has_labels() -> None:

@@ -213,9 +213,9 @@ def test_stop_cancels_a_long_run(page: Page, server: str, shot: Shot) -> None:
         " && Number(document.querySelector(\"[data-testid='chart-speeds']\")"
         "?.dataset.points) > %d"
     )
-    page.wait_for_function(running_points % 10, timeout=RUN_TIMEOUT)
+    page.wait_for_function(running_points % 10, timeout=RUN_TIMEOUT, polling=200)
     first = points(page, "speeds")
-    page.wait_for_function(running_points % first, timeout=RUN_TIMEOUT)
+    page.wait_for_function(running_points % first, timeout=RUN_TIMEOUT, polling=200)
     expect(page.locator("[data-testid='chart-speeds'] .main-svg").first).to_be_visible()
     shot("01-running")
     page.get_by_test_id("btn-stop").click()

@@ -101,7 +101,7 @@ def test_share_by_link_and_presentation_view(page: Page, server: str, shot: Shot
         # the canvas takes the whole width, the scheme fitted in it
         canvas = other.get_by_test_id("canvas").bounding_box()
         assert canvas is not None and canvas["width"] > 1200, canvas
-        other.wait_for_function(ALL_NODES_INSIDE)
+        other.wait_for_function(ALL_NODES_INSIDE, polling=200)
         run_to_end(other)
         chart = other.locator("[data-testid='chart-speeds'] .main-svg").first
         expect(chart).to_be_visible()
@@ -193,6 +193,7 @@ def test_a_long_run_keeps_the_page_responsive(page: Page, server: str, shot: Sho
         "Number(document.querySelector(\"[data-testid='chart-speeds']\")?.dataset.points) > 1000"
         " && document.querySelector(\"[data-testid='run-status']\").dataset.status === 'running'",
         timeout=RUN_TIMEOUT,
+        polling=200,
     )
     page.evaluate(
         """() => { window.__stopAt = null;

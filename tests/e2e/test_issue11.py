@@ -97,7 +97,9 @@ def test_new_and_examples_are_undoable_and_keep_the_previous_scheme(
     expect(page.locator(".vs-mass")).to_have_count(0)
     # the autosave of the empty scheme has been written (it is debounced): wait for it
     page.wait_for_function(
-        "JSON.parse(localStorage.getItem('vsdyn.autosave.v1') || '{}').scheme?.masses?.length === 0"
+        "JSON.parse(localStorage.getItem('vsdyn.autosave.v1') || '{}')"
+        ".scheme?.masses?.length === 0",
+        polling=200,
     )
     page.reload()
     expect(page.locator(".vs-mass")).to_have_count(0)

@@ -37,7 +37,7 @@ def test_canvas_keeps_drops_in_place_and_fits_examples(page: Page, server: str, 
     page.get_by_test_id("btn-examples").click()
     page.get_by_test_id("example-mzkt7922").click()
     expect(page.locator(".vs-mass")).to_have_count(11)
-    page.wait_for_function(ALL_NODES_INSIDE)
+    page.wait_for_function(ALL_NODES_INSIDE, polling=200)
     heights = page.locator(".vs-mass .node-title").evaluate_all(
         "els => els.map(e => parseFloat(getComputedStyle(e).fontSize)"
         " * e.getBoundingClientRect().width / e.offsetWidth)"
@@ -96,7 +96,7 @@ def test_error_messages_stay_inside_the_canvas(page: Page, server: str, tmp_path
     open_app(page, server)
     close_gallery(page)
     import_scheme(page, tmp_path, scheme, "edge")
-    page.wait_for_function(ALL_NODES_INSIDE)
+    page.wait_for_function(ALL_NODES_INSIDE, polling=200)
     # J2 (J = 0) is the rightmost item; its message is long
     box = page.get_by_test_id("node-J2").get_by_test_id("node-error")
     expect(box).to_be_visible(timeout=10_000)

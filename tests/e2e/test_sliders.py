@@ -98,7 +98,7 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
     page.mouse.move(x, y)
     page.mouse.down()
     page.mouse.move(x - 60, y, steps=1)
-    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT, polling=200)
     moving = float(page.get_by_test_id(f"{SLIDER}-value").inner_text())
     assert 1500 <= moving < 3000
     # the scheme has the new value: the Properties panel shows it
@@ -106,7 +106,7 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
         str(int(moving)) if moving.is_integer() else str(moving)
     )
     page.mouse.up()
-    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT, polling=200)
     after = page.evaluate(SPEEDS)
     assert axe_violations(page) == []  # the slider bar and the properties' tools are accessible
     ghosts = [t for t in after if t["name"] == "previous run"]
@@ -127,8 +127,9 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
             ".getAttribute('data-live-accepted')) >= n",
             arg=s0["accepted"] + k + 1,
             timeout=RUN_TIMEOUT,
+            polling=200,
         )
-    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT, polling=200)
     s1 = stats(page)
     started = s1["started"] - s0["started"]
     superseded = s1["superseded"] - s0["superseded"]
@@ -142,6 +143,7 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
         ".getAttribute('data-live-cancelled')) >= n",
         arg=s0["cancelled"] + 4,
         timeout=60_000,
+        polling=200,
     )
     expect(page.get_by_test_id("run-status")).to_have_attribute("data-status", "finished")
 
@@ -152,6 +154,7 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
         "(v) => JSON.parse(localStorage.getItem('vsdyn.autosave.v1')).scheme.devices"
         ".find((d) => d.id === 'F2').capacity === v",
         arg=value,
+        polling=200,
     )
     scheme = page.evaluate("() => JSON.parse(localStorage.getItem('vsdyn.autosave.v1')).scheme")
     assert scheme["sliders"] == [{"ref": "F2.capacity", "min": 1500, "max": 4500}]
@@ -270,6 +273,7 @@ def test_while_dragging_the_preview_is_painted_over_the_axes_and_plotly_draws_th
         """() => { const c = document.querySelector("[data-testid='chart-speeds']");
         return !!(c && c.data && c.data.length && c.data.every((t) => t.x && t.x.length)); }""",
         timeout=RUN_TIMEOUT,
+        polling=200,
     )
 
     def drag(dx: float, hold: bool) -> None:
@@ -277,10 +281,10 @@ def test_while_dragging_the_preview_is_painted_over_the_axes_and_plotly_draws_th
         page.mouse.move(x, y)
         page.mouse.down()
         page.mouse.move(x + dx, y, steps=1)
-        page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+        page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT, polling=200)
         if not hold:
             page.mouse.up()
-            page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+            page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT, polling=200)
 
     # the first drag adds the faint previous run: new traces, so Plotly draws them
     drag(-20, hold=False)
@@ -302,7 +306,7 @@ def test_while_dragging_the_preview_is_painted_over_the_axes_and_plotly_draws_th
 
     # let go: Plotly draws the run of the scheme's own grid; the canvas is hidden again
     page.mouse.up()
-    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT)
+    page.wait_for_function(SETTLED, timeout=RUN_TIMEOUT, polling=200)
     q2 = page.evaluate(QUICK)
     assert not q2["quick"] and q2["canvas"] == "none" and q2["plotlyTraces"] == "visible", q2
     final = [t for t in page.evaluate(SPEEDS) if t["name"] != "previous run"]

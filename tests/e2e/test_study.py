@@ -114,6 +114,7 @@ def test_two_parameters_heat_map_and_a_click_opens_that_run(page: Page, server: 
     page.wait_for_function(
         "(v) => document.querySelector('[data-testid=study-chart]')?.data?.[0]?.z?.[0]?.[0] === v",
         arg=res["rows"][0][3],
+        polling=200,
     )
 
     # a click on the cell F2.capacity = 4000, t = 1.55 opens run 3·2 + 2 = 8
@@ -123,7 +124,9 @@ def test_two_parameters_heat_map_and_a_click_opens_that_run(page: Page, server: 
     expect(page.get_by_test_id("run-status")).to_contain_text(f"study #{sid}, run 8")
     expect(page.get_by_test_id("run-status")).to_contain_text("F2.capacity = 4000")
     expect(page.get_by_test_id("chart-speeds").locator(".main-svg").first).to_be_visible()
-    page.wait_for_function("() => document.querySelector(\"[data-testid='chart-speeds']\")?.data")
+    page.wait_for_function(
+        "() => document.querySelector(\"[data-testid='chart-speeds']\")?.data", polling=200
+    )
     drawn = page.evaluate(SPEEDS)
     direct = get(server, f"/api/studies/{sid}/runs/8")
     assert drawn and all(drawn[m] == direct["series"][f"omega.{m}"][-1] for m in drawn)
@@ -159,6 +162,7 @@ def test_one_parameter_line_progress_and_cancel(page: Page, server: str) -> None
         "() => { const el = document.querySelector('[data-testid=study-status]');"
         " return !!el && /running: [1-9]\\d* of 60/.test(el.textContent); }",
         timeout=RUN_TIMEOUT,
+        polling=200,
     )
     page.get_by_test_id("study-cancel").click()
     expect(status).to_have_attribute("data-status", "cancelled", timeout=60_000)
