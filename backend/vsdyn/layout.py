@@ -134,9 +134,11 @@ IntArray = NDArray[np.int64]
     W_LGD,
     W_LGB,
     W_LGQ,
+    S_HLD,  # free one-way clutches held at zero slip by the locked set: index (-1: not)
+    S_HC,  # ... and their columns in the basis, G_W = G_B c (sf, k per held device)
     W_LEN,
     STRUCT_HEADER,
-) = range(35)
+) = range(37)
 
 # status codes of kernel.advance()
 AT_STOP, CROSSING, BATCH, UNDERFLOW, RESOLVE, CANCELLED = range(6)

@@ -66,6 +66,8 @@ from vsdyn.layout import (
     S_GC,
     S_GI,
     S_GP,
+    S_HC,
+    S_HLD,
     S_INV,
     S_INVF,
     S_K,
@@ -211,7 +213,9 @@ _STRUCTURES: OrderedDict[bytes, tuple[dict[Any, Factor], dict[Any, Structure]]] 
 
 
 def _structures_of(srm: SRM, J: FloatArray) -> tuple[dict[Any, Factor], dict[Any, Structure]]:
-    key = b"|".join((repr((srm.A.shape, tuple(srm.groups))).encode(), srm.A.tobytes(), J.tobytes()))
+    # the kinds too: a packed structure knows its one-way clutches (S_HLD)
+    head = repr((srm.A.shape, tuple(srm.groups), tuple(srm.kinds))).encode()
+    key = b"|".join((head, srm.A.tobytes(), J.tobytes()))
     hit = _STRUCTURES.get(key)
     if hit is None:
         hit = _STRUCTURES[key] = ({}, {})
@@ -291,6 +295,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         reuse is not None
         and reuse.srm.masses == srm.masses
         and reuse.srm.devices == srm.devices
+        and reuse.srm.kinds == srm.kinds
         and np.array_equal(reuse.srm.A, srm.A)
     )
     index = {m: j for j, m in enumerate(srm.masses)}
@@ -441,6 +446,31 @@ def _trigger_terms(
     return terms
 
 
+def _held(m: Model, f: Factor, lam: tuple[int, ...]) -> tuple[IntArray, FloatArray]:
+    """Free one-way clutches whose column the locked set implies (G_W = G_B c, on at least
+    one friction row of the basis): their slip stays zero, so they lock or stay free by
+    the moment they would carry (:func:`vsdyn.devices.friction.held_moment`). Returns the
+    index of each (-1: not held) and their c, k per held device."""
+    nfr, k = m.n_fric, int(f.basis.size)
+    held = np.full(nfr, -1, dtype=np.int64)
+    cs: list[FloatArray] = []
+    if k == 0 or "one_way_clutch" not in m.fric_kind:
+        return held, np.zeros(0)
+    G = np.asarray(f.G.toarray() if hasattr(f.G, "toarray") else f.G, dtype=np.float64)
+    friction_row = np.asarray(f.basis) < nfr
+    for i in range(nfr):
+        if lam[i] != 1 or m.fric_kind[i] != "one_way_clutch":
+            continue
+        col = m.A[:, [m.fric[i]]]
+        a = np.asarray(col.toarray() if hasattr(col, "toarray") else col, dtype=np.float64)[:, 0]
+        c: FloatArray = np.asarray(np.linalg.lstsq(G, a, rcond=None)[0], dtype=np.float64)
+        c[np.abs(c) < 1e-12 * max(1.0, float(np.abs(c).max(initial=0.0)))] = 0.0
+        if np.linalg.norm(G @ c - a) <= 1e-9 * np.linalg.norm(a) and np.any(c[friction_row]):
+            held[i] = len(cs)
+            cs.append(c)
+    return held, (np.concatenate(cs) if cs else np.zeros(0))
+
+
 def _pack_structure(
     m: Model, f: Factor, lam: tuple[int, ...], s: tuple[int, ...]
 ) -> tuple[FloatArray, IntArray]:
@@ -468,6 +498,9 @@ def _pack_structure(
     b.floats(S_GC, f.g_coef)
     b.floats(S_CB, cb)
     b.floats(S_C, f.C)
+    held, hc = _held(m, f, lam)
+    b.ints(S_HLD, held)
+    b.floats(S_HC, hc)
     nlg = len(m.lossy)
     a_mass = np.array([int(m.mi[int(m.mi[I_LGA]) + q]) for q in range(nlg)], dtype=np.int64)
     s_mass = np.array([int(m.mi[int(m.mi[I_LGS]) + q]) for q in range(nlg)], dtype=np.int64)

@@ -295,6 +295,30 @@ def test_the_msl_one_way_clutch_example_runs_through_its_indeterminate_locks() -
     assert r.summary["energy"]["locking_loss"] == pytest.approx(0.0, abs=1e-9)
 
 
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_freewheel_held_by_a_locked_clutch_locks_when_it_could_carry_the_moment(
+    tol: float,
+) -> None:
+    # MSL OneWayClutch with the clutch C locked (0.43 s to 0.95 s): In and Out (J 1 each)
+    # move as one under 10 sin(6 pi t) on In, so the pair passes 5 sin(6 pi t) to Out. The
+    # freewheel W can only push (M_W <= 0): it carries it while 5 sin(6 pi t) > 0 and is
+    # free while it is < 0, i.e. it unlocks at 1/2 and 5/6 and locks again at 2/3 s. Held
+    # at zero slip by C, W's slip says nothing: its lock was found at 0.675, 0.686 and
+    # 0.779 s at these tolerances before its guard was the moment it would carry.
+    r = vsdyn.simulate("msl_one_way_clutch", rtol=tol, atol=tol)
+    w = [(e.time, e.event) for e in r.events if e.device == "W" and 0.45 < e.time < 0.9]
+    assert [k for _, k in w] == ["unlock", "lock", "unlock"]
+    for (t, _), exact in zip(w, (0.5, 2.0 / 3.0, 5.0 / 6.0), strict=True):
+        assert t == pytest.approx(exact, abs=1e-9)
+    on = (r.time > 0.45) & (r.time < 0.9)
+    transmitted = 5.0 * np.sin(6.0 * np.pi * r.time[on])
+    carried = r["torque.W"][on] - r["torque.C"][on]  # W links Out -> In, C In -> Out
+    np.testing.assert_allclose(carried, -transmitted, atol=1e-7)
+    assert np.all(r["torque.W"][on] <= 1e-9)
+    free = r["lambda.W"][on] == 1
+    np.testing.assert_allclose(r["torque.C"][on][free], transmitted[free], atol=1e-7)
+
+
 def _parallel_brakes(engagement: Any, load: float) -> dict[str, Any]:
     return scheme(
         [{"id": "A", "inertia": 2.0, "omega0": 0.0}],

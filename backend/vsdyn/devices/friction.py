@@ -73,8 +73,11 @@ from vsdyn.layout import (
     I_TRF,
     I_TRI,
     I_TRP,
+    S_ACT,
     S_C,
     S_DEP,
+    S_HC,
+    S_HLD,
     S_INV,
     S_INVF,
     S_K,
@@ -739,6 +742,32 @@ def _weight(i: int, mi: IntArray, w: FloatArray, oms: int, big: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
+def held_moment(h: int, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> float:
+    """The moment a free one-way clutch would carry if it locked, its column dependent on
+    the locked set (G_W = G_B c: its slip is zero whatever the motion, so the slip is no
+    guard). Locked beside them it would be a dependent device of weight OWC_WEIGHT, whose
+    split share (see :func:`split`) has the sign of c^T lam, lam = M_B / C_static on the
+    friction rows of the basis; it locks where that falls to <= 0, as it is released where
+    its locked moment rises past 0. Scaled by the largest capacity there, to a moment."""
+    k, nf = si[S_K], mi[H_NF]
+    oact, oms, oMB = si[S_ACT], si[W_MS], si[W_MB]
+    oc = si[S_HC] + h * k
+    top = 0.0
+    for c in range(k):
+        f = si[oact + c]
+        if f < nf and mi[mi[I_OWC] + f] == 0:
+            top = max(top, w[oms + f])
+    big = OWC_WEIGHT * (1.0 + top)
+    floor = 1e-12 * top if top > 0.0 else 1.0
+    acc = 0.0
+    for c in range(k):
+        f = si[oact + c]
+        if f < nf and sf[oc + c] != 0.0:
+            acc += sf[oc + c] * w[oMB + c] / max(_weight(f, mi, w, oms, big), floor)
+    return acc * max(top, 1.0)
+
+
+@njit(cache=True, error_model="numpy")
 def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> None:
     """Moments of every basis column to w[W_MB:], of every friction device to w[W_ML:].
 
@@ -863,9 +892,12 @@ def guard_values(
     if any_locked(mi, si):
         split(mf, mi, sf, si, w)
     resolve = False
+    ohld = si[S_HLD]
     for i in range(nf):
         if si[olam + i] == 1:
-            if w[oms + i] > 0.0:
+            if si[ohld + i] >= 0:  # free, its slip held at zero: its moment if it locked
+                g[i] = held_moment(si[ohld + i], mi, sf, si, w)
+            elif w[oms + i] > 0.0:
                 g[i] = sf[os_ + i] * slip(i, y, mf, mi)
                 if g[i] <= 0.0:
                     resolve = True
