@@ -279,10 +279,26 @@ class _Run:
         dke = kinetic_energy(y[:n], m.J) - kinetic_energy(y0[:n], m.J)
         dpe = pe(y) - pe(y0)
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + w_lock)
-        # relative to the largest energy in play: a term, or the energy stored at either end
+        # relative to the largest energy in play: a term, the energy stored at either end, or
+        # the largest kinetic energy on the grid (a run over whole periods of a sine drive
+        # ends where it began: every term is rounding, and so would be their ratio)
         stored = [kinetic_energy(z[:n], m.J) + pe(z) for z in (y0, y)]
+        speeds = np.array([series[f"omega.{mid}"] for mid in m.srm.masses]) if n else None
+        peak_ke = (
+            float(np.max(0.5 * (m.J[:, None] * speeds**2).sum(axis=0)))
+            if speeds is not None and speeds.size
+            else 0.0
+        )
         scale = max(
-            abs(w_ext), abs(dke), abs(dpe), w_diss, abs(w_conv), w_fric, abs(w_lock), *stored
+            abs(w_ext),
+            abs(dke),
+            abs(dpe),
+            w_diss,
+            abs(w_conv),
+            w_fric,
+            abs(w_lock),
+            *stored,
+            peak_ke,
         )
         fric_ids = [m.device_name(i) for i in range(nf)]
         summary: Summary = {

@@ -116,3 +116,31 @@ def test_case3_switches_brake_then_clutch() -> None:
     np.testing.assert_allclose(r["omega.J1"][before], 3 * r["omega.J3"][before], rtol=1e-9)
     after = r.time > t_lock + 0.01
     np.testing.assert_allclose(r["omega.J1"][after], r["omega.J3"][after], rtol=1e-9)
+
+
+def test_relative_residual_of_a_run_that_ends_where_it_began() -> None:
+    # J = 1 at rest under 10 sin(6 pi t) for 1 s, three whole periods: w = (10 / 6 pi)(1 -
+    # cos 6 pi t) ends at 0, and the external work ends at 0 too, so every term of the
+    # balance is rounding; measured against them the residual was ~1 (noise over noise).
+    # The largest kinetic energy on the way is 1/2 (20 / 6 pi)^2 = 0.563 J.
+    s = {
+        "format": "vsdyn.scheme/1",
+        "name": "whole periods",
+        "masses": [{"id": "J", "inertia": 1.0, "omega0": 0.0}],
+        "devices": [],
+        "loads": [
+            {
+                "id": "T",
+                "kind": "torque",
+                "mass": "J",
+                "torque": {"sine": {"amplitude": 10.0, "frequency": 3.0}},
+            }
+        ],
+        "simulation": {"t_end": 1.0, "output_interval": 0.001},
+    }
+    r = vsdyn.simulate(s)
+    e = r.summary["energy"]
+    assert abs(e["work_external"]) < 1e-8 and abs(e["kinetic_change"]) < 1e-8
+    peak = 0.5 * float(np.max(r["omega.J"])) ** 2
+    assert peak == pytest.approx(0.5 * (20.0 / (6.0 * np.pi)) ** 2, rel=1e-6)
+    assert abs(e["relative_residual"]) < 1e-8
