@@ -9,6 +9,7 @@ import type PlotlyT from "plotly.js-cartesian-dist-min";
 import type { PlotlyHTMLElement } from "plotly.js-cartesian-dist-min";
 import type { ResultEvent } from "../api/types";
 import { drawTrace, eventMarks, mergeGhosts, type Panel } from "./data";
+import { nextPaint } from "./paint";
 import { axesUsed, fits, frameOf, paint, traceSignature } from "./quick";
 
 type PlotlyLib = typeof PlotlyT;
@@ -60,8 +61,6 @@ function inView(el: HTMLElement | undefined): boolean {
   return r.bottom > top && r.top < bottom && r.width > 0;
 }
 
-/** resolves after the next frame has been produced (what was drawn is on screen) */
-const nextPaint = () => new Promise<void>((r) => requestAnimationFrame(() => setTimeout(r, 0)));
 
 /** The canvas of a chart's quick redraws (made on first use, kept over Plotly's drawing). */
 function quickLayer(el: HTMLElement): HTMLCanvasElement {
