@@ -132,3 +132,30 @@ ALL_NODES_INSIDE = """() => {
     const r = n.getBoundingClientRect();
     return r.left >= c.left - 1 && r.right <= c.right + 1 && r.top >= c.top - 1
       && r.bottom <= c.bottom + 1; }); }"""
+
+
+CHART_STATE = """() => [...document.querySelectorAll("[data-testid^='chart-']")].map((c) => ({
+  id: c.dataset.testid, points: c.dataset.points, drawn: c.dataset.drawn,
+  last: c.data
+    ? Math.max(...c.data.map((t) => (t.x && t.x.length ? t.x[t.x.length - 1] : -1)))
+    : null,
+}))"""
+FRAME_COMES = """() => new Promise((r) => { requestAnimationFrame(() => r(true));
+  setTimeout(() => r(false), 2000); })"""
+
+
+def wait_for_charts(page: Page, predicate: str, timeout: float) -> None:
+    """``page.wait_for_function(predicate)`` on a timer; on a timeout the failure says what the
+    charts hold and whether the page still produces frames."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_function(predicate, timeout=timeout, polling=200)
+    except PlaywrightTimeout:
+        state = page.evaluate(CHART_STATE)
+        frames = page.evaluate(FRAME_COMES)
+        status = page.get_by_test_id("run-status").text_content()
+        raise AssertionError(
+            f"charts not complete after {timeout / 1000:g} s: {state}; a frame came within 2 s: "
+            f"{frames}; run status: {status!r}"
+        ) from None
