@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from vsdyn.devices import friction
 from vsdyn.equations import guards, hold_pieces, knot_guards, n_knots, rhs, row
 from vsdyn.layout import (
     AT_STOP,
@@ -37,6 +38,7 @@ from vsdyn.layout import (
     H_E,
     H_N,
     H_NERR,
+    H_NF,
     H_NG,
     RESOLVE,
     UNDERFLOW,
@@ -64,6 +66,7 @@ STIFF_CAP = 4.0  # largest h |lambda| (the stability boundary is near 6 in every
 DENSE_JACOBIAN = 64  # up to this many speeds and elastic moments rho is from eigenvalues
 POWER_STEPS = 40  # ... above, from this many steps of a power iteration
 EVENT_XTOL = 1e-12  # event times to this fraction of the step (and a few ulps of t)
+MAX_SHRINKS = 8  # steps cut by 8 to see a slip that leaves zero and comes back (per call)
 
 
 @njit(cache=True, error_model="numpy")
@@ -395,6 +398,7 @@ def _advance(
         knot_guards(y, mf, mi, si, g0, nf)
     for i in range(nf):
         crossed[i] = 0
+    shrinks = 0
     for _attempt in range(max_attempts):
         if cancel[0] != 0:
             return CANCELLED, t, h, next_out
@@ -474,6 +478,24 @@ def _advance(
                         break
                 if first >= 0:
                     break
+            # a device released at zero slip starts on its guard's zero (either side, by
+            # rounding) and its slip rises: if no sample sees it above zero, it came back
+            # inside the first quarter unseen. Try again with a step short enough to see it
+            if first < 0 and shrinks < MAX_SHRINKS:
+                short = False
+                for i in range(mi[H_NF]):
+                    if gs[0, i] <= 0.0 and friction.leaves_zero(i, K[0], mf, mi, sf, si):
+                        short = True
+                        for p in range(1, GUARD_SAMPLES + 2):
+                            short = short and gs[p, i] <= 0.0
+                        if short:
+                            break
+                if short:
+                    shrinks += 1
+                    counters[0] -= 1
+                    counters[1] += 1
+                    h = (ts[1] - t) / 8.0
+                    continue
         t_new = t1
         kink = False
         if first >= 0:

@@ -144,10 +144,12 @@ class Switching:
         still = SLIP_TOL * (1.0 + float(np.max(np.abs(y[: m.n]), initial=0.0)))
         lam = list(st.lam)
         s = list(st.s)
+        owc = [k == "one_way_clutch" for k in m.fric_kind]
         for i in range(m.n_fric):
             # a slipping device slips in the direction of its slip (20); an open one may have
-            # reversed unseen, and engaging it must make it slip, not lock with a jump
-            if lam[i] == 1 and i not in try_lock and abs(slip[i]) > still:
+            # reversed unseen, and engaging it must make it slip, not lock with a jump. A
+            # one-way clutch is free one way only (s = +1): the other way it locks
+            if lam[i] == 1 and i not in try_lock and abs(slip[i]) > still and not owc[i]:
                 s[i] = 1 if slip[i] > 0 else -1
         for i in range(m.n_fric):
             if i in no_lock or lam[i] == 0 or ms[i] <= 0:
@@ -186,7 +188,7 @@ class Switching:
         # a slipping device keeps or takes the direction of its slip
         slip = m.slip(y)
         for i in range(m.n_fric):
-            if lam[i] == 1 and i not in released and slip[i] != 0:
+            if lam[i] == 1 and i not in released and slip[i] != 0 and not owc[i]:
                 s[i] = 1 if slip[i] > 0 else -1
         new = m.structure(tuple(lam), tuple(s))
         self.sides(t, y, new)

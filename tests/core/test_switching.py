@@ -319,6 +319,72 @@ def test_a_freewheel_held_by_a_locked_clutch_locks_when_it_could_carry_the_momen
     np.testing.assert_allclose(r["torque.C"][on][free], transmitted[free], atol=1e-7)
 
 
+@pytest.mark.parametrize("tau", [2.5e-4, 2.5e-5, 2.5e-6])
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_freewheel_released_at_zero_slip_locks_when_the_slip_comes_back(
+    tol: float, tau: float
+) -> None:
+    # In and Out (J 1) at rest, a clutch C holds them together until it opens at t1 = 0.5 s;
+    # T_o = A (t1 + tau - t) on Out, A = 100 N·m/s. While C holds, Out pulls In, which the
+    # freewheel W (free while Out runs ahead) cannot: W is free, held at zero slip. When C
+    # opens, Out runs ahead for a moment: v = w_Out - w_In, v' = A (tau - s), s = t - t1, so
+    # v = A (tau s - s^2 / 2) comes back to 0 at s = 2 tau: W locks at t1 + 2 tau with no
+    # overrun and no loss. Released at zero slip, W's slip was -1e-16 by rounding once, and
+    # its direction was taken from it: at tau = 25 us, rtol 1e-12 it never locked and In
+    # overran Out by 12 rad/s.
+    a, t1 = 100.0, 0.5
+    s = scheme(
+        [{"id": "In", "inertia": 1.0, "omega0": 0.0}, {"id": "Out", "inertia": 1.0, "omega0": 0.0}],
+        [
+            {"id": "W", "kind": "one_way_clutch", "links": ["Out", "In"]},
+            {
+                "id": "C",
+                "kind": "clutch",
+                "links": ["In", "Out"],
+                "capacity": 1000.0,
+                "engagement": {"step": {"time": t1, "before": 1.0, "after": 0.0}},
+            },
+        ],
+        [torque("T", "Out", {"table": [[0.0, a * (t1 + tau)], [1.0, a * (t1 + tau - 1.0)]]})],
+        t_end=1.0,
+    )
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    lock = [e.time for e in r.events if e.device == "W" and e.event == "lock"]
+    assert lock and lock[0] == pytest.approx(t1 + 2.0 * tau, abs=1e-9)
+    assert float(np.min(r["omega.Out"] - r["omega.In"])) > -1e-9  # In never overruns Out
+    assert r.summary["energy"]["locking_loss"] == pytest.approx(0.0, abs=1e-9)
+
+
+SINE_ON_OUT = {
+    "amplitude": 21.317660325399853,
+    "frequency": 7.822847849117473,
+    "phase": 0.805375547559656,
+}
+
+
+def test_a_freewheel_whose_slip_comes_back_inside_a_quarter_step_is_not_overrun() -> None:
+    # MSL OneWayClutch with a weaker clutch (1.78 N·m, static factor 23.1) and a sine on
+    # Out: when C opens at 0.95 s, W's slip leaves zero and comes back 0.48 ms later, inside
+    # the first quarter of a 3.8 ms step, whose guard samples all saw it below zero: the lock
+    # came at the step's end, In 4e-3 rad/s (rtol 1e-12) to 0.1 rad/s (1e-6) past Out. A
+    # freewheel is never overrun, and a lock at zero relative speed loses no energy; the
+    # lock times agree at every tolerance.
+    s = vsdyn.load_scheme("msl_one_way_clutch").to_dict()
+    for d in s["devices"]:
+        if d["id"] == "C":
+            d["capacity"], d["static_factor"] = 1.779353459884222, 23.14019266683645
+    s["loads"].append({"id": "X", "kind": "torque", "mass": "Out", "torque": {"sine": SINE_ON_OUT}})
+    locks = []
+    for tol in (1e-6, 1e-9, 1e-12):
+        r = vsdyn.simulate(s, rtol=tol, atol=tol)
+        assert float(np.min(r["omega.Out"] - r["omega.In"])) > -1e-8
+        assert abs(r.summary["energy"]["locking_loss"]) < 1e-9
+        locks.append([e.time for e in r.events if e.device == "W" and e.event == "lock"])
+    assert len(locks[0]) == len(locks[1]) == len(locks[2])
+    np.testing.assert_allclose(locks[0], locks[2], atol=1e-8)
+    np.testing.assert_allclose(locks[1], locks[2], atol=1e-8)
+
+
 def _parallel_brakes(engagement: Any, load: float) -> dict[str, Any]:
     return scheme(
         [{"id": "A", "inertia": 2.0, "omega0": 0.0}],

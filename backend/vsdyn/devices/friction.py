@@ -742,6 +742,18 @@ def _weight(i: int, mi: IntArray, w: FloatArray, oms: int, big: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
+def leaves_zero(
+    i: int, f: FloatArray, mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray
+) -> bool:
+    """Whether device i slips (or runs free, not held) and its guard s·Δω rises at the rates
+    f = dy/dt: at a step's start with the guard at zero (released at zero slip, on either
+    side of it by rounding) the slip leaves zero in its direction."""
+    if si[si[S_LAM] + i] != 1 or si[si[S_HLD] + i] >= 0:
+        return False
+    return bool(sf[si[S_S] + i] * slip(i, f, mf, mi) > 0.0)
+
+
+@njit(cache=True, error_model="numpy")
 def held_moment(h: int, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> float:
     """The moment a free one-way clutch would carry if it locked, its column dependent on
     the locked set (G_W = G_B c: its slip is zero whatever the motion, so the slip is no
