@@ -43,11 +43,13 @@ from vsdyn.layout import (
     S_ACT,
     S_BW,
     S_CB,
+    S_DNS,
     S_GC,
     S_GI,
     S_GP,
     S_K,
     S_LAM,
+    S_RD,
     W_B,
     W_F,
     W_LEN,
@@ -106,16 +108,25 @@ def moments(
     nlg = mi[H_NLG]
     skew = lossy.before_solve(y, mf, mi, sf, si, w, oF) if nlg else False
     k = si[S_K]
-    oJ, ob = mi[F_J], si[W_B]
-    ogp, ogi, ogc = si[S_GP], si[S_GI], si[S_GC]
-    for c in range(k):
-        acc = 0.0
-        for p in range(si[ogp + c], si[ogp + c + 1]):
-            j = si[ogi + p]
-            acc += sf[ogc + p] * w[oF + j] / mf[oJ + j]
-        w[ob + c] = acc
-    if k:
-        _band_solve(sf, si[S_CB], k, si[S_BW], w, ob, si[W_M])
+    if si[S_DNS]:  # a small set: mu = R M_(j), R = a^-1 G^T J^-1
+        oR, oM = si[S_RD], si[W_M]
+        for c in range(k):
+            acc = 0.0
+            r0 = oR + c * n
+            for j in range(n):
+                acc += sf[r0 + j] * w[oF + j]
+            w[oM + c] = acc
+    else:
+        oJ, ob = mi[F_J], si[W_B]
+        ogp, ogi, ogc = si[S_GP], si[S_GI], si[S_GC]
+        for c in range(k):
+            acc = 0.0
+            for p in range(si[ogp + c], si[ogp + c + 1]):
+                j = si[ogi + p]
+                acc += sf[ogc + p] * w[oF + j] / mf[oJ + j]
+            w[ob + c] = acc
+        if k:
+            _band_solve(sf, si[S_CB], k, si[S_BW], w, ob, si[W_M])
     if nlg:  # rolling lossy gears: (17) is non-symmetric, corrected on the factor
         if skew:
             lossy.correct(mi, sf, si, w)
@@ -171,16 +182,32 @@ def guards(
     g: FloatArray,
 ) -> bool:
     """The guards of (21)–(22) at (t, y) to g; returns whether the state must be resolved."""
+    if mi[H_NF]:
+        if mi[H_NLG] or friction.any_locked(mi, si):
+            moments(t, y, mf, mi, sf, si, w)
+        else:
+            friction.capacities(t, y, mf, mi, w, si)
+    return guards_after_rhs(y, mf, mi, sf, si, w, g)
+
+
+@njit(cache=True, error_model="numpy")
+def guards_after_rhs(
+    y: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    g: FloatArray,
+) -> bool:
+    """:func:`guards` with the moments and capacities at (t, y) already in w (by
+    :func:`rhs` at the same t and y, which leaves them there)."""
     if mi[H_NBL]:
         elastic.guard_values(y, mf, mi, g)
     if mi[H_NTR]:
         friction.trigger_guards(y, mf, mi, g)
     if mi[H_NF] == 0:
         return False
-    if mi[H_NLG] or friction.any_locked(mi, si):
-        moments(t, y, mf, mi, sf, si, w)
-    else:
-        friction.capacities(t, y, mf, mi, w, si)
     resolve = friction.guard_values(y, mf, mi, sf, si, w, g)
     if mi[H_NLG]:
         lossy.side_guards(y, mf, mi, si, sf, w, g)

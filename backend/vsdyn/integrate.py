@@ -28,7 +28,15 @@ from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from vsdyn.devices import friction
-from vsdyn.equations import guards, hold_pieces, knot_guards, n_knots, rhs, row
+from vsdyn.equations import (
+    guards,
+    guards_after_rhs,
+    hold_pieces,
+    knot_guards,
+    n_knots,
+    rhs,
+    row,
+)
 from vsdyn.layout import (
     AT_STOP,
     BATCH,
@@ -448,7 +456,8 @@ def _advance(
         # at a breakpoint the guards see the signals' values just before it (their left
         # limit): what the breakpoint itself switches on is resolved there, not a crossing
         tg1 = min(t1, t_cap)
-        resolve = guards(tg1, ynew, mf, mi, sf, si, w, g1) if nf else False
+        # the last stage's rhs at (tg1, ynew) left the moments there in w
+        resolve = guards_after_rhs(ynew, mf, mi, sf, si, w, g1) if nf else False
         if ng > nf:
             knot_guards(ynew, mf, mi, si, g1, nf)
         for q in range(size):

@@ -136,9 +136,11 @@ IntArray = NDArray[np.int64]
     W_LGQ,
     S_HLD,  # free one-way clutches held at zero slip by the locked set: index (-1: not)
     S_HC,  # ... and their columns in the basis, G_W = G_B c (sf, k per held device)
+    S_RD,  # a small set's (17) as one product: R = a^-1 G^T J^-1 (sf, k x n, row-major);
+    S_DNS,  # 1 if R is there (else the band factor is used)
     W_LEN,
     STRUCT_HEADER,
-) = range(37)
+) = range(39)
 
 # status codes of kernel.advance()
 AT_STOP, CROSSING, BATCH, UNDERFLOW, RESOLVE, CANCELLED = range(6)

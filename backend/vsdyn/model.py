@@ -63,6 +63,7 @@ from vsdyn.layout import (
     S_C,
     S_CB,
     S_DEP,
+    S_DNS,
     S_GC,
     S_GI,
     S_GP,
@@ -75,6 +76,7 @@ from vsdyn.layout import (
     S_ND,
     S_NI,
     S_POS,
+    S_RD,
     S_S,
     STRUCT_HEADER,
     W_B,
@@ -471,6 +473,25 @@ def _held(m: Model, f: Factor, lam: tuple[int, ...]) -> tuple[IntArray, FloatArr
     return held, (np.concatenate(cs) if cs else np.zeros(0))
 
 
+# (17) as one dense product R M_(j) when R (k x n) has at most this many entries: for a
+# gearbox it is 4x faster than the two band substitutions, whose steps wait on each other
+DENSE_SIZE = 2048
+DENSE_COND = 1e8  # ... and a's condition number at most this (R's rounding grows with it)
+
+
+def _dense_operator(f: Factor, J: FloatArray) -> FloatArray | None:
+    """R = a^-1 G^T J^-1 of a small, well-conditioned set (mu = R M_(j) solves (17)), or
+    None."""
+    k = int(f.basis.size)
+    if k == 0 or k * J.size > DENSE_SIZE or not isinstance(f.G, np.ndarray):
+        return None
+    GJ = f.G / J[:, None]
+    if np.linalg.cond(f.G.T @ GJ) > DENSE_COND:
+        return None
+    R: FloatArray = np.ascontiguousarray(f.solve(GJ.T), dtype=np.float64)
+    return R
+
+
 def _pack_structure(
     m: Model, f: Factor, lam: tuple[int, ...], s: tuple[int, ...]
 ) -> tuple[FloatArray, IntArray]:
@@ -501,6 +522,8 @@ def _pack_structure(
     held, hc = _held(m, f, lam)
     b.ints(S_HLD, held)
     b.floats(S_HC, hc)
+    R = _dense_operator(f, m.J)
+    b.floats(S_RD, R if R is not None else np.zeros(0))
     nlg = len(m.lossy)
     a_mass = np.array([int(m.mi[int(m.mi[I_LGA]) + q]) for q in range(nlg)], dtype=np.int64)
     s_mass = np.array([int(m.mi[int(m.mi[I_LGS]) + q]) for q in range(nlg)], dtype=np.int64)
@@ -511,6 +534,7 @@ def _pack_structure(
     h = b.head
     h[S_K] = k
     h[S_BW] = cb.shape[0] - 1 if k else 0
+    h[S_DNS] = int(R is not None)
     h[S_ND] = nd
     h[S_NI] = ni
     sizes = [

@@ -3,6 +3,7 @@ inertias, and only those."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import vsdyn
@@ -46,3 +47,29 @@ def test_structures_are_counted_per_run_and_factorised_once() -> None:
     factors, _ = next(iter(model._STRUCTURES.values()))
     assert len(factors) == 2
     assert first.series["omega.J1"].tolist() == second.series["omega.J1"].tolist()
+
+
+@pytest.mark.parametrize(("n", "dense"), [(20, True), (60, False)])
+def test_internal_moments_of_a_rigid_chain_by_either_solve_of_17(n: int, dense: bool) -> None:
+    # masses J_i = i joined by shafts S_i (i -> i+1), 100 N·m on the first, -40 on the last:
+    # one common acceleration a = 60 / sum J, and shaft k carries 100 - a sum_{i<=k} J_i.
+    # A small set solves (17) as one dense product, a large one by its band factor.
+    ids = [f"J{i}" for i in range(1, n + 1)]
+    s = scheme(
+        [{"id": j, "inertia": float(i + 1)} for i, j in enumerate(ids)],
+        [
+            {"id": f"S{i}", "kind": "shaft", "links": [a, b]}
+            for i, (a, b) in enumerate(zip(ids, ids[1:], strict=False), 1)
+        ],
+        [torque("M1", ids[0], 100.0), torque("MN", ids[-1], -40.0)],
+        output_interval=0.5,
+    )
+    m = model.compile_model(vsdyn.load_scheme(s))
+    st = m.structure((), ())
+    assert bool(st.si[model.S_DNS]) is dense
+    r = vsdyn.simulate(m)
+    a = 60.0 / (n * (n + 1) / 2)
+    np.testing.assert_allclose(r[f"omega.{ids[n // 2]}"], a * r.time, rtol=1e-12, atol=1e-14)
+    for k in range(1, n):
+        expected = 100.0 - a * k * (k + 1) / 2
+        np.testing.assert_allclose(r[f"torque.S{k}"], expected, rtol=1e-11, atol=1e-11 * 100)
