@@ -41,6 +41,7 @@ from vsdyn.layout import (
     I_DMM,
     I_ELI,
     I_ELP,
+    I_FLG,
     I_FRI,
     I_FRP,
     I_FRS,
@@ -449,25 +450,28 @@ def _trigger_terms(
 
 
 def _held(m: Model, f: Factor, lam: tuple[int, ...]) -> tuple[IntArray, FloatArray]:
-    """Free one-way clutches whose column the locked set implies (G_W = G_B c, on at least
-    one friction row of the basis): their slip stays zero, so they lock or stay free by
-    the moment they would carry (:func:`vsdyn.devices.friction.held_moment`). Returns the
-    index of each (-1: not held) and their c, k per held device."""
+    """Slipping or free friction devices whose column the locked set implies (G_d = G_B c,
+    on at least one friction row of the basis): their slip stays zero whatever the motion,
+    so the slip is no guard. They lock, or stay as they are, by the moment they would carry
+    if they locked (:func:`vsdyn.devices.friction.held_moment`, ``held_margin``). Returns
+    the index of each (-1: not held) and their c, k per held device."""
     nfr, k = m.n_fric, int(f.basis.size)
     held = np.full(nfr, -1, dtype=np.int64)
-    cs: list[FloatArray] = []
-    if k == 0 or "one_way_clutch" not in m.fric_kind:
+    oflg = int(m.mi[I_FLG])
+    cand = [i for i in range(nfr) if lam[i] == 1 and int(m.mi[oflg + i]) < 0]
+    if k == 0 or not cand:
         return held, np.zeros(0)
     G = np.asarray(f.G.toarray() if hasattr(f.G, "toarray") else f.G, dtype=np.float64)
+    cols = m.A[:, [m.fric[i] for i in cand]]
+    a = np.asarray(cols.toarray() if hasattr(cols, "toarray") else cols, dtype=np.float64)
+    c_all = np.asarray(np.linalg.lstsq(G, a, rcond=None)[0], dtype=np.float64)
     friction_row = np.asarray(f.basis) < nfr
-    for i in range(nfr):
-        if lam[i] != 1 or m.fric_kind[i] != "one_way_clutch":
-            continue
-        col = m.A[:, [m.fric[i]]]
-        a = np.asarray(col.toarray() if hasattr(col, "toarray") else col, dtype=np.float64)[:, 0]
-        c: FloatArray = np.asarray(np.linalg.lstsq(G, a, rcond=None)[0], dtype=np.float64)
+    cs: list[FloatArray] = []
+    for q, i in enumerate(cand):
+        c = c_all[:, q]
         c[np.abs(c) < 1e-12 * max(1.0, float(np.abs(c).max(initial=0.0)))] = 0.0
-        if np.linalg.norm(G @ c - a) <= 1e-9 * np.linalg.norm(a) and np.any(c[friction_row]):
+        implied = np.linalg.norm(G @ c - a[:, q]) <= 1e-9 * np.linalg.norm(a[:, q])
+        if implied and np.any(c[friction_row]):
             held[i] = len(cs)
             cs.append(c)
     return held, (np.concatenate(cs) if cs else np.zeros(0))

@@ -319,6 +319,48 @@ def test_a_freewheel_held_by_a_locked_clutch_locks_when_it_could_carry_the_momen
     np.testing.assert_allclose(r["torque.C"][on][free], transmitted[free], atol=1e-7)
 
 
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_brake_held_at_zero_slip_by_the_locked_set_locks_again_where_it_could_hold(
+    tol: float,
+) -> None:
+    # A and B (at rest) joined by a gear w_A = u w_B (u = 1/2), brakes BA (C_A = 10 N·m) on
+    # A and BB (C_B = 2) on B, a load T(t) = 12 t, then 12 (2 - t) on A. At rest
+    # M_BA + M_BB / u = T, split by least squares weighted by the capacities:
+    # M_BA = T C_A / (C_A + C_B / u^2) = 10 T / 18, M_BB = (T / 18) C_B / u = 4 T / 18.
+    # BB reaches C_B at T = 9 (t = 0.75) and slips with its speed held at zero by BA and the
+    # gear, carrying C_B while BA carries T - C_B / u (BA would slip at 14; T stays <= 12).
+    # On the way down its share 4 T / 18 is within C_B again at T = 9: it locks at 1.25 s.
+    # Before its guard was the moment it would carry, it stayed slipping (at zero slip, a
+    # split the wrong way) until the load's table ended at 2 s.
+    s = scheme(
+        [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 2.0}],
+        [
+            {"id": "G", "kind": "gear", "links": ["A", "B"], "ratio": 0.5},
+            {"id": "BA", "kind": "brake", "links": ["A"], "capacity": 10.0},
+            {"id": "BB", "kind": "brake", "links": ["B"], "capacity": 2.0},
+        ],
+        [torque("T", "A", {"table": [[0, 0], [1, 12], [2, 0]]})],
+        t_end=2.0,
+        output_interval=0.01,
+    )
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    ev = [(e.time, e.device, e.event) for e in r.events]
+    assert [(d, k) for _, d, k in ev] == [("BB", "unlock"), ("BB", "lock")]
+    assert ev[0][0] == pytest.approx(0.75, abs=1e-9)
+    assert ev[1][0] == pytest.approx(1.25, abs=1e-9)
+    t = r.time
+    load = np.where(t <= 1.0, 12.0 * t, 12.0 * (2.0 - t))
+    held = (t > 0.75 + 1e-9) & (t < 1.25 - 1e-9)
+    shared = ~held & (t < 2.0 - 1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BB"][held]), 2.0, atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BA"][held]), load[held] - 4.0, atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BB"][shared]), 4.0 * load[shared] / 18.0, atol=1e-9)
+    np.testing.assert_allclose(
+        np.abs(r["torque.BA"][shared]), 10.0 * load[shared] / 18.0, atol=1e-9
+    )
+    np.testing.assert_allclose(r["omega.A"], 0.0, atol=1e-9)
+
+
 @pytest.mark.parametrize("tau", [2.5e-4, 2.5e-5, 2.5e-6])
 @pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
 def test_a_freewheel_released_at_zero_slip_locks_when_the_slip_comes_back(

@@ -753,6 +753,19 @@ def leaves_zero(
     return bool(sf[si[S_S] + i] * slip(i, f, mf, mi) > 0.0)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _basis_weights(mi: IntArray, si: IntArray, w: FloatArray) -> tuple[float, float, float]:
+    """The largest static capacity on the basis's friction rows, a one-way clutch's weight
+    and the floor of the weights there (as in :func:`split`)."""
+    oact, oms, nf = si[S_ACT], si[W_MS], mi[H_NF]
+    top = 0.0
+    for c in range(si[S_K]):
+        f = si[oact + c]
+        if f < nf and mi[mi[I_OWC] + f] == 0:
+            top = max(top, w[oms + f])
+    return top, OWC_WEIGHT * (1.0 + top), 1e-12 * top if top > 0.0 else 1.0
+
+
 @njit(cache=True, error_model="numpy")
 def held_moment(h: int, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> float:
     """The moment a free one-way clutch would carry if it locked, its column dependent on
@@ -764,19 +777,40 @@ def held_moment(h: int, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArra
     k, nf = si[S_K], mi[H_NF]
     oact, oms, oMB = si[S_ACT], si[W_MS], si[W_MB]
     oc = si[S_HC] + h * k
-    top = 0.0
-    for c in range(k):
-        f = si[oact + c]
-        if f < nf and mi[mi[I_OWC] + f] == 0:
-            top = max(top, w[oms + f])
-    big = OWC_WEIGHT * (1.0 + top)
-    floor = 1e-12 * top if top > 0.0 else 1.0
+    top, big, floor = _basis_weights(mi, si, w)
     acc = 0.0
     for c in range(k):
         f = si[oact + c]
         if f < nf and sf[oc + c] != 0.0:
             acc += sf[oc + c] * w[oMB + c] / max(_weight(f, mi, w, oms, big), floor)
     return acc * max(top, 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def held_margin(i: int, h: int, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray) -> float:
+    """How far the moment that slipping friction device i, its slip held at zero by the
+    locked set (G_i = G_B c), would carry if it locked is above its static capacity C_i:
+    positive while it cannot hold, <= 0 where it locks (a locked one is released above
+    C_i (1 + CAPACITY_TOL): no chatter). Its moment if locked is its share of the split
+    (see :func:`split`) of what the basis and it carry now, mu' = M_B + c M_i:
+    min sum M_f^2 / C_f + M_i^2 / C_i over the basis's friction rows f gives
+    M_i = C_i c^T lam / (1 + C_i sum c_f^2 / C_f), lam = mu'_f / C_f."""
+    k, nf = si[S_K], mi[H_NF]
+    oact, oms, oMB = si[S_ACT], si[W_MS], si[W_MB]
+    oc = si[S_HC] + h * k
+    top, big, floor = _basis_weights(mi, si, w)
+    mi_now = w[si[W_MF] + i]
+    num = 0.0
+    den = 0.0
+    for c in range(k):
+        f = si[oact + c]
+        cc = sf[oc + c]
+        if f < nf and cc != 0.0:
+            wf = max(_weight(f, mi, w, oms, big), floor)
+            num += cc * (w[oMB + c] + cc * mi_now) / wf
+            den += cc * cc / wf
+    cap = w[oms + i]
+    return float(abs(cap * num / (1.0 + cap * den)) - cap)
 
 
 @njit(cache=True, error_model="numpy")
@@ -907,8 +941,10 @@ def guard_values(
     ohld = si[S_HLD]
     for i in range(nf):
         if si[olam + i] == 1:
-            if si[ohld + i] >= 0:  # free, its slip held at zero: its moment if it locked
-                g[i] = held_moment(si[ohld + i], mi, sf, si, w)
+            if si[ohld + i] >= 0 and mi[mi[I_OWC] + i] == 1:  # free, its slip held at zero:
+                g[i] = held_moment(si[ohld + i], mi, sf, si, w)  # its moment if it locked
+            elif si[ohld + i] >= 0 and w[oms + i] > 0.0:  # slipping so: the same, to C_i
+                g[i] = held_margin(i, si[ohld + i], mi, sf, si, w)
             elif w[oms + i] > 0.0:
                 g[i] = sf[os_ + i] * slip(i, y, mf, mi)
                 if g[i] <= 0.0:
