@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vsdyn.devices import elastic
-from vsdyn.equations import eval_capacities, eval_guards, eval_moments
+from vsdyn.equations import eval_capacities, eval_guards, eval_moments, eval_rhs
 from vsdyn.layout import F_DAMP, F_TRT, I_BLM, I_LGD, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
@@ -22,6 +22,10 @@ from vsdyn.structure import InitialState, initial_state, kinetic_energy
 
 # a slip speed below this fraction of the speeds is none: an engaged device there locks
 SLIP_TOL = 1e-12
+# a locked device this close to its limit (relative to its capacity) is at it, and it is
+# released if its margin falls over LIMIT_STEP (relative to the run's length) from there
+LIMIT_TOL = 1e-9
+LIMIT_STEP = 1e-8
 
 
 class SimulationError(RuntimeError):
@@ -157,19 +161,53 @@ class Switching:
             if i in try_lock or s[i] * slip[i] <= 0 or abs(slip[i]) <= still:
                 lam[i] = 0
         released: set[int] = set(no_lock)
-        y_in = y
-        loss = 0.0
+        relocked: set[int] = set()
+        for _ in range(m.n_fric + 1):
+            y2, loss = self._release(t, y, lam, s, released)
+            # a slipping device keeps or takes the direction of its slip
+            slip = m.slip(y2)
+            for i in range(m.n_fric):
+                if lam[i] == 1 and i not in released and slip[i] != 0 and not owc[i]:
+                    s[i] = 1 if slip[i] > 0 else -1
+            # released together, a device may find that its friction holds it after all
+            stuck = self._start_directions(t, y2, lam, s, slip, still) - relocked - no_lock
+            if not stuck:
+                break
+            for i in stuck:
+                lam[i] = 0
+                released.discard(i)
+            relocked |= stuck
+        else:  # pragma: no cover - each pass locks one more device again, at most once
+            y2, loss = self._release(t, y, lam, s, released)
+        y = y2
+        self.w_lock += loss
+        new = m.structure(tuple(lam), tuple(s))
+        self.sides(t, y, new)
+        for i in range(m.n_fric):
+            if lam[i] != st.lam[i]:
+                kind = "lock" if lam[i] == 0 else "unlock"
+                self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
+        return y, new
+
+    def _release(
+        self, t: float, y_in: FloatArray, lam: list[int], s: list[int], released: set[int]
+    ) -> tuple[FloatArray, float]:
+        """Release the locked device most over its static capacity, one at a time, until
+        every locked one holds (21); the speeds projected onto what stays locked (from
+        y_in, the speeds before any trial), and the kinetic energy that removes."""
+        m = self.m
         for _ in range(2 * m.n_fric + 2):
             new = m.structure(tuple(lam), tuple(s))
-            # speeds equalised by the locked constraints, from the speeds before any trial
             y, loss = self.project(y_in, new)
             self.sides(t, y, new)
             g, _ = self.guards(t, y, new)
             over = [i for i in range(m.n_fric) if lam[i] == 0 and g[i] < 0]
-            if not over:
-                break
-            moments = self.moments(t, y, new)
             caps = self.capacities(t, y, new)
+            if not over:
+                over = self._leaving(t, y, new, g, caps)
+            if not over:
+                return y, loss
+            moments = self.moments(t, y, new)
             # the least margin: the largest moment relative to the capacity
             ratio = {
                 i: (np.inf if not np.isfinite(caps[i]) or caps[i] <= 0 else -g[i] / caps[i])
@@ -179,24 +217,66 @@ class Switching:
             lam[worst] = 1
             released.add(worst)
             s[worst] = self._direction(worst, float(moments[worst]))
-        else:  # pragma: no cover - each pass releases one device
-            raise SimulationError(
-                f"no consistent clutch state found at t = {t:.9g} s for "
-                + ", ".join(m.device_name(i) for i in range(m.n_fric) if lam[i] == 0)
-            )
-        self.w_lock += loss
-        # a slipping device keeps or takes the direction of its slip
-        slip = m.slip(y)
-        for i in range(m.n_fric):
-            if lam[i] == 1 and i not in released and slip[i] != 0 and not owc[i]:
-                s[i] = 1 if slip[i] > 0 else -1
-        new = m.structure(tuple(lam), tuple(s))
-        self.sides(t, y, new)
-        for i in range(m.n_fric):
-            if lam[i] != st.lam[i]:
-                kind = "lock" if lam[i] == 0 else "unlock"
-                self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
-        return y, new
+        raise SimulationError(  # pragma: no cover - each pass releases one device
+            f"no consistent clutch state found at t = {t:.9g} s for "
+            + ", ".join(m.device_name(i) for i in range(m.n_fric) if lam[i] == 0)
+        )
+
+    def _leaving(
+        self, t: float, y: FloatArray, st: Structure, g: FloatArray, caps: FloatArray
+    ) -> list[int]:
+        """Locked devices exactly at their limit (a parallel set saturates in all its
+        members at once, and releasing one leaves the others there) whose margin falls
+        from t on: they go too. The stepper would see such a margin fall only at its first
+        sample inside the next step, and miss it if it comes back before that."""
+        m = self.m
+        top = 1.0 + float(np.max(np.abs(self.moments(t, y, st)), initial=0.0))
+        edge = [
+            i
+            for i in range(m.n_fric)
+            if st.lam[i] == 0
+            and g[i] <= LIMIT_TOL * (caps[i] if np.isfinite(caps[i]) and caps[i] > 0 else top)
+        ]
+        if not edge:
+            return []
+        dt = LIMIT_STEP * max(1.0, float(m.scheme.simulation.t_end))
+        f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
+        g2, _ = self.guards(t + dt, y + dt * f, st)
+        return [i for i in edge if g2[i] < g[i] - LIMIT_TOL * top]
+
+    def _start_directions(
+        self, t: float, y: FloatArray, lam: list[int], s: list[int], slip: FloatArray, still: float
+    ) -> set[int]:
+        """Devices that slip at zero slip (released now, or engaged at none) slip the way
+        their slip starts, against their friction (22): s * d(slip)/dt >= 0. Released
+        together, devices share what the locked set no longer carries, and the sign of a
+        moment before the release can be the wrong way round for one of them: then the
+        friction would drive. Such a device is turned, the one most the wrong way first,
+        each at most once. Returns those that cannot slip either way: their friction holds
+        them, and they lock again."""
+        m = self.m
+        zero = [
+            i
+            for i in range(m.n_fric)
+            if lam[i] == 1 and abs(slip[i]) <= still and m.fric_kind[i] != "one_way_clutch"
+        ]
+        if zero:
+            ms = self.capacities(t, y, m.structure(tuple(lam), tuple(s)))
+            zero = [i for i in zero if ms[i] > 0]
+        turned: set[int] = set()
+        for _ in range(len(zero)):
+            st = m.structure(tuple(lam), tuple(s))
+            f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
+            rate = m.slip(f)
+            tol = 1e-9 * (1.0 + float(np.max(np.abs(f[: m.n]), initial=0.0)))
+            wrong = [i for i in zero if s[i] * rate[i] < -tol]
+            fresh = [i for i in wrong if i not in turned]
+            if not fresh:
+                return set(wrong)
+            i = min(fresh, key=lambda i: s[i] * rate[i])
+            s[i] = -s[i]
+            turned.add(i)
+        return set()
 
     def apply(
         self, t: float, y: FloatArray, st: Structure, crossed: list[int]

@@ -467,3 +467,160 @@ def test_a_zero_capacity_member_of_a_locked_parallel_group_is_not_reported_locke
     np.testing.assert_allclose(r["torque.B1"], 5.0 - share, atol=1e-9)
     np.testing.assert_array_equal(r["lambda.B1"], 0.0)
     np.testing.assert_allclose(r["omega.A"], 0.0, atol=1e-12)
+
+
+def _friction_laws_hold(r: vsdyn.Result, devices: list[dict[str, Any]]) -> None:
+    """(20)-(22) along a run: slipping friction never delivers power (it opposes its slip),
+    a locked clutch or brake stays within C e(t) * static_factor (no mu table here), a
+    locked one-way clutch only pushes."""
+    t = r.time
+    for d in devices:
+        if d["kind"] not in ("clutch", "brake", "one_way_clutch"):
+            continue
+        lam, m = r[f"lambda.{d['id']}"], r[f"torque.{d['id']}"]
+        assert np.all(r[f"power.{d['id']}"] >= -1e-9), d["id"]
+        locked = lam == 0
+        if d["kind"] == "one_way_clutch":
+            assert np.all(m[locked] <= 1e-9), d["id"]
+            continue
+        e = d["engagement"]
+        x, v = zip(*e["table"], strict=True) if isinstance(e, dict) else ([0.0], [e])
+        cap = d["capacity"] * np.maximum(np.interp(t, x, v), 0.0) * d["static_factor"]
+        assert np.all(np.abs(m[locked]) <= cap[locked] * (1 + 1e-9) + 1e-9), d["id"]
+
+
+# two schemes found by a random search over small drivetrains (gears, clutches, brakes,
+# freewheels, springs; moments constant, tabled or sine) whose runs broke (20)-(21)
+RELEASED_TOGETHER = {
+    "masses": [
+        {"id": "J0", "inertia": 2.198, "omega0": 7.93},
+        {"id": "J1", "inertia": 2.608, "omega0": 0.0},
+        {"id": "J2", "inertia": 1.759, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.182, "omega0": -17.15},
+        {"id": "J4", "inertia": 2.255, "omega0": 4.15},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "spring_damper",
+            "links": ["J0", "J1"],
+            "stiffness": 665.7,
+            "damping": 4.42,
+        },
+        {
+            "id": "D1",
+            "kind": "clutch",
+            "links": ["J0", "J2"],
+            "capacity": 28.08,
+            "engagement": {"table": [[0, 1], [0.077, 0], [1.645, 0.5]]},
+            "static_factor": 1.2,
+        },
+        {"id": "D2", "kind": "one_way_clutch", "links": ["J1", "J3"]},
+        {"id": "D3", "kind": "gear", "links": ["J2", "J4"], "ratio": 3.0},
+        {"id": "D4", "kind": "gear", "links": ["J0", "J3"], "ratio": -2.0},
+        {
+            "id": "D5",
+            "kind": "spring_damper",
+            "links": ["J2", "J0"],
+            "stiffness": 1211.5,
+            "damping": 3.81,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 16.78,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 23.24,
+            "engagement": {"table": [[0, 1], [0.874, 0], [1.956, 0.5]]},
+            "static_factor": 1.3,
+        },
+    ],
+    "loads": [{"id": "L0", "kind": "torque", "mass": "J2", "torque": -6.413}],
+}
+AT_THE_LIMIT = {
+    "masses": [
+        {"id": "J0", "inertia": 1.919, "omega0": 0.0},
+        {"id": "J1", "inertia": 0.847, "omega0": 0.0},
+        {"id": "J2", "inertia": 1.752, "omega0": 3.28},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "clutch",
+            "links": ["J0", "J1"],
+            "capacity": 2.14,
+            "engagement": {"table": [[0, 0], [0.959, 1], [0.997, 0]]},
+            "static_factor": 1.2,
+        },
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J0", "J2"]},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J2", "J0"],
+            "capacity": 30.9,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 24.93,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 2.39,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "sine": {"amplitude": 32.753, "frequency": 2.807, "phase": 0.833, "offset": -5.39}
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J1",
+            "torque": {
+                "sine": {"amplitude": 32.589, "frequency": 2.396, "phase": 6.03, "offset": 3.387}
+            },
+        },
+    ],
+}
+
+
+def test_devices_released_together_slip_the_way_their_slips_start() -> None:
+    # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
+    # the direction of its moment before, but with B0 released too its slip starts the
+    # other way, and its friction drove J4 for 14 ms (-0.066 W). Neither way is
+    # consistent (its kinetic friction can hold it): it stays locked
+    s = scheme(**RELEASED_TOGETHER, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s)
+    _friction_laws_hold(r, s["devices"])
+
+
+def test_a_device_left_at_its_limit_by_a_release_goes_too_if_its_margin_falls() -> None:
+    # J0 and J2, locked together by D2, come to rest on brakes B0 (24.93 N·m) and B2
+    # (2.39) at 1.1077 s under a sine that peaks 0.04 N·m above both: the pair saturates
+    # in both at once. B2 went, B0 stayed locked at exactly its limit, and the stepper's
+    # first sample in the next step came after the peak: B0 carried 24.97 for 9 ms
+    s = scheme(**AT_THE_LIMIT, t_end=1.5, output_interval=0.002)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s)
+    _friction_laws_hold(r, s["devices"])
