@@ -228,7 +228,7 @@ def project_speeds(omega: FloatArray, J: FloatArray, G: FloatArray) -> FloatArra
 
 
 def kinetic_energy(omega: FloatArray, J: FloatArray) -> float:
-    return float(0.5 * np.sum(J * omega * omega))
+    return float(0.5 * (J * omega * omega).sum())  # the method: np.sum's wrapper costs more
 
 
 # weight of a mass whose initial speed is not given: it follows its rigid neighbours

@@ -60,7 +60,7 @@ class Switching:
             return y, 0.0
         omega = y[: m.n]
         viol = np.asarray(f.G.T @ omega, dtype=np.float64)
-        if np.max(np.abs(viol), initial=0.0) == 0.0:
+        if not viol.any():
             return y, 0.0
         new = omega - np.asarray(f.G @ f.solve(viol), dtype=np.float64) / m.J
         loss = kinetic_energy(omega, m.J) - kinetic_energy(new, m.J)
@@ -143,9 +143,9 @@ class Switching:
         that has no slip), then release the locked device most over its static capacity,
         one at a time, until every locked one holds (21); project the speeds."""
         m = self.m
-        ms = self.capacities(t, y, st)
-        slip = m.slip(y)
-        still = SLIP_TOL * (1.0 + float(np.max(np.abs(y[: m.n]), initial=0.0)))
+        ms = self.capacities(t, y, st).tolist()  # plain floats: cheaper to index
+        slip = m.slip(y).tolist()
+        still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
         lam = list(st.lam)
         s = list(st.s)
         owc = [k == "one_way_clutch" for k in m.fric_kind]
@@ -201,7 +201,8 @@ class Switching:
             y, loss = self.project(y_in, new)
             self.sides(t, y, new)
             g, _ = self.guards(t, y, new)
-            over = [i for i in range(m.n_fric) if lam[i] == 0 and g[i] < 0]
+            gl = g[: m.n_fric].tolist()
+            over = [i for i in range(m.n_fric) if lam[i] == 0 and gl[i] < 0]
             caps = self.capacities(t, y, new)
             if not over:
                 over = self._leaving(t, y, new, g, caps)
