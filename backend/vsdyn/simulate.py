@@ -275,20 +275,19 @@ class _Run:
 
         w_lock = self.switching.w_lock
         w_ext, w_diss, w_conv = (float(v) for v in y[-3:])
-        w_fric = float(np.sum(y[ow : ow + nf]))
-        dke = kinetic_energy(y[:n], m.J) - kinetic_energy(y0[:n], m.J)
-        dpe = pe(y) - pe(y0)
+        w_fric = float(y[ow : ow + nf].sum())
+        ke0, ke1 = kinetic_energy(y0[:n], m.J), kinetic_energy(y[:n], m.J)
+        pe0, pe1 = pe(y0), pe(y)
+        dke = ke1 - ke0
+        dpe = pe1 - pe0
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + w_lock)
         # relative to the largest energy in play: a term, the energy stored at either end, or
         # the largest kinetic energy on the grid (a run over whole periods of a sine drive
         # ends where it began: every term is rounding, and so would be their ratio)
-        stored = [kinetic_energy(z[:n], m.J) + pe(z) for z in (y0, y)]
-        speeds = np.array([series[f"omega.{mid}"] for mid in m.srm.masses]) if n else None
-        peak_ke = (
-            float(np.max(0.5 * (m.J[:, None] * speeds**2).sum(axis=0)))
-            if speeds is not None and speeds.size
-            else 0.0
-        )
+        stored = [ke0 + pe0, ke1 + pe1]
+        # the speed series are the recorder's first n columns: (n, rows), each row contiguous
+        speeds = self.rec.out[: time.size, :n].T
+        peak_ke = float((0.5 * (m.J[:, None] * speeds**2).sum(axis=0)).max()) if speeds.size else 0.0
         scale = max(
             abs(w_ext),
             abs(dke),
@@ -324,9 +323,9 @@ class _Run:
             "friction": {
                 d: {
                     "work": float(y[ow + i]),
-                    "peak_power": float(np.max(series[f"power.{d}"], initial=0.0)),
+                    "peak_power": float(series[f"power.{d}"].max(initial=0.0)),
                     "peak_specific_work": float(series[f"work.{d}"][-1]),
-                    "per_area": bool(np.isfinite(m.area[i])),
+                    "per_area": math.isfinite(m.area[i]),
                     "peak_temperature": _peak(series.get(f"temperature.{d}")),
                     "final_temperature": _last(series.get(f"temperature.{d}")),
                 }
@@ -346,7 +345,7 @@ class _Run:
 
 
 def _peak(x: FloatArray | None) -> float | None:
-    return None if x is None or x.size == 0 else float(np.max(x))
+    return None if x is None or x.size == 0 else float(x.max())
 
 
 def _last(x: FloatArray | None) -> float | None:
