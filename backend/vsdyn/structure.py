@@ -272,13 +272,14 @@ def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
     omega0 = np.array([m.omega0 or 0.0 for m in scheme.masses], dtype=float)
     weight = np.where(given, J, J * FOLLOW_WEIGHT)
     rigid = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
-    omega = _follow(omega0, given, J, srm_.A[:, rigid]) if rigid else omega0.copy()
-    if rigid and np.max(np.abs(srm_.A[:, rigid].T @ omega), initial=0.0) > 1e-12 * (
-        1.0 + float(np.max(np.abs(omega0), initial=0.0))
+    G = srm_.A[:, rigid]
+    omega = _follow(omega0, given, J, G) if rigid else omega0.copy()
+    if rigid and np.abs(G.T @ omega).max(initial=0.0) > 1e-12 * (
+        1.0 + float(np.abs(omega0).max(initial=0.0))
     ):  # the given speeds contradict the rigid devices: project them (with a warning)
-        omega = project_speeds(omega0, weight, srm_.A[:, rigid])
+        omega = project_speeds(omega0, weight, G)
     dev = {d.id: d for d in expand(scheme.devices)}
-    scale = 1.0 + float(np.max(np.abs(omega), initial=0.0))
+    scale = 1.0 + float(np.abs(omega).max(initial=0.0))
     locked = []
     for k, (d_id, g) in enumerate(zip(srm_.devices, srm_.groups, strict=True)):
         if g != "friction":
@@ -288,16 +289,20 @@ def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
         if d.kind == "one_way_clutch":
             if slip <= 1e-9 * scale:
                 locked.append(k)
-        elif (
-            d.base_moment() * value(pack(d.actuation()), 0.0) * d.static_multiplier() > 0
-            and abs(slip) <= 1e-9 * scale
+        elif (  # the slip first: the engagement's signal costs more
+            abs(slip) <= 1e-9 * scale
+            and d.base_moment() * value(pack(d.actuation()), 0.0) * d.static_multiplier() > 0
         ):
             locked.append(k)
     cols = rigid + locked
     if len(cols) > len(rigid):
         omega = project_speeds(omega, weight, srm_.A[:, cols])
     moved = given & (np.abs(omega - omega0) > 1e-9 * (1.0 + np.abs(omega0)))
-    broken = [srm_.devices[k] for k in cols if np.any(moved & (srm_.A[:, k] != 0))]
+    broken = (
+        [srm_.devices[k] for k in cols if np.any(moved & (srm_.A[:, k] != 0))]
+        if moved.any()
+        else []
+    )
     return omega, locked, broken
 
 
