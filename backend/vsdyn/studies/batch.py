@@ -127,7 +127,8 @@ class Batch:
                 return False
             return deadline is None or time.monotonic() < deadline
 
-        r = simulate(model, step_callback=callback)
+        # nothing to poll: no callback, so the recorder copies no rows for it
+        r = simulate(model, step_callback=None if stop is None and deadline is None else callback)
         if r.status == "stopped":
             why = (
                 "cancelled"
