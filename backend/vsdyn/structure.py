@@ -7,6 +7,8 @@ one-way clutches), then constant-structure rigid devices, then elastic devices.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -254,6 +256,29 @@ def _follow(
 
 InitialState = tuple[FloatArray, list[int], list[str]]  # speeds, locked columns, broken
 
+# the small least-squares solves of the initial speeds, by their exact inputs: a scheme run
+# again, or a study's variants, solve the same ones
+SOLVED_CACHE = 256
+_SOLVED: OrderedDict[bytes, FloatArray] = OrderedDict()
+
+
+def _solved(fn: Callable[..., FloatArray], G: FloatArray, *args: FloatArray) -> FloatArray:
+    """fn(*args, G) (G the constraint columns), cached when G is small."""
+    if G.size > SMALL_SIZE:
+        return fn(*args, G)
+    key = b"|".join(
+        [fn.__name__.encode()]
+        + [repr((a.shape, a.dtype.str)).encode() + a.tobytes() for a in (G, *args)]
+    )
+    hit = _SOLVED.get(key)
+    if hit is None:
+        hit = _SOLVED[key] = fn(*args, G)
+        while len(_SOLVED) > SOLVED_CACHE:
+            _SOLVED.popitem(last=False)
+    else:
+        _SOLVED.move_to_end(key)
+    return hit.copy()
+
 
 def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
     """Initial speeds, the friction devices that start locked, and the devices whose
@@ -273,11 +298,11 @@ def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
     weight = np.where(given, J, J * FOLLOW_WEIGHT)
     rigid = [k for k, g in enumerate(srm_.groups) if g == "rigid"]
     G = srm_.A[:, rigid]
-    omega = _follow(omega0, given, J, G) if rigid else omega0.copy()
+    omega = _solved(_follow, G, omega0, given, J) if rigid else omega0.copy()
     if rigid and np.abs(G.T @ omega).max(initial=0.0) > 1e-12 * (
         1.0 + float(np.abs(omega0).max(initial=0.0))
     ):  # the given speeds contradict the rigid devices: project them (with a warning)
-        omega = project_speeds(omega0, weight, G)
+        omega = _solved(project_speeds, G, omega0, weight)
     dev = {d.id: d for d in expand(scheme.devices)}
     scale = 1.0 + float(np.abs(omega).max(initial=0.0))
     locked = []
@@ -296,7 +321,7 @@ def initial_state(scheme: Scheme, srm_: SRM) -> InitialState:
             locked.append(k)
     cols = rigid + locked
     if len(cols) > len(rigid):
-        omega = project_speeds(omega, weight, srm_.A[:, cols])
+        omega = _solved(project_speeds, srm_.A[:, cols], omega, weight)
     moved = given & (np.abs(omega - omega0) > 1e-9 * (1.0 + np.abs(omega0)))
     broken = (
         [srm_.devices[k] for k in cols if np.any(moved & (srm_.A[:, k] != 0))]
