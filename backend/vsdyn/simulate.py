@@ -287,7 +287,9 @@ class _Run:
         stored = [ke0 + pe0, ke1 + pe1]
         # the speed series are the recorder's first n columns: (n, rows), each row contiguous
         speeds = self.rec.out[: time.size, :n].T
-        peak_ke = float((0.5 * (m.J[:, None] * speeds**2).sum(axis=0)).max()) if speeds.size else 0.0
+        peak_ke = 0.0
+        if speeds.size:
+            peak_ke = float((0.5 * (m.J[:, None] * speeds**2).sum(axis=0)).max())
         scale = max(
             abs(w_ext),
             abs(dke),
