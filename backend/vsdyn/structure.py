@@ -258,7 +258,7 @@ InitialState = tuple[FloatArray, list[int], list[str]]  # speeds, locked columns
 
 # the small least-squares solves of the initial speeds, by their exact inputs: a scheme run
 # again, or a study's variants, solve the same ones
-SOLVED_CACHE = 256
+SOLVED_CACHE = 64
 _SOLVED: OrderedDict[bytes, FloatArray] = OrderedDict()
 
 

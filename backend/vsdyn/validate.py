@@ -28,6 +28,7 @@ from vsdyn.devices.lossy import LOSS_SUFFIX
 from vsdyn.params import bounds
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import (
+    SMALL_SIZE,
     SRM,
     InitialState,
     build_srm,
@@ -343,12 +344,14 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
 
 
 # _rigid_structure's diagnostics by SRM and device ids and kinds (nothing else enters them):
-# a scheme run again, or a slider moving anything but a ratio, reuses them
+# a small scheme run again, or a slider moving anything but a ratio, reuses them
 RIGID_CACHE_SCHEMES = 64
 _RIGID: OrderedDict[bytes, list[Diagnostic]] = OrderedDict()
 
 
 def _rigid_cached(scheme: Scheme, srm_: SRM) -> list[Diagnostic]:
+    if srm_.A.size > SMALL_SIZE:  # a large SRM makes a large key
+        return list(_rigid_structure(scheme, srm_))
     devices = [(d.id, d.kind) for d in scheme.devices]
     head = repr((srm_.A.shape, srm_.masses, srm_.devices, srm_.kinds, devices)).encode()
     key = head + b"|" + srm_.A.tobytes()
