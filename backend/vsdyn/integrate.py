@@ -77,6 +77,29 @@ EVENT_XTOL = 1e-12  # event times to this fraction of the step (and a few ulps o
 MAX_SHRINKS = 8  # steps cut by 8 to see a slip that leaves zero and comes back (per call)
 
 
+def _dip_weights(nodes: int, per: int) -> FloatArray:
+    """Lagrange weights of the polynomial through ``nodes`` equally spaced samples on
+    [0, 1], at ``per - 1`` points inside each interval between them (row k: point k)."""
+    xs = np.linspace(0.0, 1.0, nodes)
+    pts = [(p + j / per) / (nodes - 1) for p in range(nodes - 1) for j in range(1, per)]
+    out = np.ones((len(pts), nodes))
+    for k, x in enumerate(pts):
+        for m in range(nodes):
+            for q in range(nodes):
+                if q != m:
+                    out[k, m] *= (x - xs[q]) / (xs[m] - xs[q])
+    return np.ascontiguousarray(out)
+
+
+# a guard that falls below zero and comes back between two samples is looked for on the
+# quartic through its five samples (at 8 points per interval); a quartic through values
+# >= v_min stays above v_min - 1.3 (v_max - v_min) (its Lebesgue constant is 2.2), so
+# only guards whose smallest sample is below 1.3 times their spread are looked at
+DIP_PER = 8
+DIP_W = _dip_weights(GUARD_SAMPLES + 2, DIP_PER)
+DIP_SPREAD = 1.3
+
+
 @njit(cache=True, error_model="numpy")
 def initial_step(
     t: float,
@@ -364,6 +387,67 @@ def _locate(
 
 
 @njit(cache=True, error_model="numpy")
+def _dip(
+    t: float,
+    h: float,
+    y_old: FloatArray,
+    Fd: FloatArray,
+    yt: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    gs: FloatArray,
+    ts: FloatArray,
+    ng: int,
+    nd: int,
+    first: int,
+) -> int:
+    """The interval p (up to ``first``, the first with a crossing, if any) of the samples
+    in which a guard falls to <= 0 on the quartic through them, and also at that point on
+    the dense output: the guards there replace sample p + 1 (a crossing in [ts[p], that
+    time]); -1 if none."""
+    ns = GUARD_SAMPLES + 2
+    last = DIP_W.shape[0] if first < 0 else (first + 1) * (DIP_PER - 1)
+    best = last
+    for i in range(ng):
+        lo, hi = gs[0, i], gs[0, i]
+        for m in range(1, ns):
+            lo = min(lo, gs[m, i])
+            hi = max(hi, gs[m, i])
+        if lo <= 0.0 or lo > DIP_SPREAD * (hi - lo):
+            continue
+        for k in range(best):
+            q = 0.0
+            for m in range(ns):
+                q += DIP_W[k, m] * gs[m, i]
+            if q <= 0.0:
+                best = k
+                break
+    if best == last:
+        return -1
+    p = best // (DIP_PER - 1)
+    x = (p + (best % (DIP_PER - 1) + 1) / DIP_PER) / (ns - 1.0)
+    tc = t + x * h
+    _dense(x, y_old, Fd, yt)
+    g = np.empty(ng)
+    if nd:
+        guards(tc, yt, mf, mi, sf, si, w, g)
+    if ng > nd:
+        knot_guards(yt, mf, mi, si, g, nd)
+    found = False
+    for i in range(ng):
+        found = found or _crosses(gs[p, i], g[i])
+    if not found:
+        return -1
+    ts[p + 1] = tc
+    for i in range(ng):
+        gs[p + 1, i] = g[i]
+    return p
+
+
+@njit(cache=True, error_model="numpy")
 def _advance(
     t: float,
     y: FloatArray,
@@ -487,6 +571,11 @@ def _advance(
                         break
                 if first >= 0:
                     break
+            # a guard that dips below zero between samples, up to the first crossing: the
+            # sample after the dip moves to its bottom
+            dip = _dip(t, h, y_old, Fd, ytmp, mf, mi, sf, si, w, gs, ts, ng, nf, first)
+            if dip >= 0:
+                first = dip
             # a device released at zero slip starts on its guard's zero (either side, by
             # rounding) and its slip rises: if no sample sees it above zero, it came back
             # inside the first quarter unseen. Try again with a step short enough to see it

@@ -68,6 +68,28 @@ def test_a_locked_brake_under_a_pulsating_load_breaks_away_every_half_period() -
     np.testing.assert_allclose([g[0] for g in got], [w[0] for w in want], atol=1e-7, rtol=0)
 
 
+@pytest.mark.parametrize("amp", [10.2, 10.02, 10.002])
+def test_a_locked_brake_breaks_away_under_a_load_that_barely_passes_its_capacity(
+    amp: float,
+) -> None:
+    # the same with the moment's peak 2, 0.2 and 0.02 % above the capacity: each breakaway
+    # lasts 2 acos(10 / amp) / (2 pi) = 64, 20 and 6.4 ms, between the guard samples of a
+    # step of up to an eighth of the period (31 ms apart). The dips are found on the quartic
+    # through the samples; before, none of the 12 events at 10.02 or 10.002 was found
+    s = scheme(
+        [{"id": "J", "inertia": 1.0}],
+        [{"id": "B", "kind": "brake", "links": ["J"], "capacity": 10.0}],
+        [torque("M", "J", {"sine": {"amplitude": amp, "frequency": 1.0}})],
+        t_end=3.0,
+    )
+    r = vsdyn.simulate(s)
+    want = _pulsating_brake_events(10.0, amp, 3.0)
+    assert len(want) == 12
+    got = [(e.time, e.event) for e in r.events]
+    assert [g[1] for g in got] == [w[1] for w in want]
+    np.testing.assert_allclose([g[0] for g in got], [w[0] for w in want], atol=1e-7, rtol=0)
+
+
 def test_a_huge_brake_switched_on_by_a_step_at_tight_tolerances_ends() -> None:
     # finding 2: a rejected step next to a breakpoint used to restore h for ever. J = 1
     # at 10 rad/s; brake 5000 N·m from t = 0.5: stops at 0.5 + 10/5000 = 0.502 s
