@@ -8,6 +8,7 @@ static capacity right after locking keeps slipping, in the direction of that mom
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +27,9 @@ SLIP_TOL = 1e-12
 # released if its margin falls over LIMIT_STEP (relative to the run's length) from there
 LIMIT_TOL = 1e-9
 LIMIT_STEP = 1e-8
+# the states of at most this many devices at zero slip are searched when releasing one at a
+# time ends in states that do not hold (3^6 = 729 trials at most)
+SEARCH_MAX = 6
 
 
 class SimulationError(RuntimeError):
@@ -179,6 +183,11 @@ class Switching:
             relocked |= stuck
         else:  # pragma: no cover - each pass locks one more device again, at most once
             y2, loss = self._release(t, y, lam, s, released)
+        zero = [i for i in range(m.n_fric) if abs(slip[i]) <= still and (ms[i] > 0 or owc[i])]
+        if any(lam[i] == 1 for i in zero) and not self._slips_hold(t, y2, lam, s, zero):
+            found = self._search(t, y, lam, s, zero, no_lock)
+            if found is not None:
+                lam, s, y2, loss = found
         y = y2
         self.w_lock += loss
         new = m.structure(tuple(lam), tuple(s))
@@ -188,6 +197,67 @@ class Switching:
                 kind = "lock" if lam[i] == 0 else "unlock"
                 self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
         return y, new
+
+    def _consistent(
+        self, t: float, y_in: FloatArray, lam: list[int], s: list[int], zero: list[int]
+    ) -> tuple[bool, FloatArray, float]:
+        """Whether states (lam, s) hold at t: every locked device within its limit (21),
+        none at its limit and leaving it, and every device in ``zero`` (at zero slip) that
+        slips does so the way its slip starts (22; a free one-way clutch: its free way).
+        Also the speeds projected onto the locked set, and the energy that removes."""
+        m = self.m
+        st = m.structure(tuple(lam), tuple(s))
+        y, loss = self.project(y_in, st)
+        self.sides(t, y, st)
+        g, _ = self.guards(t, y, st)
+        if any(lam[i] == 0 and g[i] < 0 for i in range(m.n_fric)):
+            return False, y, loss
+        if self._leaving(t, y, st, g, self.capacities(t, y, st)):
+            return False, y, loss
+        return self._slips_hold(t, y, lam, s, zero), y, loss
+
+    def _slips_hold(
+        self, t: float, y: FloatArray, lam: list[int], s: list[int], zero: list[int]
+    ) -> bool:
+        """Whether every device in ``zero`` (at zero slip) that slips does so the way its
+        slip starts (22; a free one-way clutch: its free way)."""
+        m = self.m
+        st = m.structure(tuple(lam), tuple(s))
+        f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
+        rate = m.slip(f)
+        tol = 1e-9 * (1.0 + float(np.abs(f[: m.n]).max(initial=0.0)))
+        return all(lam[i] == 0 or s[i] * rate[i] >= -tol for i in zero)
+
+    def _search(
+        self,
+        t: float,
+        y_in: FloatArray,
+        lam: list[int],
+        s: list[int],
+        zero: list[int],
+        no_lock: frozenset[int],
+    ) -> tuple[list[int], list[int], FloatArray, float] | None:
+        """When releasing one device at a time ends in states that do not hold (devices at
+        zero slip share what the locked set no longer carries, and a one-way clutch set
+        free while a clutch keeps slipping may have to run its blocked way): the states of
+        the devices at zero slip that hold, those with most locked first; None if none
+        does, or if there are more than SEARCH_MAX of them."""
+        m = self.m
+        if len(zero) > SEARCH_MAX:
+            return None
+        options = []
+        for i in zero:
+            ways = [(1, 1)] if m.fric_kind[i] == "one_way_clutch" else [(1, 1), (1, -1)]
+            options.append(ways if i in no_lock else [(0, s[i])] + ways)
+        combos = sorted(itertools.product(*options), key=lambda c: sum(a for a, _ in c))
+        for combo in combos:
+            lam2, s2 = list(lam), list(s)
+            for i, (a, b) in zip(zero, combo, strict=True):
+                lam2[i], s2[i] = a, b
+            ok, y, loss = self._consistent(t, y_in, lam2, s2, zero)
+            if ok:
+                return lam2, s2, y, loss
+        return None
 
     def _release(
         self, t: float, y_in: FloatArray, lam: list[int], s: list[int], released: set[int]

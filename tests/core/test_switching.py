@@ -502,8 +502,11 @@ def _friction_laws_hold(r: vsdyn.Result, devices: list[dict[str, Any]]) -> None:
         lam, m = r[f"lambda.{d['id']}"], r[f"torque.{d['id']}"]
         assert np.all(r[f"power.{d['id']}"] >= -1e-9), d["id"]
         locked = lam == 0
-        if d["kind"] == "one_way_clutch":
+        if d["kind"] == "one_way_clutch":  # it only pushes, and it is free one way only
             assert np.all(m[locked] <= 1e-9), d["id"]
+            a, b = d["links"]
+            slip = r[f"omega.{a}"] - r[f"omega.{b}"]
+            assert np.all(slip[~locked] >= -1e-9), d["id"]
             continue
         e = d["engagement"]
         x, v = zip(*e["table"], strict=True) if isinstance(e, dict) else ([0.0], [e])
@@ -565,6 +568,84 @@ RELEASED_TOGETHER = {
         },
     ],
     "loads": [{"id": "L0", "kind": "torque", "mass": "J2", "torque": -6.413}],
+}
+BLOCKED_WAY = {
+    "masses": [
+        {"id": "J0", "inertia": 2.947, "omega0": 0.0},
+        {"id": "J1", "inertia": 2.284, "omega0": 0.0},
+        {"id": "J2", "inertia": 1.961, "omega0": -15.66},
+        {"id": "J3", "inertia": 0.87, "omega0": 0.0},
+        {"id": "J4", "inertia": 2.66, "omega0": 18.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "spring_damper",
+            "links": ["J0", "J1"],
+            "stiffness": 471.6,
+            "damping": 0.48,
+        },
+        {"id": "D1", "kind": "gear", "links": ["J1", "J2"], "ratio": 0.5},
+        {"id": "D2", "kind": "one_way_clutch", "links": ["J0", "J3"]},
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J3", "J4"],
+            "capacity": 7.87,
+            "engagement": {"table": [[0, 0], [0.156, 0], [1.475, 0.5]]},
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D4",
+            "kind": "clutch",
+            "links": ["J4", "J2"],
+            "capacity": 12.79,
+            "engagement": {"table": [[0, 1], [0.833, 1], [1.732, 1]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "D5",
+            "kind": "clutch",
+            "links": ["J1", "J0"],
+            "capacity": 9.66,
+            "engagement": {"table": [[0, 0], [0.422, 1], [1.08, 1]]},
+            "static_factor": 1.2,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 2.54,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 10.09,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 24.84,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "table": [[0.0, 18.103], [0.8712, 21.941], [1.4648, 8.645], [1.6536, -3.106]]
+            },
+        }
+    ],
 }
 AT_THE_LIMIT = {
     "masses": [
@@ -646,3 +727,22 @@ def test_a_device_left_at_its_limit_by_a_release_goes_too_if_its_margin_falls() 
     s = scheme(**AT_THE_LIMIT, t_end=1.5, output_interval=0.002)  # type: ignore[arg-type]
     r = vsdyn.simulate(s)
     _friction_laws_hold(r, s["devices"])
+
+
+def test_a_freewheel_never_runs_its_blocked_way_when_a_clutch_beside_it_reverses() -> None:
+    # at 0.1166 s the slip of clutch D5 passes zero while freewheel D2 carries 47 N·m;
+    # locking D5 overloads the pair, and releasing one device at a time set D2 free with
+    # D5 slipping on: then D2 ran its blocked way (its slip fell to -2 rad/s) until the
+    # step's end locked it with a jump, at 0.149, 0.130 or 0.127 s by the tolerance (rtol
+    # 1e-9, 1e-12, 1e-13). The states that hold (searched over the devices at zero slip):
+    # D2 stays locked and D5 slips the other way
+    s = scheme(**BLOCKED_WAY, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
+    for r in runs:
+        _friction_laws_hold(r, s["devices"])
+        assert abs(r.summary["energy"]["locking_loss"]) < 1e-9
+    a, b = ([(e.device, e.event) for e in r.events] for r in runs)
+    assert a == b
+    np.testing.assert_allclose(
+        [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
+    )
