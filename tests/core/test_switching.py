@@ -647,6 +647,62 @@ BLOCKED_WAY = {
         }
     ],
 }
+HELD_AT_ZERO_LOAD = {
+    "masses": [
+        {"id": "J0", "inertia": 2.446, "omega0": 9.38},
+        {"id": "J1", "inertia": 2.808, "omega0": -5.43},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "gear", "links": ["J0", "J1"], "ratio": 0.5},
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J1", "J0"]},
+        {
+            "id": "D2",
+            "kind": "spring_damper",
+            "links": ["J0", "J1"],
+            "stiffness": 1535.6,
+            "damping": 1.43,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 14.88,
+            "engagement": {"table": [[0, 0], [0.675, 0], [1.917, 1]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 14.6,
+            "engagement": {"table": [[0, 0], [1.031, 0], [1.464, 0.5]]},
+            "static_factor": 1.3,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "table": [[0.0, 0.802], [0.8268, -25.087], [0.8709, 0.462], [0.9162, -7.205]]
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "table": [
+                    [0.0, -8.926],
+                    [0.2674, 20.932],
+                    [0.9156, 24.019],
+                    [1.2557999999999998, 17.85],
+                ]
+            },
+        },
+    ],
+}
 AT_THE_LIMIT = {
     "masses": [
         {"id": "J0", "inertia": 1.919, "omega0": 0.0},
@@ -741,6 +797,23 @@ def test_a_freewheel_never_runs_its_blocked_way_when_a_clutch_beside_it_reverses
     for r in runs:
         _friction_laws_hold(r, s["devices"])
         assert abs(r.summary["energy"]["locking_loss"]) < 1e-9
+    a, b = ([(e.device, e.event) for e in r.events] for r in runs)
+    assert a == b
+    np.testing.assert_allclose(
+        [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
+    )
+
+
+def test_a_held_freewheel_locks_where_its_moment_turns_at_every_tolerance() -> None:
+    # J0 and J1 at rest, held by the gear D0 and brake B0: freewheel D1 between them is held
+    # at zero slip, free from 0.8666 s, and its moment if locked turns to pushing at
+    # 0.8860 s. There its split share is zero, and locked it carried +1e-17 N·m by rounding
+    # (pulling): released again at once, it was locked only at 0.9081 s with B0 let go (rtol
+    # 1e-9; 0.8860 at 1e-12). A locked freewheel now pulls only past a band of rounding
+    s = scheme(**HELD_AT_ZERO_LOAD, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
+    for r in runs:
+        _friction_laws_hold(r, s["devices"])
     a, b = ([(e.device, e.event) for e in r.events] for r in runs)
     assert a == b
     np.testing.assert_allclose(

@@ -19,7 +19,9 @@ lock/slip machine that uses the guards below lives once, in :mod:`vsdyn.switchin
   capacities, min sum M_k^2 / C_k, which respects every capacity whenever a single
   redundancy allows it (for parallel devices it is the split in proportion to capacity).
 * Guards, positive while the state holds: s * slip (22) when slipping; static capacity
-  - |M| (21) when locked; -M for a locked one-way clutch (it may only push).
+  - |M| (21) when locked; -M for a locked one-way clutch (it may only push); each with a
+  band of CAPACITY_TOL, so that one locked at its limit is not released by rounding. A
+  device whose slip the locked set holds at zero: the moment it would carry if locked.
 """
 
 from __future__ import annotations
@@ -935,8 +937,10 @@ def guard_values(
     slip (its direction is undefined), or a locked one already past its limit."""
     nf = mi[H_NF]
     olam, os_, oms, oML = si[S_LAM], si[S_S], si[W_MS], si[W_ML]
+    top = 0.0
     if any_locked(mi, si):
         split(mf, mi, sf, si, w)
+        top = _basis_weights(mi, si, w)[0]
     resolve = False
     ohld = si[S_HLD]
     for i in range(nf):
@@ -953,8 +957,8 @@ def guard_values(
                 g[i] = 1.0  # open: no moment either way, its slip may cross zero freely
         else:
             m = w[oML + i]
-            if mi[mi[I_OWC] + i] == 1:
-                g[i] = -m
+            if mi[mi[I_OWC] + i] == 1:  # it may push, and pull by rounding (as (21) allows)
+                g[i] = -m + CAPACITY_TOL * (abs(m) + top + 1.0)
             elif mi[mi[I_FLG] + i] >= 0:  # a stuck lossy gear: L_min(mu) <= L <= L_max(mu)
                 q = mi[mi[I_FLG] + i]
                 mu = w[si[W_MB] + si[si[S_LGP] + q]]
