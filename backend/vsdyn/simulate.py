@@ -283,7 +283,9 @@ class _Run:
         residual = w_ext - (dke + dpe + w_diss + w_conv + w_fric + w_lock)
         # relative to the largest energy in play: a term, the energy stored at either end, or
         # the largest kinetic energy on the grid (a run over whole periods of a sine drive
-        # ends where it began: every term is rounding, and so would be their ratio)
+        # ends where it began: every term is rounding, and so would be their ratio), and
+        # at least that of the masses at 1 rad/s (a run at rest, every device locked, has
+        # nothing else in play)
         stored = [ke0 + pe0, ke1 + pe1]
         # the speed series are the recorder's first n columns: (n, rows), each row contiguous
         speeds = self.rec.out[: time.size, :n].T
@@ -300,6 +302,7 @@ class _Run:
             abs(w_lock),
             *stored,
             peak_ke,
+            0.5 * float(m.J.sum()),
         )
         fric_ids = [m.device_name(i) for i in range(nf)]
         summary: Summary = {

@@ -144,3 +144,21 @@ def test_relative_residual_of_a_run_that_ends_where_it_began() -> None:
     peak = 0.5 * float(np.max(r["omega.J"])) ** 2
     assert peak == pytest.approx(0.5 * (20.0 / (6.0 * np.pi)) ** 2, rel=1e-6)
     assert abs(e["relative_residual"]) < 1e-8
+
+
+def test_relative_residual_of_a_run_at_rest() -> None:
+    # J = 2 held by a brake of 50 N·m under 20 N·m: nothing moves, every term of the balance
+    # is rounding (the external work was -7.5e-14 J in such a run) and so was the largest
+    # kinetic energy: the ratio read -1. It is measured against the masses' kinetic
+    # energy at 1 rad/s (1 J) at least
+    s = {
+        "format": "vsdyn.scheme/1",
+        "name": "at rest",
+        "masses": [{"id": "J", "inertia": 2.0, "omega0": 0.0}],
+        "devices": [{"id": "B", "kind": "brake", "links": ["J"], "capacity": 50.0}],
+        "loads": [{"id": "T", "kind": "torque", "mass": "J", "torque": 20.0}],
+        "simulation": {"t_end": 1.0, "output_interval": 0.01},
+    }
+    r = vsdyn.simulate(s)
+    assert r.events == [] and float(abs(r["omega.J"]).max()) < 1e-12
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
