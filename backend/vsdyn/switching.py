@@ -301,19 +301,15 @@ class Switching:
         from t on: they go too. The stepper would see such a margin fall only at its first
         sample inside the next step, and miss it if it comes back before that."""
         m = self.m
-        top = 1.0 + float(np.max(np.abs(self.moments(t, y, st)), initial=0.0))
-        edge = [
-            i
-            for i in range(m.n_fric)
-            if st.lam[i] == 0
-            and g[i] <= LIMIT_TOL * (caps[i] if np.isfinite(caps[i]) and caps[i] > 0 else top)
-        ]
+        # a clutch's margin relative to its capacity; a one-way clutch's (-M) to 1 N·m
+        scale = [c if np.isfinite(c) and c > 0 else 1.0 for c in caps.tolist()]
+        edge = [i for i in range(m.n_fric) if st.lam[i] == 0 and g[i] <= LIMIT_TOL * scale[i]]
         if not edge:
             return []
         dt = LIMIT_STEP * max(1.0, float(m.scheme.simulation.t_end))
         f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
         g2, _ = self.guards(t + dt, y + dt * f, st)
-        return [i for i in edge if g2[i] < g[i] - LIMIT_TOL * top]
+        return [i for i in edge if g2[i] < g[i] - LIMIT_TOL * scale[i]]
 
     def _start_directions(
         self, t: float, y: FloatArray, lam: list[int], s: list[int], slip: FloatArray, still: float
