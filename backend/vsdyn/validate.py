@@ -6,7 +6,6 @@ Each rule yields a :class:`Diagnostic` that names the path, the device and the r
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
@@ -28,7 +27,6 @@ from vsdyn.devices.lossy import LOSS_SUFFIX
 from vsdyn.params import bounds
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
 from vsdyn.structure import (
-    SMALL_SIZE,
     SRM,
     InitialState,
     build_srm,
@@ -343,28 +341,6 @@ def _rigid_structure(scheme: Scheme, srm_: SRM) -> Iterator[Diagnostic]:
         )
 
 
-# _rigid_structure's diagnostics by SRM and device ids and kinds (nothing else enters them):
-# a small scheme run again, or a slider moving anything but a ratio, reuses them
-RIGID_CACHE_SCHEMES = 64
-_RIGID: OrderedDict[bytes, list[Diagnostic]] = OrderedDict()
-
-
-def _rigid_cached(scheme: Scheme, srm_: SRM) -> list[Diagnostic]:
-    if srm_.A.size > SMALL_SIZE:  # a large SRM makes a large key
-        return list(_rigid_structure(scheme, srm_))
-    devices = [(d.id, d.kind) for d in scheme.devices]
-    head = repr((srm_.A.shape, srm_.masses, srm_.devices, srm_.kinds, devices)).encode()
-    key = head + b"|" + srm_.A.tobytes()
-    hit = _RIGID.get(key)
-    if hit is None:
-        hit = _RIGID[key] = list(_rigid_structure(scheme, srm_))
-        while len(_RIGID) > RIGID_CACHE_SCHEMES:
-            _RIGID.popitem(last=False)
-    else:
-        _RIGID.move_to_end(key)
-    return list(hit)
-
-
 def _initial_speeds(scheme: Scheme, srm_: SRM, init: InitialState) -> Iterator[Diagnostic]:
     """Warn when given initial speeds violate a rigid or initially locked device."""
     new, _, broken = init
@@ -399,7 +375,7 @@ def _check(s: Scheme) -> tuple[list[Diagnostic], SRM | None, InitialState | None
     init: InitialState | None = None
     if not any(d.severity == "error" for d in diags):
         srm_ = build_srm(s)
-        diags += _rigid_cached(s, srm_)
+        diags += list(_rigid_structure(s, srm_))
         if not any(d.severity == "error" for d in diags):
             init = initial_state(s, srm_)
             diags += list(_initial_speeds(s, srm_, init))
