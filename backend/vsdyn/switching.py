@@ -30,6 +30,10 @@ LIMIT_STEP = 1e-8
 # the states of at most this many devices at zero slip are searched when releasing one at a
 # time ends in states that do not hold (3^6 = 729 trials at most)
 SEARCH_MAX = 6
+# a slip rate the wrong way by less than this (of the speeds' rates) is rounding, unless the
+# device's own friction moves its slip by less: a capacity rising from zero at a breakpoint
+RATE_TOL = 1e-9
+RATE_SHARE = 1e-3
 
 
 class SimulationError(RuntimeError):
@@ -42,6 +46,21 @@ class Switching:
     events: list[Event] = field(default_factory=list)
     w_lock: float = 0.0  # kinetic energy removed by projections at locking
     new_breakpoints: list[float] = field(default_factory=list)  # of fired triggers
+    _reach: FloatArray | None = None  # c_i^T J^-1 c_i of each friction device
+
+    def rate_tol(self, f: FloatArray, ms: FloatArray) -> FloatArray:
+        """How far a slip rate may run against a device's slip direction by rounding: RATE_TOL
+        of the speeds' rates, but below RATE_SHARE of what its own friction does to its slip
+        (M_i c_i^T J^-1 c_i), or a device whose capacity has just risen from zero would never
+        see its friction drive (an eps floor: smaller is not decidable)."""
+        m = self.m
+        if self._reach is None:
+            a = m.srm.A[:, m.fric]
+            a2 = a.multiply(a) if hasattr(a, "multiply") else a * a
+            self._reach = np.asarray(a2.T @ (1.0 / m.J), dtype=np.float64).ravel()
+        scale = 1.0 + float(np.max(np.abs(f[: m.n]), initial=0.0))
+        own = RATE_SHARE * np.where(np.isfinite(ms), ms, np.inf) * self._reach
+        return np.clip(own, 64 * np.finfo(float).eps * scale, RATE_TOL * scale)
 
     def capacities(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         out: FloatArray = eval_capacities(t, y, self.m.mf, self.m.mi, st.si)
@@ -225,8 +244,8 @@ class Switching:
         st = m.structure(tuple(lam), tuple(s))
         f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
         rate = m.slip(f)
-        tol = 1e-9 * (1.0 + float(np.abs(f[: m.n]).max(initial=0.0)))
-        return all(lam[i] == 0 or s[i] * rate[i] >= -tol for i in zero)
+        tol = self.rate_tol(f, self.capacities(t, y, st))
+        return all(lam[i] == 0 or s[i] * rate[i] >= -tol[i] for i in zero)
 
     def _search(
         self,
@@ -335,8 +354,8 @@ class Switching:
             st = m.structure(tuple(lam), tuple(s))
             f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
             rate = m.slip(f)
-            tol = 1e-9 * (1.0 + float(np.max(np.abs(f[: m.n]), initial=0.0)))
-            wrong = [i for i in zero if s[i] * rate[i] < -tol]
+            tol = self.rate_tol(f, ms)
+            wrong = [i for i in zero if s[i] * rate[i] < -tol[i]]
             fresh = [i for i in wrong if i not in turned]
             if not fresh:
                 return set(wrong)

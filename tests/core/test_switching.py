@@ -508,9 +508,9 @@ def _friction_laws_hold(r: vsdyn.Result, devices: list[dict[str, Any]]) -> None:
             slip = r[f"omega.{a}"] - r[f"omega.{b}"]
             assert np.all(slip[~locked] >= -1e-9), d["id"]
             continue
-        e = d["engagement"]
+        e = d.get("engagement", 1.0)
         x, v = zip(*e["table"], strict=True) if isinstance(e, dict) else ([0.0], [e])
-        cap = d["capacity"] * np.maximum(np.interp(t, x, v), 0.0) * d["static_factor"]
+        cap = d["capacity"] * np.maximum(np.interp(t, x, v), 0.0) * d.get("static_factor", 1.0)
         assert np.all(np.abs(m[locked]) <= cap[locked] * (1 + 1e-9) + 1e-9), d["id"]
 
 
@@ -763,6 +763,68 @@ AT_THE_LIMIT = {
         },
     ],
 }
+ENGAGED_FROM_ZERO = {
+    "masses": [
+        {"id": "J0", "inertia": 1.605, "omega0": 7.66},
+        {"id": "J1", "inertia": 1.111, "omega0": 12.62},
+        {"id": "J2", "inertia": 1.689, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.282, "omega0": 0.0},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "gear", "links": ["J0", "J1"], "ratio": -0.5},
+        {
+            "id": "D1",
+            "kind": "clutch",
+            "links": ["J1", "J2"],
+            "capacity": 33.06,
+            "engagement": {"table": [[0, 0], [0.615, 1], [0.951, 0]]},
+            "static_factor": 1.2,
+        },
+        {"id": "D2", "kind": "one_way_clutch", "links": ["J2", "J3"]},
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J2", "J1"],
+            "capacity": 8.28,
+            "engagement": {"table": [[0, 0], [0.169, 1], [1.269, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 6.51,
+            "engagement": {"table": [[0, 1], [0.037, 1], [1.013, 1]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 28.72,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 33.24,
+            "engagement": {"table": [[0, 1], [0.405, 0], [0.776, 1]]},
+            "static_factor": 1.0,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J2",
+            "torque": {
+                "sine": {"amplitude": 32.133, "frequency": 0.706, "phase": 5.23, "offset": 0.583}
+            },
+        }
+    ],
+}
 
 
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
@@ -819,3 +881,52 @@ def test_a_held_freewheel_locks_where_its_moment_turns_at_every_tolerance() -> N
     np.testing.assert_allclose(
         [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
     )
+
+
+def test_a_brake_whose_capacity_rises_from_zero_at_a_knot_holds_a_mass_at_rest() -> None:
+    # J3 rests on brake B3, whose engagement falls to 0 at 0.405 s and rises again. Locked
+    # together with freewheel D2 just after the knot, B3 took a floored share of the split
+    # over its capacity of 1e-11 N·m and was released, D2 with it; its slip then started
+    # the wrong way by less than the rates' rounding band, and its friction drove J3 to
+    # -0.62 rad/s (-9.8 W) until 0.655 s. Nothing moves J3 and B3 can hold it: J3 rests
+    s = scheme(**ENGAGED_FROM_ZERO, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for tol in (1e-6, 1e-9, 1e-12):
+        r = vsdyn.simulate(s, rtol=tol, atol=tol)
+        _friction_laws_hold(r, s["devices"])
+        after = r.time >= 0.405 + 1e-9
+        np.testing.assert_array_equal(r["lambda.B3"][after & (r.time < 0.9)], 0.0)
+        assert float(np.max(np.abs(r["omega.J3"][r.time < 0.9]))) < 1e-12
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_held_brake_whose_capacity_rises_from_zero_locks_at_once(tol: float) -> None:
+    # J2 under 10 N·m rests on brake B2 (30 N·m); J3 rests on B3, whose engagement falls to
+    # 0 at 0.4 s and back to 1 at 0.8 s, and freewheel W (J3 -> J2) ties them. Near 0.4 s
+    # B3 slips at zero slip, held by W and B2; as its capacity rises again its share of a
+    # locked split, c^T lam C3 = C3 / 3, fits at once. It is locked from 0.4 s on, not
+    # from the next knot, as soon as the split (whose weights are floored at 1e-12 of the
+    # largest capacity) gives it no more than its capacity
+    s = scheme(
+        [{"id": "J2", "inertia": 1.0, "omega0": 0.0}, {"id": "J3", "inertia": 2.0, "omega0": 0.0}],
+        [
+            {"id": "W", "kind": "one_way_clutch", "links": ["J3", "J2"]},
+            {"id": "B2", "kind": "brake", "links": ["J2"], "capacity": 30.0},
+            {
+                "id": "B3",
+                "kind": "brake",
+                "links": ["J3"],
+                "capacity": 30.0,
+                "engagement": {"table": [[0, 1], [0.4, 0], [0.8, 1]]},
+            },
+        ],
+        [torque("T", "J2", 10.0)],
+        t_end=1.0,
+        output_interval=0.002,
+    )
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    _friction_laws_hold(r, s["devices"])
+    locks = [e.time for e in r.events if e.device == "B3" and e.event == "lock"]
+    assert locks and locks[0] == pytest.approx(0.4, abs=1e-9)
+    np.testing.assert_array_equal(r["lambda.B3"][r.time > 0.4 + 1e-9], 0.0)
+    np.testing.assert_allclose(r["omega.J2"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(r["omega.J3"], 0.0, atol=1e-12)

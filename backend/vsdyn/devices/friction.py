@@ -811,8 +811,15 @@ def held_margin(i: int, h: int, mi: IntArray, sf: FloatArray, si: IntArray, w: F
             wf = max(_weight(f, mi, w, oms, big), floor)
             num += cc * (w[oMB + c] + cc * mi_now) / wf
             den += cc * cc / wf
+    # its weight floored as the split floors it: a capacity just risen from zero takes a
+    # larger share than its own (the floor's top over every locked device: no smaller)
     cap = w[oms + i]
-    return float(abs(cap * num / (1.0 + cap * den)) - cap)
+    top_all = cap
+    for f in range(nf):
+        if si[si[S_LAM] + f] == 0 and mi[mi[I_OWC] + f] == 0:
+            top_all = max(top_all, w[oms + f])
+    cw = max(cap, 1e-12 * top_all)
+    return float(abs(cw * num / (1.0 + cw * den)) - cap)
 
 
 @njit(cache=True, error_model="numpy")
