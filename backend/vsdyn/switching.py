@@ -192,9 +192,18 @@ class Switching:
             for i in range(m.n_fric):
                 if lam[i] == 1 and i not in released and slip[i] != 0 and not owc[i]:
                     s[i] = 1 if slip[i] > 0 else -1
+            # a released device that an impulse left slipping slips the way it slips (its
+            # moment before the release gave its direction): the moments again with it
+            moved = [
+                i
+                for i in released
+                if lam[i] == 1 and not owc[i] and abs(slip[i]) > still and s[i] * slip[i] < 0
+            ]
+            for i in moved:
+                s[i] = -s[i]
             # released together, a device may find that its friction holds it after all
             stuck = self._start_directions(t, y2, lam, s, slip, still) - relocked - no_lock
-            if not stuck:
+            if not stuck and not moved:
                 break
             for i in stuck:
                 lam[i] = 0
@@ -204,7 +213,7 @@ class Switching:
             y2, loss = self._release(t, y, lam, s, released)
         zero = [i for i in range(m.n_fric) if abs(slip[i]) <= still and (ms[i] > 0 or owc[i])]
         if any(lam[i] == 1 for i in zero) and not self._slips_hold(t, y2, lam, s, zero):
-            found = self._search(t, y, lam, s, zero, no_lock)
+            found = self._search(t, y2, lam, s, zero, no_lock)
             if found is not None:
                 lam, s, y2, loss = found
         y = y2
@@ -285,9 +294,22 @@ class Switching:
         every locked one holds (21); the speeds projected onto what stays locked (from
         y_in, the speeds before any trial), and the kinetic energy that removes."""
         m = self.m
+        base = y_in
+        still = SLIP_TOL * (1.0 + float(np.abs(y_in[: m.n]).max(initial=0.0)))
         for _ in range(2 * m.n_fric + 2):
             new = m.structure(tuple(lam), tuple(s))
-            y, loss = self.project(y_in, new)
+            y, loss = self.project(base, new)
+            # a released one-way clutch that would run its blocked way carried the impulse of
+            # the locking (it pushes through an impact, whatever it pulls after): the speeds
+            # are projected with it locked, and it is free from there, at zero slip
+            blocked = [i for i in released if lam[i] == 1 and self._blocked(i, y, still)]
+            if blocked:
+                lam2 = list(lam)
+                for i in blocked:
+                    lam2[i] = 0
+                base, _ = self.project(base, m.structure(tuple(lam2), tuple(s)))
+                y, _ = self.project(base, new)
+                loss = kinetic_energy(y_in[: m.n], m.J) - kinetic_energy(y[: m.n], m.J)
             self.sides(t, y, new)
             g, _ = self.guards(t, y, new)
             gl = g[: m.n_fric].tolist()
@@ -312,6 +334,10 @@ class Switching:
             + ", ".join(m.device_name(i) for i in range(m.n_fric) if lam[i] == 0)
         )
 
+    def _blocked(self, i: int, y: FloatArray, still: float) -> bool:
+        """Whether device i is a one-way clutch whose slip at y runs its blocked way."""
+        return self.m.fric_kind[i] == "one_way_clutch" and float(self.m.slip(y)[i]) < -still
+
     def _leaving(
         self, t: float, y: FloatArray, st: Structure, g: FloatArray, caps: FloatArray
     ) -> list[int]:
@@ -326,6 +352,22 @@ class Switching:
         if not edge:
             return []
         dt = LIMIT_STEP * max(1.0, float(m.scheme.simulation.t_end))
+        # a device open at zero slip because its capacity is zero just now (a knot of its
+        # engagement) is looked ahead locked: the friction of the direction it was given
+        # would else load the others for nothing, and they would be released with it
+        slip = m.slip(y)
+        still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
+        opened = [
+            i
+            for i in range(m.n_fric)
+            if st.lam[i] == 1 and caps[i] == 0.0 and abs(slip[i]) <= still
+        ]
+        if opened:
+            lam = list(st.lam)
+            for i in opened:
+                lam[i] = 0
+            st = m.structure(tuple(lam), st.s)
+            g, _ = self.guards(t, y, st)
         f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
         g2, _ = self.guards(t + dt, y + dt * f, st)
         return [i for i in edge if g2[i] < g[i] - LIMIT_TOL * scale[i]]
@@ -381,6 +423,12 @@ class Switching:
                     try_lock.add(i)
                 else:
                     s[i] = -s[i]
+        if release and try_lock:
+            # a device that locks now may carry what loaded the others past their limits
+            # (its friction, given a direction at zero slip): locked first, they may hold
+            trial = self._lock_first(t, y, st, try_lock, release)
+            if trial is not None:
+                return trial
         if release:
             moments = self.moments(t, y, st)
             for i in release:
@@ -391,6 +439,24 @@ class Switching:
             return self.resolve(t, y, st, try_lock, frozenset(release))
         st = m.structure(tuple(lam), tuple(s))
         return self.resolve(t, y, st, try_lock)
+
+    def _lock_first(
+        self, t: float, y: FloatArray, st: Structure, try_lock: set[int], release: list[int]
+    ) -> tuple[FloatArray, Structure] | None:
+        """The state at t with the devices of ``try_lock`` locked before any of ``release``
+        is released, if every device of ``release`` holds locked then; else None (and no
+        event, loss or driving side of it is kept)."""
+        m = self.m
+        o = int(m.mi[I_LGD])
+        sides = m.mi[o : o + len(m.lossy)].copy()
+        n_events, w_lock = len(self.events), self.w_lock
+        y2, new = self.resolve(t, y, st, try_lock)
+        if all(new.lam[i] == 0 for i in release):
+            return y2, new
+        del self.events[n_events:]
+        self.w_lock = w_lock
+        m.mi[o : o + len(m.lossy)] = sides
+        return None
 
     def initial(self, init: InitialState | None = None) -> tuple[FloatArray, Structure]:
         """Speeds and state at t = 0 (see :func:`vsdyn.structure.initial_state`; ``init``

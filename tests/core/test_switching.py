@@ -826,6 +826,71 @@ ENGAGED_FROM_ZERO = {
     ],
 }
 
+IMPULSE_AT_START = {
+    "masses": [
+        {"id": "J0", "inertia": 0.289, "omega0": 0.0},
+        {"id": "J1", "inertia": 1.26, "omega0": -6.73},
+        {"id": "J2", "inertia": 0.674, "omega0": -8.81},
+        {"id": "J3", "inertia": 1.184, "omega0": 0.0},
+        {"id": "J4", "inertia": 0.546, "omega0": 0.0},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "one_way_clutch", "links": ["J0", "J1"]},
+        {
+            "id": "D1",
+            "kind": "clutch",
+            "links": ["J1", "J2"],
+            "capacity": 8.63,
+            "engagement": {"table": [[0, 1], [0.67, 0], [0.714, 1]]},
+            "static_factor": 1.2,
+        },
+        {"id": "D2", "kind": "shaft", "links": ["J1", "J3"]},
+        {"id": "D3", "kind": "one_way_clutch", "links": ["J2", "J4"]},
+        {
+            "id": "D4",
+            "kind": "clutch",
+            "links": ["J0", "J4"],
+            "capacity": 2.59,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 8.6,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 38.2,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "table": [[0.0, -26.08], [1.1921, 19.561], [1.6133, -23.564], [1.896, 12.934]]
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J3",
+            "torque": {
+                "table": [[0.0, -0.392], [0.5031, 25.686], [0.775, -19.024], [0.8629, 18.154]]
+            },
+        },
+    ],
+}
+
 
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
@@ -930,3 +995,53 @@ def test_a_held_brake_whose_capacity_rises_from_zero_locks_at_once(tol: float) -
     np.testing.assert_array_equal(r["lambda.B3"][r.time > 0.4 + 1e-9], 0.0)
     np.testing.assert_allclose(r["omega.J2"], 0.0, atol=1e-12)
     np.testing.assert_allclose(r["omega.J3"], 0.0, atol=1e-12)
+
+
+def _impulse_at_start(brakes: bool, loads: bool) -> dict[str, Any]:
+    d = IMPULSE_AT_START
+    devices = [x for x in d["devices"] if brakes or x["kind"] != "brake"]
+    return scheme(
+        d["masses"], devices, d["loads"] if loads else [], t_end=2.0, output_interval=0.002
+    )  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_locking_impulses_at_the_start_pass_through_a_freewheel_that_pulls_after(
+    tol: float,
+) -> None:
+    # J2 (-8.81 rad/s) runs freewheel D3 its blocked way against J4, which clutch D4 (at
+    # zero slip) ties to J0 at rest: D3 locks with an impulse. That makes J0 slower than
+    # J1 and J3 (shaft D2): freewheel D0 locks with an impulse too. Every mass then turns
+    # at Σ J ω0 / Σ J (momentum), and with no load nothing changes. D3 pulls after the
+    # impact and is released; its release was projected as if it had never locked, so J2
+    # kept its speed and ran D3 its blocked way again: a state no step could start from
+    # (step size underflow at t = 0, at 1e-12 even with no load)
+    s = _impulse_at_start(brakes=False, loads=False)
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    J = np.array([m["inertia"] for m in s["masses"]])
+    w0 = np.array([m["omega0"] for m in s["masses"]])
+    common = float(J @ w0 / J.sum())
+    for m in s["masses"]:
+        np.testing.assert_allclose(r[f"omega.{m['id']}"], common, rtol=1e-12, atol=0)
+    # all stays locked but D1, open for an instant where its engagement is zero (0.67 s):
+    # the freewheels beside it stay locked (its friction then, in a direction given at
+    # zero slip, pulled them past their limits, and they were free until the next knot)
+    assert [(e.device, e.event) for e in r.events] == [("D1", "unlock"), ("D1", "lock")]
+    np.testing.assert_allclose([e.time for e in r.events], 0.67, atol=1e-9, rtol=0)
+    for d in ("D0", "D3", "D4"):
+        np.testing.assert_array_equal(r[f"lambda.{d}"], 0.0)
+
+
+def test_a_run_that_starts_with_locking_impulses_is_the_same_at_every_tolerance() -> None:
+    # the same start under the search's loads, with and without the two brakes (the case
+    # as the random search found it: no step at rtol 1e-9 nor 1e-12)
+    for brakes in (True, False):
+        s = _impulse_at_start(brakes=brakes, loads=True)
+        runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
+        for r in runs:
+            _friction_laws_hold(r, s["devices"])
+        a, b = ([(e.device, e.event) for e in r.events] for r in runs)
+        assert a == b
+        np.testing.assert_allclose(
+            [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
+        )
