@@ -49,6 +49,7 @@ from vsdyn.layout import (
     H_NF,
     H_NG,
     RESOLVE,
+    S_LAM,
     UNDERFLOW,
     W_LEN,
     FloatArray,
@@ -68,7 +69,7 @@ ERROR_EXPONENT = -1.0 / 8.0  # 1 / (error estimator order + 1)
 SAFETY = 0.9  # step-size safety factor
 MIN_FACTOR = 0.2  # largest step decrease per try
 MAX_FACTOR = 10.0  # largest step increase per step
-GUARD_SAMPLES = 3  # guards looked at inside each step (at 1/4, 1/2, 3/4)
+GUARD_SAMPLES = 3  # guards looked at inside each step (at 1/4, 1/2, 3/4): 5 samples
 H_FLOOR = 64.0 * 2.220446049250313e-16  # smallest step, relative to |t| (or 1 s)
 STIFF_CAP = 4.0  # largest h |lambda| (the stability boundary is near 6 in every direction)
 DENSE_JACOBIAN = 64  # up to this many speeds and elastic moments rho is from eigenvalues
@@ -411,12 +412,16 @@ def _dip(
     ns = GUARD_SAMPLES + 2
     last = DIP_W.shape[0] if first < 0 else (first + 1) * (DIP_PER - 1)
     best = last
+    upto = ns if first < 0 else first + 1  # the samples that start those intervals
     for i in range(ng):
-        lo, hi = gs[0, i], gs[0, i]
+        lo, hi, low = gs[0, i], gs[0, i], gs[0, i]
         for m in range(1, ns):
             lo = min(lo, gs[m, i])
             hi = max(hi, gs[m, i])
-        if lo <= 0.0 or lo > DIP_SPREAD * (hi - lo):
+            if m < upto:
+                low = min(low, gs[m, i])
+        # above zero up to the first crossing (it may fall below after it), and near zero
+        if low <= 0.0 or low > DIP_SPREAD * (hi - lo):
             continue
         for k in range(best):
             q = 0.0
@@ -576,6 +581,32 @@ def _advance(
             dip = _dip(t, h, y_old, Fd, ytmp, mf, mi, sf, si, w, gs, ts, ng, nf, first)
             if dip >= 0:
                 first = dip
+            # a locked device's margin whose samples (up to the first crossing) have a local
+            # minimum above zero but below their fourth difference is not resolved by them:
+            # next to it the margin may fall below zero and come back unseen (while another
+            # device slips for a moment). Half the step, and again
+            if shrinks < MAX_SHRINKS:
+                upto = GUARD_SAMPLES + 2 if first < 0 else first + 1
+                coarse = False
+                for i in range(mi[H_NF]):
+                    if si[si[S_LAM] + i] != 0:
+                        continue
+                    d4 = gs[0, i] - 4.0 * gs[1, i] + 6.0 * gs[2, i] - 4.0 * gs[3, i] + gs[4, i]
+                    for p in range(min(upto, GUARD_SAMPLES + 1)):
+                        v = gs[p, i]
+                        if v <= 0.0:
+                            break
+                        if (p == 0 or gs[p - 1, i] > v) and gs[p + 1, i] > v and abs(d4) > v:
+                            coarse = True  # a sample at a local minimum, near zero
+                            break
+                    if coarse:
+                        break
+                if coarse:
+                    shrinks += 1
+                    counters[0] -= 1
+                    counters[1] += 1
+                    h *= 0.5
+                    continue
             # a device released at zero slip starts on its guard's zero (either side, by
             # rounding) and its slip rises: if no sample sees it above zero, it came back
             # inside the first quarter unseen. Try again with a step short enough to see it

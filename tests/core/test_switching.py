@@ -1045,3 +1045,20 @@ def test_a_run_that_starts_with_locking_impulses_is_the_same_at_every_tolerance(
         np.testing.assert_allclose(
             [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
         )
+
+
+def test_a_locked_brake_overloaded_while_another_slips_for_a_moment_is_released() -> None:
+    # the scheme above run on to 2 s: B0 slips from 1.8166 to 1.8296 s, and meanwhile B2
+    # alone holds J2 and J0 past its 2.39 N·m, for 5 ms (by 0.04 N·m). The step's guard
+    # samples, 9.5 ms apart, saw B2's margin at 0.17 and 0.003 around that dip: B2 stayed
+    # locked over its capacity. A margin with a local minimum near zero that its samples do
+    # not resolve (their fourth difference is larger) halves the step
+    s = scheme(**AT_THE_LIMIT, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
+    for r in runs:
+        _friction_laws_hold(r, s["devices"])
+    a, b = ([(e.device, e.event) for e in r.events] for r in runs)
+    assert a == b
+    np.testing.assert_allclose(
+        [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
+    )
