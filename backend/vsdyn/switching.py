@@ -302,7 +302,7 @@ class Switching:
             # a released one-way clutch that would run its blocked way carried the impulse of
             # the locking (it pushes through an impact, whatever it pulls after): the speeds
             # are projected with it locked, and it is free from there, at zero slip
-            blocked = [i for i in released if lam[i] == 1 and self._blocked(i, y, still)]
+            blocked = self._blocked(released, lam, y, still)
             if blocked:
                 lam2 = list(lam)
                 for i in blocked:
@@ -334,9 +334,16 @@ class Switching:
             + ", ".join(m.device_name(i) for i in range(m.n_fric) if lam[i] == 0)
         )
 
-    def _blocked(self, i: int, y: FloatArray, still: float) -> bool:
-        """Whether device i is a one-way clutch whose slip at y runs its blocked way."""
-        return self.m.fric_kind[i] == "one_way_clutch" and float(self.m.slip(y)[i]) < -still
+    def _blocked(
+        self, released: set[int], lam: list[int], y: FloatArray, still: float
+    ) -> list[int]:
+        """The released one-way clutches whose slip at y runs their blocked way."""
+        m = self.m
+        owc = [i for i in released if lam[i] == 1 and m.fric_kind[i] == "one_way_clutch"]
+        if not owc:
+            return []
+        slip = m.slip(y)
+        return [i for i in owc if float(slip[i]) < -still]
 
     def _leaving(
         self, t: float, y: FloatArray, st: Structure, g: FloatArray, caps: FloatArray

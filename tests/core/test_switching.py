@@ -891,6 +891,74 @@ IMPULSE_AT_START = {
     ],
 }
 
+HELD_BY_TWO_CLUTCHES = {
+    "masses": [
+        {"id": "J0", "inertia": 2.726, "omega0": 3.65},
+        {"id": "J1", "inertia": 1.199, "omega0": -0.77},
+        {"id": "J2", "inertia": 1.439, "omega0": -18.37},
+        {"id": "J3", "inertia": 1.686, "omega0": 12.73},
+        {"id": "J4", "inertia": 2.051, "omega0": 0.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "clutch",
+            "links": ["J0", "J1"],
+            "capacity": 15.19,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "D1", "kind": "gear", "links": ["J1", "J2"], "ratio": 3.0},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J0", "J3"],
+            "capacity": 7.58,
+            "engagement": {"table": [[0, 0], [0.731, 1], [1.354, 1]]},
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D3",
+            "kind": "spring_damper",
+            "links": ["J3", "J4"],
+            "stiffness": 872.2,
+            "damping": 2.85,
+        },
+        {"id": "D4", "kind": "one_way_clutch", "links": ["J1", "J3"]},
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J1",
+            "torque": {
+                "table": [[0.0, 14.904], [0.6562, 20.513], [1.204, -24.27], [1.6964, 15.796]]
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "table": [
+                    [0.0, -0.511],
+                    [0.6887, -13.512],
+                    [1.1442, -6.928],
+                    [1.4412999999999998, 18.491],
+                ]
+            },
+        },
+        {
+            "id": "L2",
+            "kind": "torque",
+            "mass": "J3",
+            "torque": {
+                "table": [[0.0, 20.517], [0.6751, 9.442], [1.1554, 29.675], [1.8353, 5.013]]
+            },
+        },
+    ],
+}
+
 
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
@@ -1062,3 +1130,23 @@ def test_a_locked_brake_overloaded_while_another_slips_for_a_moment_is_released(
     np.testing.assert_allclose(
         [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
     )
+
+
+def test_a_freewheel_held_by_two_locked_clutches_locks_where_its_share_turns() -> None:
+    # J0, J1 and J3 are locked together by clutches D0 and D2, so freewheel D4 (J1 -> J3)
+    # is held at zero slip; where its share turns to pushing (1.6602 s) it locks. Its moment
+    # in the split comes from weights 1e6 times the capacities, so it is rounded to ~1e-9
+    # N·m: locked there it pulled 9e-10 N·m and was released at once (rtol 1e-9; not at
+    # 1e-12), and D2 slipped later instead. A locked freewheel pulls by that band first
+    s = scheme(**HELD_BY_TWO_CLUTCHES, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-6, 1e-9, 1e-12)]
+    for r in runs:
+        _friction_laws_hold(r, s["devices"])
+        locks = [e.time for e in r.events if e.device == "D4" and e.event == "lock"]
+        assert any(abs(t - 1.6602) < 1e-3 for t in locks)
+    events = [[(e.device, e.event) for e in r.events] for r in runs]
+    assert events[0] == events[1] == events[2]
+    for r in runs[:2]:
+        np.testing.assert_allclose(
+            [e.time for e in r.events], [e.time for e in runs[2].events], atol=1e-6, rtol=0
+        )

@@ -20,7 +20,8 @@ lock/slip machine that uses the guards below lives once, in :mod:`vsdyn.switchin
   redundancy allows it (for parallel devices it is the split in proportion to capacity).
 * Guards, positive while the state holds: s * slip (22) when slipping; static capacity
   - |M| (21) when locked; -M for a locked one-way clutch (it may only push); each with a
-  band of CAPACITY_TOL, so that one locked at its limit is not released by rounding. A
+  band of CAPACITY_TOL (OWC_TOL for a one-way clutch, whose split share is rounded more),
+  so that one locked at its limit is not released by rounding. A
   device whose slip the locked set holds at zero: the moment it would carry if locked.
 """
 
@@ -109,6 +110,9 @@ CAPACITY_TOL = 1e-12
 # weight of a one-way clutch in the split of a statically indeterminate set, relative to
 # the friction devices' capacities: it carries what it can, the clutches the rest
 OWC_WEIGHT = 1e6
+# ... so its moment in the split is rounded to about eps * OWC_WEIGHT of the moments there:
+# a locked one may pull by that band (where it locks, its share is zero)
+OWC_TOL = CAPACITY_TOL + 16.0 * 2.220446049250313e-16 * OWC_WEIGHT
 
 
 Table = list[tuple[Num, Num]]
@@ -965,7 +969,7 @@ def guard_values(
         else:
             m = w[oML + i]
             if mi[mi[I_OWC] + i] == 1:  # it may push, and pull by rounding (as (21) allows)
-                g[i] = -m + CAPACITY_TOL * (abs(m) + top + 1.0)
+                g[i] = -m + OWC_TOL * (abs(m) + top + 1.0)
             elif mi[mi[I_FLG] + i] >= 0:  # a stuck lossy gear: L_min(mu) <= L <= L_max(mu)
                 q = mi[mi[I_FLG] + i]
                 mu = w[si[W_MB] + si[si[S_LGP] + q]]
