@@ -359,22 +359,6 @@ class Switching:
         if not edge:
             return []
         dt = LIMIT_STEP * max(1.0, float(m.scheme.simulation.t_end))
-        # a device open at zero slip because its capacity is zero just now (a knot of its
-        # engagement) is looked ahead locked: the friction of the direction it was given
-        # would else load the others for nothing, and they would be released with it
-        slip = m.slip(y)
-        still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
-        opened = [
-            i
-            for i in range(m.n_fric)
-            if st.lam[i] == 1 and caps[i] == 0.0 and abs(slip[i]) <= still
-        ]
-        if opened:
-            lam = list(st.lam)
-            for i in opened:
-                lam[i] = 0
-            st = m.structure(tuple(lam), st.s)
-            g, _ = self.guards(t, y, st)
         f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
         g2, _ = self.guards(t + dt, y + dt * f, st)
         return [i for i in edge if g2[i] < g[i] - LIMIT_TOL * scale[i]]
@@ -430,12 +414,6 @@ class Switching:
                     try_lock.add(i)
                 else:
                     s[i] = -s[i]
-        if release and try_lock:
-            # a device that locks now may carry what loaded the others past their limits
-            # (its friction, given a direction at zero slip): locked first, they may hold
-            trial = self._lock_first(t, y, st, try_lock, release)
-            if trial is not None:
-                return trial
         if release:
             moments = self.moments(t, y, st)
             for i in release:
@@ -446,24 +424,6 @@ class Switching:
             return self.resolve(t, y, st, try_lock, frozenset(release))
         st = m.structure(tuple(lam), tuple(s))
         return self.resolve(t, y, st, try_lock)
-
-    def _lock_first(
-        self, t: float, y: FloatArray, st: Structure, try_lock: set[int], release: list[int]
-    ) -> tuple[FloatArray, Structure] | None:
-        """The state at t with the devices of ``try_lock`` locked before any of ``release``
-        is released, if every device of ``release`` holds locked then; else None (and no
-        event, loss or driving side of it is kept)."""
-        m = self.m
-        o = int(m.mi[I_LGD])
-        sides = m.mi[o : o + len(m.lossy)].copy()
-        n_events, w_lock = len(self.events), self.w_lock
-        y2, new = self.resolve(t, y, st, try_lock)
-        if all(new.lam[i] == 0 for i in release):
-            return y2, new
-        del self.events[n_events:]
-        self.w_lock = w_lock
-        m.mi[o : o + len(m.lossy)] = sides
-        return None
 
     def initial(self, init: InitialState | None = None) -> tuple[FloatArray, Structure]:
         """Speeds and state at t = 0 (see :func:`vsdyn.structure.initial_state`; ``init``

@@ -1093,7 +1093,8 @@ def test_locking_impulses_at_the_start_pass_through_a_freewheel_that_pulls_after
         np.testing.assert_allclose(r[f"omega.{m['id']}"], common, rtol=1e-12, atol=0)
     # all stays locked but D1, open for an instant where its engagement is zero (0.67 s):
     # the freewheels beside it stay locked (its friction then, in a direction given at
-    # zero slip, pulled them past their limits, and they were free until the next knot)
+    # zero slip, pulled them past a band of 1e-11 N·m, and they were free until the next
+    # knot; their band is now the rounding of their split share, OWC_TOL)
     assert [(e.device, e.event) for e in r.events] == [("D1", "unlock"), ("D1", "lock")]
     np.testing.assert_allclose([e.time for e in r.events], 0.67, atol=1e-9, rtol=0)
     for d in ("D0", "D3", "D4"):
