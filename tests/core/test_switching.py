@@ -514,6 +514,23 @@ def _friction_laws_hold(r: vsdyn.Result, devices: list[dict[str, Any]]) -> None:
         assert np.all(np.abs(m[locked]) <= cap[locked] * (1 + 1e-9) + 1e-9), d["id"]
 
 
+def _same_at_every_tolerance(
+    s: dict[str, Any], tols: tuple[float, ...] = (1e-9, 1e-12), atol: float = 1e-7
+) -> list[vsdyn.Result]:
+    """Runs of s at each tolerance: the friction laws hold along each, and each has the
+    events of the tightest, at times within atol of its."""
+    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in tols]
+    for r in runs:
+        _friction_laws_hold(r, s["devices"])
+    last = runs[-1]
+    for r in runs[:-1]:
+        assert [(e.device, e.event) for e in r.events] == [(e.device, e.event) for e in last.events]
+        np.testing.assert_allclose(
+            [e.time for e in r.events], [e.time for e in last.events], atol=atol, rtol=0
+        )
+    return runs
+
+
 # two schemes found by a random search over small drivetrains (gears, clutches, brakes,
 # freewheels, springs; moments constant, tabled or sine) whose runs broke (20)-(21)
 RELEASED_TOGETHER = {
@@ -988,15 +1005,8 @@ def test_a_freewheel_never_runs_its_blocked_way_when_a_clutch_beside_it_reverses
     # 1e-9, 1e-12, 1e-13). The states that hold (searched over the devices at zero slip):
     # D2 stays locked and D5 slips the other way
     s = scheme(**BLOCKED_WAY, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
-    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
-    for r in runs:
-        _friction_laws_hold(r, s["devices"])
+    for r in _same_at_every_tolerance(s):
         assert abs(r.summary["energy"]["locking_loss"]) < 1e-9
-    a, b = ([(e.device, e.event) for e in r.events] for r in runs)
-    assert a == b
-    np.testing.assert_allclose(
-        [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
-    )
 
 
 def test_a_held_freewheel_locks_where_its_moment_turns_at_every_tolerance() -> None:
@@ -1006,14 +1016,7 @@ def test_a_held_freewheel_locks_where_its_moment_turns_at_every_tolerance() -> N
     # (pulling): released again at once, it was locked only at 0.9081 s with B0 let go (rtol
     # 1e-9; 0.8860 at 1e-12). A locked freewheel now pulls only past a band of rounding
     s = scheme(**HELD_AT_ZERO_LOAD, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
-    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
-    for r in runs:
-        _friction_laws_hold(r, s["devices"])
-    a, b = ([(e.device, e.event) for e in r.events] for r in runs)
-    assert a == b
-    np.testing.assert_allclose(
-        [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
-    )
+    _same_at_every_tolerance(s)
 
 
 def test_a_brake_whose_capacity_rises_from_zero_at_a_knot_holds_a_mass_at_rest() -> None:
@@ -1105,15 +1108,7 @@ def test_a_run_that_starts_with_locking_impulses_is_the_same_at_every_tolerance(
     # the same start under the search's loads, with and without the two brakes (the case
     # as the random search found it: no step at rtol 1e-9 nor 1e-12)
     for brakes in (True, False):
-        s = _impulse_at_start(brakes=brakes, loads=True)
-        runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
-        for r in runs:
-            _friction_laws_hold(r, s["devices"])
-        a, b = ([(e.device, e.event) for e in r.events] for r in runs)
-        assert a == b
-        np.testing.assert_allclose(
-            [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
-        )
+        _same_at_every_tolerance(_impulse_at_start(brakes=brakes, loads=True))
 
 
 def test_a_locked_brake_overloaded_while_another_slips_for_a_moment_is_released() -> None:
@@ -1123,14 +1118,7 @@ def test_a_locked_brake_overloaded_while_another_slips_for_a_moment_is_released(
     # locked over its capacity. A margin with a local minimum near zero that its samples do
     # not resolve (their fourth difference is larger) halves the step
     s = scheme(**AT_THE_LIMIT, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
-    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-9, 1e-12)]
-    for r in runs:
-        _friction_laws_hold(r, s["devices"])
-    a, b = ([(e.device, e.event) for e in r.events] for r in runs)
-    assert a == b
-    np.testing.assert_allclose(
-        [e.time for e in runs[0].events], [e.time for e in runs[1].events], atol=1e-7, rtol=0
-    )
+    _same_at_every_tolerance(s)
 
 
 def test_a_freewheel_held_by_two_locked_clutches_locks_where_its_share_turns() -> None:
@@ -1140,14 +1128,6 @@ def test_a_freewheel_held_by_two_locked_clutches_locks_where_its_share_turns() -
     # N·m: locked there it pulled 9e-10 N·m and was released at once (rtol 1e-9; not at
     # 1e-12), and D2 slipped later instead. A locked freewheel pulls by that band first
     s = scheme(**HELD_BY_TWO_CLUTCHES, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
-    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-6, 1e-9, 1e-12)]
-    for r in runs:
-        _friction_laws_hold(r, s["devices"])
+    for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
         locks = [e.time for e in r.events if e.device == "D4" and e.event == "lock"]
         assert any(abs(t - 1.6602) < 1e-3 for t in locks)
-    events = [[(e.device, e.event) for e in r.events] for r in runs]
-    assert events[0] == events[1] == events[2]
-    for r in runs[:2]:
-        np.testing.assert_allclose(
-            [e.time for e in r.events], [e.time for e in runs[2].events], atol=1e-6, rtol=0
-        )
