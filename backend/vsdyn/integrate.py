@@ -591,12 +591,17 @@ def _advance(
                 for i in range(mi[H_NF]):
                     if si[si[S_LAM] + i] != 0:
                         continue
+                    if gs[0, i] <= 0.0:
+                        continue
                     d4 = gs[0, i] - 4.0 * gs[1, i] + 6.0 * gs[2, i] - 4.0 * gs[3, i] + gs[4, i]
-                    for p in range(min(upto, GUARD_SAMPLES + 1)):
+                    # inner samples only: a margin that starts near zero and rises (a device
+                    # locked where its capacity rises from zero) is no dip, and halving
+                    # would never resolve it
+                    for p in range(1, min(upto, GUARD_SAMPLES + 1)):
                         v = gs[p, i]
                         if v <= 0.0:
                             break
-                        if (p == 0 or gs[p - 1, i] > v) and gs[p + 1, i] > v and abs(d4) > v:
+                        if gs[p - 1, i] > v and gs[p + 1, i] > v and abs(d4) > v:
                             coarse = True  # a sample at a local minimum, near zero
                             break
                     if coarse:

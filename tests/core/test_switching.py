@@ -976,6 +976,70 @@ HELD_BY_TWO_CLUTCHES = {
     ],
 }
 
+LOCKED_FROM_ZERO = {
+    "masses": [
+        {"id": "J0", "inertia": 0.678, "omega0": 0.0},
+        {"id": "J1", "inertia": 0.666, "omega0": 0.0},
+        {"id": "J2", "inertia": 2.841, "omega0": 0.0},
+        {"id": "J3", "inertia": 0.756, "omega0": -5.14},
+        {"id": "J4", "inertia": 2.814, "omega0": 0.0},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "gear", "links": ["J0", "J1"], "ratio": -2.0},
+        {
+            "id": "D1",
+            "kind": "clutch",
+            "links": ["J1", "J2"],
+            "capacity": 26.01,
+            "engagement": {"table": [[0, 1], [0.235, 1], [0.442, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J1", "J3"],
+            "capacity": 10.16,
+            "engagement": {"table": [[0, 0], [0.496, 1], [0.936, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {"id": "D3", "kind": "gear", "links": ["J0", "J4"], "ratio": 3.0},
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 37.78,
+            "engagement": {"table": [[0, 1], [0.108, 0], [0.145, 1]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 33.24,
+            "engagement": {"table": [[0, 1], [0.404, 0], [1.374, 1]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 3.74,
+            "engagement": {"table": [[0, 1], [0.402, 1], [0.452, 0.5]]},
+            "static_factor": 1.0,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J3",
+            "torque": {
+                "sine": {"amplitude": 4.366, "frequency": 1.997, "phase": 4.817, "offset": -8.279}
+            },
+        }
+    ],
+}
+
 
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
@@ -1131,3 +1195,16 @@ def test_a_freewheel_held_by_two_locked_clutches_locks_where_its_share_turns() -
     for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
         locks = [e.time for e in r.events if e.device == "D4" and e.event == "lock"]
         assert any(abs(t - 1.6602) < 1e-3 for t in locks)
+
+
+def test_a_brake_locked_again_as_its_capacity_rises_from_zero_lets_the_run_go_on() -> None:
+    # B0's engagement touches zero at 0.108 s; B0 opens there and locks again at once, and
+    # its margin then rises from zero. Read as a dip (a small first sample under a large
+    # fourth difference), it halved the step until it underflowed at rtol 1e-9; before the
+    # dip rule, the events there depended on the tolerance (B4 let go at 0.1207 s at rtol
+    # 1e-9 and 1e-13, not at 1e-6 and 1e-12)
+    s = scheme(**LOCKED_FROM_ZERO, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12)):
+        b0 = [(e.event, e.time) for e in r.events if e.device == "B0"]
+        assert [k for k, _ in b0] == ["unlock", "lock"]
+        np.testing.assert_allclose([t for _, t in b0], 0.108, atol=1e-9, rtol=0)
