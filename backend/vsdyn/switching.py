@@ -292,7 +292,8 @@ class Switching:
     ) -> tuple[FloatArray, float]:
         """Release the locked device most over its static capacity, one at a time, until
         every locked one holds (21); the speeds projected onto what stays locked (from
-        y_in, the speeds before any trial), and the kinetic energy that removes."""
+        y_in, the speeds before any trial, with the impulses of released one-way clutches
+        that would run their blocked way), and the kinetic energy that removes."""
         m = self.m
         base = y_in
         still = SLIP_TOL * (1.0 + float(np.abs(y_in[: m.n]).max(initial=0.0)))
