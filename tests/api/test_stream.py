@@ -74,6 +74,48 @@ def test_stream_equals_post_result(client: TestClient, scheme: Any) -> None:
     assert any(m["type"] == "progress" for m in msgs)
 
 
+def _events_follow_their_rows(msgs: list[dict[str, Any]]) -> None:
+    """Each event comes after the rows up to its time and before the rows after it."""
+    last = -1.0
+    pending: list[float] = []
+    for m in msgs:
+        if m["type"] == "rows":
+            assert all(m["time"][0] >= t for t in pending)
+            pending = []
+            last = m["time"][-1]
+        elif m["type"] == "event":
+            assert last <= m["time"]
+            pending.append(m["time"])
+
+
+@pytest.mark.parametrize("interval", [60.0, 0.0])
+def test_a_short_run_sends_its_rows_and_events_in_order_at_the_interval(
+    make_client: Any, interval: float
+) -> None:
+    """Rows and events go out every VSDYN_STREAM_INTERVAL, the first time one interval after
+    the start: a run done sooner (a live slider's) sends them all just before its summary, in
+    one hop to the event loop instead of one per event, and with one progress message. With
+    no interval every step's rows and events go at once."""
+    c = make_client(stream_interval=interval)
+    scheme = c.get("/api/examples/coupled_clutches").json()  # six switches in 1.5 s
+    post = c.post("/api/simulate", json=scheme).json()
+    with c.websocket_connect("/api/simulate/ws") as ws:
+        ws.send_json({"scheme": scheme})
+        msgs = collect(ws)
+    check_order(msgs)
+    time_, series = concatenate(msgs)
+    assert time_ == post["time"] and series == post["series"]
+    events = [{k: m[k] for k in ("time", "device", "event")} for m in msgs if m["type"] == "event"]
+    assert events == post["events"] and len(events) == 6
+    _events_follow_their_rows(msgs)
+    progress = [i for i, m in enumerate(msgs) if m["type"] == "progress"]
+    if interval > 0:
+        assert progress == [len(msgs) - 2]
+    else:  # at every step: many, the first of them before the first event
+        first_event = next(i for i, m in enumerate(msgs) if m["type"] == "event")
+        assert len(progress) > 6 and progress[0] < first_event
+
+
 def collect_binary(ws: WebSocketTestSession) -> tuple[list[dict[str, Any]], list[bytes]]:
     """The JSON messages and the binary frames of a run, in order of arrival."""
     msgs: list[dict[str, Any]] = []

@@ -38,7 +38,8 @@ class Settings(BaseSettings):
     )
     max_concurrent_runs: int = Field(2, description="Solver runs at once; more wait their turn")
     stream_interval: float = Field(
-        0.03, description="WebSocket: least time between two row messages (s); the first is at once"
+        0.03,
+        description="WebSocket: time between sends of rows and events (s), the first one after it",
     )
     warmup: bool = Field(
         True, description="Run a tiny simulation at start-up so the first request is fast"

@@ -92,8 +92,11 @@ def rows_frame(time_: np.ndarray[Any, Any], rows: np.ndarray[Any, Any], dtype: s
 
 
 class _Batcher:
-    """Runs in the solver's thread: collects rows and sends a message at most every
-    ``interval`` seconds (the first at once), with events and progress in between."""
+    """Runs in the solver's thread: collects rows and events and sends them at most every
+    ``interval`` seconds, the first time ``interval`` after the run started; a run done
+    sooner sends everything with its summary. Each send is a hop to the event loop, which
+    then encodes and sends while the solver goes on: a live slider's 10 ms run spent more
+    time on three such hops than on solving."""
 
     def __init__(
         self,
@@ -108,7 +111,10 @@ class _Batcher:
         self.timeout = timeout
         self.times: list[np.ndarray[Any, Any]] = []
         self.rows: list[np.ndarray[Any, Any]] = []
+        self.ready: list[Message] = []  # rows and events in order, not sent yet
+        self.started = time.monotonic()
         self.last_send: float | None = None
+        self.rows_sent = False
         self.t = 0.0
         self.t_end = 0.0
         self.broken = False
@@ -122,8 +128,7 @@ class _Batcher:
         # blocks while the queue to the client is full: the solver runs no further ahead
         # of the client than QUEUE_MESSAGES, so a cancel takes effect at once; but never
         # longer than VSDYN_WS_SEND_TIMEOUT: a client that reads nothing loses its run.
-        # The messages of one step go in one hop to the event loop (each hop costs the
-        # solver thread a round trip through the loop)
+        # The messages of one send go in one hop to the event loop
         if self.broken or not msgs:
             return
         try:
@@ -133,27 +138,35 @@ class _Batcher:
         except RuntimeError:  # the event loop is gone (shutdown)
             self.broken = True
 
-    def pending_messages(self) -> list[Message]:
+    def _rows_messages(self) -> list[Message]:
         msgs: list[Message] = []
-        if self.times:
-            t = np.concatenate(self.times)
-            r = np.vstack(self.rows) if len(self.rows) > 1 else self.rows[0]
-            self.times, self.rows = [], []
-            # the very first message is kept small, so that it is encoded and sent at once;
-            # the others hold at most MAX_ROWS rows, so a backlog stays small
-            first = FIRST_CHUNK_ROWS if self.last_send is None else MAX_ROWS
-            cuts = [0, *range(min(first, len(t)), len(t), MAX_ROWS), len(t)]
-            for a, b in zip(cuts, cuts[1:], strict=False):
-                if self.dtype is not None:
-                    msgs.append({"type": "rows", "frame": rows_frame(t[a:b], r[a:b], self.dtype)})
-                    continue
-                msgs.append(
-                    {
-                        "type": "rows",
-                        "time": _rows_json(t[None, a:b])[0],
-                        "rows": _rows_json(r[a:b]),
-                    }
-                )
+        if not self.times:
+            return msgs
+        t = np.concatenate(self.times)
+        r = np.vstack(self.rows) if len(self.rows) > 1 else self.rows[0]
+        self.times, self.rows = [], []
+        # the very first message is kept small, so that it is encoded and sent at once;
+        # the others hold at most MAX_ROWS rows, so a backlog stays small
+        first = MAX_ROWS if self.rows_sent else FIRST_CHUNK_ROWS
+        self.rows_sent = True
+        cuts = [0, *range(min(first, len(t)), len(t), MAX_ROWS), len(t)]
+        for a, b in zip(cuts, cuts[1:], strict=False):
+            if self.dtype is not None:
+                msgs.append({"type": "rows", "frame": rows_frame(t[a:b], r[a:b], self.dtype)})
+                continue
+            msgs.append(
+                {
+                    "type": "rows",
+                    "time": _rows_json(t[None, a:b])[0],
+                    "rows": _rows_json(r[a:b]),
+                }
+            )
+        return msgs
+
+    def pending_messages(self) -> list[Message]:
+        """What is not sent yet, in order, and the progress."""
+        msgs = self.ready + self._rows_messages()
+        self.ready = []
         msgs.append({"type": "progress", "t": self.t, "t_end": self.t_end})
         return msgs
 
@@ -164,12 +177,14 @@ class _Batcher:
         if len(info.time):
             self.times.append(np.asarray(info.time, dtype=float))
             self.rows.append(np.asarray(info.rows, dtype=float).reshape(len(info.time), -1))
+        if info.events:  # after the rows before them
+            self.ready += self._rows_messages()
+            self.ready += [{"type": "event", **ev.to_dict()} for ev in info.events]
         now = time.monotonic()
-        due = self.last_send is None or now - self.last_send >= self.interval
-        due = due or sum(len(x) for x in self.times) >= MAX_ROWS
-        if info.events or (due and (self.times or self.last_send is not None)):
-            events = [{"type": "event", **ev.to_dict()} for ev in info.events]
-            self._push(self.pending_messages() + events)
+        last = self.started if self.last_send is None else self.last_send
+        due = now - last >= self.interval or sum(len(x) for x in self.times) >= MAX_ROWS
+        if due:
+            self._push(self.pending_messages())
             self.last_send = now
         return False if self.broken else None
 
