@@ -185,12 +185,13 @@ class Switching:
                 lam[i] = 0
         released: set[int] = set(no_lock)
         relocked: set[int] = set()
+        kept: set[int] = set()  # turned at zero slip: their direction is not their slip's
         for _ in range(m.n_fric + 1):
             y2, loss = self._release(t, y, lam, s, released)
             # a slipping device keeps or takes the direction of its slip
             slip = m.slip(y2)
             for i in range(m.n_fric):
-                if lam[i] == 1 and i not in released and slip[i] != 0 and not owc[i]:
+                if lam[i] == 1 and i not in released | kept and slip[i] != 0 and not owc[i]:
                     s[i] = 1 if slip[i] > 0 else -1
             # a released device that an impulse left slipping slips the way it slips (its
             # moment before the release gave its direction): the moments again with it
@@ -202,8 +203,15 @@ class Switching:
             for i in moved:
                 s[i] = -s[i]
             # released together, a device may find that its friction holds it after all
+            before = list(s)
             stuck = self._start_directions(t, y2, lam, s, slip, still) - relocked - no_lock
-            if not stuck and not moved:
+            # a device turned to slip the other way changes the moments of the locked set:
+            # if one is then past its limit, (21) again (a brake whose slip passed zero and
+            # reversed loaded the clutch beside it past its capacity)
+            turned = {i for i in range(m.n_fric) if s[i] != before[i]}
+            kept |= turned
+            over = bool(turned) and self._over(t, y2, lam, s)
+            if not stuck and not moved and not over:
                 break
             for i in stuck:
                 lam[i] = 0
@@ -225,6 +233,13 @@ class Switching:
                 kind = "lock" if lam[i] == 0 else "unlock"
                 self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
         return y, new
+
+    def _over(self, t: float, y: FloatArray, lam: list[int], s: list[int]) -> bool:
+        """Whether a locked device is past its limit (21) in the states (lam, s) at (t, y)."""
+        st = self.m.structure(tuple(lam), tuple(s))
+        self.sides(t, y, st)
+        g, _ = self.guards(t, y, st)
+        return any(lam[i] == 0 and g[i] < 0 for i in range(self.m.n_fric))
 
     def _consistent(
         self, t: float, y_in: FloatArray, lam: list[int], s: list[int], zero: list[int]

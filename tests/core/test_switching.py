@@ -1041,6 +1041,113 @@ LOCKED_FROM_ZERO = {
 }
 
 
+TURNED_BESIDE = {
+    "masses": [
+        {"id": "J0", "inertia": 0.651, "omega0": 16.85},
+        {"id": "J1", "inertia": 1.351, "omega0": 13.92},
+        {"id": "J2", "inertia": 1.14, "omega0": 14.68},
+        {"id": "J3", "inertia": 2.786, "omega0": -19.97},
+        {"id": "J4", "inertia": 1.268, "omega0": 0.0},
+        {"id": "J5", "inertia": 2.121, "omega0": -5.5},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "one_way_clutch", "links": ["J0", "J1"]},
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J0", "J2"]},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J1", "J3"],
+            "capacity": 35.71,
+            "engagement": {"table": [[0, 1], [0.962, 1], [1.375, 0]]},
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J3", "J4"],
+            "capacity": 31.29,
+            "engagement": {"table": [[0, 1], [1.026, 1], [1.429, 0.5]]},
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D4",
+            "kind": "spring_damper",
+            "links": ["J3", "J5"],
+            "stiffness": 628.0,
+            "damping": 1.73,
+            "ratio": -2.0,
+            "torque0": 18.02,
+        },
+        {
+            "id": "D5",
+            "kind": "clutch",
+            "links": ["J3", "J5"],
+            "capacity": 29.21,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 30.44,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 20.8,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 24.16,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "W0", "kind": "damper", "links": ["J0"], "damping": 2.36},
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "sine": {"amplitude": 12.496, "frequency": 1.677, "phase": 5.536, "offset": -5.08}
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "table": [[0.0, 4.279], [0.186, -4.106], [0.6206, 12.308], [1.6212, -9.923]]
+            },
+        },
+        {
+            "id": "L2",
+            "kind": "torque",
+            "mass": "J1",
+            "torque": {
+                "sine": {"amplitude": 35.395, "frequency": 3.474, "phase": 1.813, "offset": -6.063}
+            },
+        },
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J1",
+            "speed": [-24.4, 7.8, 12.0],
+            "torque": [8.3, 0.9, 26.2],
+        },
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1208,3 +1315,18 @@ def test_a_brake_locked_again_as_its_capacity_rises_from_zero_lets_the_run_go_on
         b0 = [(e.event, e.time) for e in r.events if e.device == "B0"]
         assert [k for k, _ in b0] == ["unlock", "lock"]
         np.testing.assert_allclose([t for _, t in b0], 0.108, atol=1e-9, rtol=0)
+
+
+def test_a_brake_that_reverses_where_its_slip_passes_zero_releases_the_clutch_it_overloads() -> (
+    None
+):
+    # J1, J3 and J4 turn together (clutches D2 and D3 locked) while brakes B3 (J3) and B4
+    # (J4) slip; at 0.5438 s their slip passes zero. Locked, they cannot hold the group:
+    # released together, B3 took the direction of its moment in the split, which was the
+    # wrong way (its friction would drive), and was turned. Turned, it loaded D3 with
+    # 47.1 N·m against its 37.5 N·m, and D3 stayed locked over its capacity for 4 ms:
+    # (21) is checked again after a device is turned
+    s = scheme(**TURNED_BESIDE, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
+        d3 = [e.time for e in r.events if e.device == "D3" and e.event == "unlock"]
+        assert any(abs(t - 0.5438408) < 1e-6 for t in d3)
