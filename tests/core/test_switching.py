@@ -1148,6 +1148,74 @@ TURNED_BESIDE = {
 }
 
 
+FREED_AT_REST = {
+    "masses": [
+        {"id": "J0", "inertia": 0.706, "omega0": 13.94},
+        {"id": "J1", "inertia": 2.411, "omega0": -19.25},
+        {"id": "J2", "inertia": 2.212, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.014, "omega0": 0.0},
+        {"id": "J4", "inertia": 1.973, "omega0": 0.0},
+        {"id": "J5", "inertia": 0.893, "omega0": 19.2},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "clutch",
+            "links": ["J0", "J1"],
+            "capacity": 11.19,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "D1", "kind": "gear", "links": ["J0", "J2"], "ratio": 3.0},
+        {"id": "D2", "kind": "one_way_clutch", "links": ["J2", "J3"]},
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J0", "J4"],
+            "capacity": 1.56,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "D4", "kind": "one_way_clutch", "links": ["J4", "J5"]},
+        {"id": "D5", "kind": "one_way_clutch", "links": ["J3", "J0"]},
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 25.84,
+            "engagement": {"table": [[0, 1], [0.996, 1], [1.23, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 20.86,
+            "engagement": {"table": [[0, 1], [0.657, 0], [1.735, 0]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 11.25,
+            "engagement": {"table": [[0, 1], [0.524, 0], [1.662, 0.5]]},
+            "static_factor": 1.3,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J2",
+            "torque": {
+                "sine": {"amplitude": 35.142, "frequency": 2.865, "phase": 2.919, "offset": 9.958}
+            },
+        }
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1330,3 +1398,18 @@ def test_a_brake_that_reverses_where_its_slip_passes_zero_releases_the_clutch_it
     for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
         d3 = [e.time for e in r.events if e.device == "D3" and e.event == "unlock"]
         assert any(abs(t - 0.5438408) < 1e-6 for t in d3)
+
+
+def test_freewheels_released_at_rest_on_a_locked_set_let_the_run_go_on() -> None:
+    # at 1.7166 s the moment on J0 and J2 (sine load against clutch D0's friction) turns,
+    # and freewheels D2 (J2 -> J3) and D5 (J3 -> J0), which held them, are released: J3,
+    # with nothing else on it, rests. The rates of the locked masses are zero to ~1e-14, so
+    # D5's slip seemed to leave zero (9e-15 rad/s²) and no sample saw it: the step was cut
+    # by 32 eight times and the run ended in a step size underflow at every tolerance. A
+    # slip rate within rounding of the masses' rates is none
+    s = scheme(**FREED_AT_REST, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
+        assert r.status == "finished" and r.time[-1] == 2.0
+        rest = (r.time > 1.7166) & (r.time < 1.8163)  # until brake B0 breaks away
+        for m in ("J0", "J2", "J3"):
+            assert float(np.max(np.abs(r[f"omega.{m}"][rest]))) < 1e-12

@@ -50,6 +50,7 @@ from vsdyn.layout import (
     F_TRS,
     F_TRT,
     F_TRV,
+    H_N,
     H_NBL,
     H_NCV,
     H_NF,
@@ -113,6 +114,8 @@ OWC_WEIGHT = 1e6
 # ... so its moment in the split is rounded to about eps * OWC_WEIGHT of the moments there:
 # a locked one may pull by that band (where it locks, its share is zero)
 OWC_TOL = CAPACITY_TOL + 16.0 * 2.220446049250313e-16 * OWC_WEIGHT
+# a slip rate within rounding of the masses' rates (relative to the largest of them, or 1)
+RATE_EPS = 64.0 * 2.220446049250313e-16
 
 
 Table = list[tuple[Num, Num]]
@@ -753,10 +756,15 @@ def leaves_zero(
 ) -> bool:
     """Whether device i slips (or runs free, not held) and its guard s·Δω rises at the rates
     f = dy/dt: at a step's start with the guard at zero (released at zero slip, on either
-    side of it by rounding) the slip leaves zero in its direction."""
+    side of it by rounding) the slip leaves zero in its direction. A rate within rounding
+    of the masses' rates (a locked set's accelerations are zero to ~1e-15) is none: no
+    shorter step would see such a slip."""
     if si[si[S_LAM] + i] != 1 or si[si[S_HLD] + i] >= 0:
         return False
-    return bool(sf[si[S_S] + i] * slip(i, f, mf, mi) > 0.0)
+    scale = 1.0
+    for q in range(mi[H_N]):
+        scale = max(scale, abs(f[q]))
+    return bool(sf[si[S_S] + i] * slip(i, f, mf, mi) > RATE_EPS * scale)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
