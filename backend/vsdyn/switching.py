@@ -188,10 +188,11 @@ class Switching:
         kept: set[int] = set()  # turned at zero slip: their direction is not their slip's
         for _ in range(m.n_fric + 1):
             y2, loss = self._release(t, y, lam, s, released)
-            # a slipping device keeps or takes the direction of its slip
+            # a slipping device keeps or takes the direction of its slip (one in the rounding
+            # band, at zero slip, keeps its own: the sign of ~1e-16 rad/s is no direction)
             slip = m.slip(y2)
             for i in range(m.n_fric):
-                if lam[i] == 1 and i not in released | kept and slip[i] != 0 and not owc[i]:
+                if lam[i] == 1 and i not in released | kept and abs(slip[i]) > still and not owc[i]:
                     s[i] = 1 if slip[i] > 0 else -1
             # a released device that an impulse left slipping slips the way it slips (its
             # moment before the release gave its direction): the moments again with it

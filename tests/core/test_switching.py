@@ -1216,6 +1216,98 @@ FREED_AT_REST = {
 }
 
 
+THROUGH_ZERO_AT_REST = {
+    "masses": [
+        {"id": "J0", "inertia": 0.665, "omega0": -13.78},
+        {"id": "J1", "inertia": 2.758, "omega0": -5.37},
+        {"id": "J2", "inertia": 0.484, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.939, "omega0": 0.0},
+        {"id": "J4", "inertia": 1.766, "omega0": -18.21},
+        {"id": "J5", "inertia": 1.284, "omega0": 10.48},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "differential", "links": ["J0", "J1", "J3"], "ratio": -2.0},
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J0", "J2"]},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J1", "J3"],
+            "capacity": 9.72,
+            "engagement": {"table": [[0, 1], [0.492, 0], [0.542, 0]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J2", "J4"],
+            "capacity": 3.98,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {"id": "D4", "kind": "one_way_clutch", "links": ["J3", "J5"]},
+        {
+            "id": "D5",
+            "kind": "spring_damper",
+            "links": ["J5", "J2"],
+            "stiffness": 1390.9,
+            "damping": 0.79,
+            "ratio": 3.0,
+        },
+        {
+            "id": "D6",
+            "kind": "clutch",
+            "links": ["J2", "J3"],
+            "capacity": 22.02,
+            "engagement": {"table": [[0, 1], [0.629, 0], [0.728, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 19.62,
+            "engagement": {"table": [[0, 1], [1.389, 0], [1.761, 1]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 11.19,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 31.93,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B5",
+            "kind": "brake",
+            "links": ["J5"],
+            "capacity": 31.96,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "W1", "kind": "damper", "links": ["J1"], "damping": 0.94},
+    ],
+    "loads": [
+        {"id": "L0", "kind": "torque", "mass": "J3", "torque": 17.845},
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J3",
+            "speed": [-18.6, -17.9, -12.2],
+            "torque": [-26.8, -20.7, 16.9],
+        },
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1413,3 +1505,17 @@ def test_freewheels_released_at_rest_on_a_locked_set_let_the_run_go_on() -> None
         rest = (r.time > 1.7166) & (r.time < 1.8163)  # until brake B0 breaks away
         for m in ("J0", "J2", "J3"):
             assert float(np.max(np.abs(r[f"omega.{m}"][rest]))) < 1e-12
+
+
+def test_a_brake_slipping_at_zero_slip_keeps_its_direction_where_its_capacity_passes_zero() -> None:
+    # from 1.3187 s brake B0 slips at zero slip, at its limit: J0 rests, held by freewheel
+    # D1 and the locked set, and B0 carries all it can of the moment that reaches J0. Its
+    # engagement passes through zero at the knot 1.389 s. There its direction was taken
+    # again from the sign of its slip, ~1e-16 rad/s of rounding: at rtol 1e-9 it turned,
+    # its friction pulled D1, which let go, and the events from there on differed from
+    # those at 1e-6 and 1e-12. A slip within the rounding band gives no direction
+    s = scheme(**THROUGH_ZERO_AT_REST, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
+        assert not [e for e in r.events if abs(e.time - 1.389) < 1e-6]
+        held = (r.time > 1.3188) & (r.time < 1.41)
+        np.testing.assert_array_equal(r["lambda.D1"][held], 0.0)
