@@ -373,9 +373,31 @@ class Switching:
         # a clutch's margin relative to its capacity; a one-way clutch's (-M) to 1 N·m
         scale = [c if np.isfinite(c) and c > 0 else 1.0 for c in caps.tolist()]
         edge = [i for i in range(m.n_fric) if st.lam[i] == 0 and g[i] <= LIMIT_TOL * scale[i]]
+        dt = LIMIT_STEP * max(1.0, float(m.scheme.simulation.t_end))
+        # a one-way clutch that carries nothing is at its limit too (its guard is -M plus
+        # its rounding band): where its share of a split is zero and turns to pulling (a
+        # clutch locked beside it as its capacity rises from zero) it leaves. Not while a
+        # clutch slips at zero slip: the way its friction comes is not known yet
+        owc = [
+            i
+            for i in range(m.n_fric)
+            if st.lam[i] == 0 and m.fric_kind[i] == "one_way_clutch" and i not in edge
+        ]
+        if owc:
+            slip = m.slip(y)
+            still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
+            later = self.capacities(t + dt, y, st)
+            if not any(
+                st.lam[i] == 1
+                and m.fric_kind[i] != "one_way_clutch"
+                and abs(slip[i]) <= still
+                and (caps[i] > 0 or later[i] > 0)
+                for i in range(m.n_fric)
+            ):
+                moments = self.moments(t, y, st)
+                edge += [i for i in owc if -moments[i] <= LIMIT_TOL]
         if not edge:
             return []
-        dt = LIMIT_STEP * max(1.0, float(m.scheme.simulation.t_end))
         f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
         g2, _ = self.guards(t + dt, y + dt * f, st)
         return [i for i in edge if g2[i] < g[i] - LIMIT_TOL * scale[i]]

@@ -1308,6 +1308,87 @@ THROUGH_ZERO_AT_REST = {
 }
 
 
+SHARE_TURNS_AT_A_KNOT = {
+    "masses": [
+        {"id": "J0", "inertia": 0.293, "omega0": 0.0},
+        {"id": "J1", "inertia": 1.632, "omega0": 0.0},
+        {"id": "J2", "inertia": 2.295, "omega0": 0.0},
+        {"id": "J3", "inertia": 1.88, "omega0": 0.0},
+        {"id": "J4", "inertia": 1.782, "omega0": 0.0},
+        {"id": "J5", "inertia": 2.087, "omega0": 0.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "clutch",
+            "links": ["J0", "J1"],
+            "capacity": 37.58,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "D1",
+            "kind": "clutch",
+            "links": ["J0", "J2"],
+            "capacity": 19.57,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {"id": "D2", "kind": "gear", "links": ["J0", "J3"], "ratio": 3.0},
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J3", "J4"],
+            "capacity": 16.73,
+            "engagement": {"table": [[0, 0], [0.083, 0], [1.13, 1]]},
+            "static_factor": 1.0,
+        },
+        {"id": "D4", "kind": "gear", "links": ["J3", "J5"], "ratio": 3.0},
+        {"id": "D5", "kind": "one_way_clutch", "links": ["J1", "J3"]},
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 20.33,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 4.89,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B5",
+            "kind": "brake",
+            "links": ["J5"],
+            "capacity": 10.85,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "W3", "kind": "damper", "links": ["J3"], "damping": 1.06},
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "table": [
+                    [0.0, 3.979],
+                    [0.7345, -22.989],
+                    [1.0269, 27.267],
+                    [1.0419999999999998, -28.928],
+                ]
+            },
+        }
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1519,3 +1600,18 @@ def test_a_brake_slipping_at_zero_slip_keeps_its_direction_where_its_capacity_pa
         assert not [e for e in r.events if abs(e.time - 1.389) < 1e-6]
         held = (r.time > 1.3188) & (r.time < 1.41)
         np.testing.assert_array_equal(r["lambda.D1"][held], 0.0)
+
+
+def test_a_freewheel_that_carries_nothing_is_released_where_its_share_turns_to_pulling() -> None:
+    # all rests; at 0.083 s clutch D3's engagement starts to rise from zero and D3 locks at
+    # zero slip. As its capacity (its weight in the split) grows, freewheel D5's share, zero
+    # at the knot, turns to pulling (up to 6.3e-3 N·m). Its margin started inside its
+    # rounding band and fell below zero right after: the samples of a 0.34 s step (all at
+    # rest) never saw it at rtol 1e-6 and 1e-9, and D5 stayed locked, pulling, until 0.43 s;
+    # at 1e-12 it was released. A one-way clutch that carries nothing is at its limit, and it
+    # goes where its margin falls
+    s = scheme(**SHARE_TURNS_AT_A_KNOT, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
+        d5 = [(e.event, e.time) for e in r.events if e.device == "D5"][:2]
+        assert [k for k, _ in d5] == ["unlock", "lock"]
+        assert d5[0][1] == pytest.approx(0.083, abs=1e-9)
