@@ -166,6 +166,46 @@ class Switching:
         that has no slip), then release the locked device most over its static capacity,
         one at a time, until every locked one holds (21); project the speeds."""
         m = self.m
+        lam, s, y2, loss = self._states(t, y, st, try_lock, no_lock)
+        # an engaged device that the impact of a locking brought to zero slip locks with it
+        # (a freewheel stopped a gear train on which a brake slipped): the states again, with
+        # it a candidate from the start
+        ms = self.capacities(t, y, st)
+        still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
+        before, after = m.slip(y), m.slip(y2)
+        stopped = {
+            i
+            for i in range(m.n_fric)
+            if lam[i] == 1
+            and m.fric_kind[i] != "one_way_clutch"
+            and i not in no_lock | try_lock
+            and ms[i] > 0
+            and abs(before[i]) > still
+            and abs(after[i]) <= still
+        }
+        if stopped:
+            lam, s, y2, loss = self._states(t, y, st, try_lock | stopped, no_lock)
+        y = y2
+        self.w_lock += loss
+        new = m.structure(tuple(lam), tuple(s))
+        self.sides(t, y, new)
+        for i in range(m.n_fric):
+            if lam[i] != st.lam[i]:
+                kind = "lock" if lam[i] == 0 else "unlock"
+                self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
+        return y, new
+
+    def _states(
+        self,
+        t: float,
+        y: FloatArray,
+        st: Structure,
+        try_lock: set[int],
+        no_lock: frozenset[int],
+    ) -> tuple[list[int], list[int], FloatArray, float]:
+        """The states (lam, s) that hold at (t, y) from st, the speeds projected onto them
+        and the kinetic energy that removes (see :meth:`resolve`)."""
+        m = self.m
         ms = self.capacities(t, y, st).tolist()  # plain floats: cheaper to index
         slip = m.slip(y).tolist()
         still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
@@ -185,14 +225,13 @@ class Switching:
                 lam[i] = 0
         released: set[int] = set(no_lock)
         relocked: set[int] = set()
-        kept: set[int] = set()  # turned at zero slip: their direction is not their slip's
         for _ in range(m.n_fric + 1):
             y2, loss = self._release(t, y, lam, s, released)
             # a slipping device keeps or takes the direction of its slip (one in the rounding
             # band, at zero slip, keeps its own: the sign of ~1e-16 rad/s is no direction)
             slip = m.slip(y2)
             for i in range(m.n_fric):
-                if lam[i] == 1 and i not in released | kept and abs(slip[i]) > still and not owc[i]:
+                if lam[i] == 1 and i not in released and abs(slip[i]) > still and not owc[i]:
                     s[i] = 1 if slip[i] > 0 else -1
             # a released device that an impulse left slipping slips the way it slips (its
             # moment before the release gave its direction): the moments again with it
@@ -209,9 +248,8 @@ class Switching:
             # a device turned to slip the other way changes the moments of the locked set:
             # if one is then past its limit, (21) again (a brake whose slip passed zero and
             # reversed loaded the clutch beside it past its capacity)
-            turned = {i for i in range(m.n_fric) if s[i] != before[i]}
-            kept |= turned
-            over = bool(turned) and self._over(t, y2, lam, s)
+            turned = any(s[i] != before[i] for i in range(m.n_fric))
+            over = turned and self._over(t, y2, lam, s)
             if not stuck and not moved and not over:
                 break
             for i in stuck:
@@ -225,15 +263,7 @@ class Switching:
             found = self._search(t, y2, lam, s, zero, no_lock)
             if found is not None:
                 lam, s, y2, loss = found
-        y = y2
-        self.w_lock += loss
-        new = m.structure(tuple(lam), tuple(s))
-        self.sides(t, y, new)
-        for i in range(m.n_fric):
-            if lam[i] != st.lam[i]:
-                kind = "lock" if lam[i] == 0 else "unlock"
-                self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
-        return y, new
+        return lam, s, y2, loss
 
     def _over(self, t: float, y: FloatArray, lam: list[int], s: list[int]) -> bool:
         """Whether a locked device is past its limit (21) in the states (lam, s) at (t, y)."""
@@ -313,18 +343,23 @@ class Switching:
         m = self.m
         base = y_in
         still = SLIP_TOL * (1.0 + float(np.abs(y_in[: m.n]).max(initial=0.0)))
+        carried: set[int] = set()
         for _ in range(2 * m.n_fric + 2):
             new = m.structure(tuple(lam), tuple(s))
             y, loss = self.project(base, new)
             # a released one-way clutch that would run its blocked way carried the impulse of
             # the locking (it pushes through an impact, whatever it pulls after): the speeds
-            # are projected with it locked, and it is free from there, at zero slip
+            # are projected with it locked, and it is free from there, at zero slip. All that
+            # carried one so far together, from the speeds before the impact (one at a time,
+            # the second undid the first: a freewheel stopped a gear train, the next one
+            # pulled it on, and the first was left running its blocked way)
             blocked = self._blocked(released, lam, y, still)
             if blocked:
+                carried |= set(blocked)
                 lam2 = list(lam)
-                for i in blocked:
+                for i in carried:
                     lam2[i] = 0
-                base, _ = self.project(base, m.structure(tuple(lam2), tuple(s)))
+                base, _ = self.project(y_in, m.structure(tuple(lam2), tuple(s)))
                 y, _ = self.project(base, new)
                 loss = kinetic_energy(y_in[: m.n], m.J) - kinetic_energy(y[: m.n], m.J)
             self.sides(t, y, new)

@@ -1389,6 +1389,76 @@ SHARE_TURNS_AT_A_KNOT = {
 }
 
 
+STOPPED_BY_A_FREEWHEEL = {
+    "masses": [
+        {"id": "J0", "inertia": 2.255, "omega0": -0.22},
+        {"id": "J1", "inertia": 2.192, "omega0": 0.0},
+        {"id": "J2", "inertia": 1.012, "omega0": -1.16},
+        {"id": "J3", "inertia": 1.405, "omega0": 19.72},
+        {"id": "J4", "inertia": 0.325, "omega0": 0.0},
+        {"id": "J5", "inertia": 2.323, "omega0": 10.9},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "one_way_clutch", "links": ["J0", "J1"]},
+        {"id": "D1", "kind": "gear", "links": ["J0", "J2"], "ratio": 2.0},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J0", "J3"],
+            "capacity": 3.64,
+            "engagement": {"table": [[0, 1], [0.304, 1], [1.044, 0]]},
+            "static_factor": 1.0,
+        },
+        {"id": "D3", "kind": "one_way_clutch", "links": ["J2", "J4"]},
+        {"id": "D4", "kind": "one_way_clutch", "links": ["J0", "J5"]},
+        {"id": "D5", "kind": "differential", "links": ["J4", "J0", "J2"], "ratio": 0.4},
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 26.19,
+            "engagement": {"table": [[0, 1], [0.548, 0], [0.609, 1]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 15.65,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 25.56,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "W3", "kind": "damper", "links": ["J3"], "damping": 1.14},
+    ],
+    "loads": [
+        {"id": "L0", "kind": "torque", "mass": "J1", "torque": -10.722},
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "table": [[0.0, -26.126], [0.508, -8.659], [0.5668, -16.836], [1.9788, 29.856]]
+            },
+        },
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J4",
+            "speed": [-7.8, 11.9, 27.0],
+            "torque": [-5.6, -8.1, 6.8],
+        },
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1615,3 +1685,31 @@ def test_a_freewheel_that_carries_nothing_is_released_where_its_share_turns_to_p
         d5 = [(e.event, e.time) for e in r.events if e.device == "D5"][:2]
         assert [k for k, _ in d5] == ["unlock", "lock"]
         assert d5[0][1] == pytest.approx(0.083, abs=1e-9)
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_freewheel_that_stops_a_gear_train_at_the_start_leaves_its_brakes_locked(
+    tol: float,
+) -> None:
+    # gear D1 (w0 = 2 w2) and differential D5 (w4 = 0.4 w0 + 0.6 w2 = 1.4 w2) make J0, J2
+    # and J4 one train, and freewheel D3 (w2 >= w4, i.e. w2 <= 0) lets it turn backwards
+    # only. The given speeds, projected, turn it forwards: D3 locks with an impact that
+    # stops it, and freewheels D0 and D4 (J1 and J5 ran ahead of J0) lock with it, so J1
+    # and J5 stop too. Then J1 runs free under its -10.722 N·m, J5 rests, and brakes B2 and
+    # B4 hold the train (their 34.0 and 35.8 N·m, reduced to w2, against 38.4). Projected
+    # one at a time, the second impact pulled the train on and left D3 running its blocked
+    # way; and brakes that the impact stopped slipped on, the wrong way (-20 W)
+    s = scheme(**STOPPED_BY_A_FREEWHEEL, t_end=0.5, output_interval=0.002)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    _friction_laws_hold(r, s["devices"])
+    t = r.time
+    early = t <= 0.3  # clutch D2 pulls J3 with its full 3.64 N·m until 0.304 s
+    for m in ("J0", "J2", "J4", "J5"):
+        np.testing.assert_allclose(r[f"omega.{m}"], 0.0, atol=1e-9)
+    np.testing.assert_allclose(r["omega.J1"], -10.722 * t / 2.192, rtol=1e-7, atol=1e-9)
+    # J3 slips on D2 and brake B3 (3.64 + 15.65 N·m) under its damper 1.14 N·m·s/rad
+    a, b, j = 3.64 + 15.65, 1.14, 1.405
+    w3 = -a / b + (19.72 + a / b) * np.exp(-b * t / j)
+    np.testing.assert_allclose(r["omega.J3"][early], w3[early], rtol=1e-7, atol=1e-7)
+    np.testing.assert_array_equal(r["lambda.B2"][t > 0], 0.0)
+    np.testing.assert_array_equal(r["lambda.B4"][t > 0], 0.0)
