@@ -569,6 +569,17 @@ def _advance(
                 guards(ts[p], ytmp, mf, mi, sf, si, w, gs[p])
                 if ng > nf:
                     knot_guards(ytmp, mf, mi, si, gs[p], nf)
+            # a slip that starts on zero (below it by rounding) and is below zero by more at
+            # the next sample leaves zero the wrong way: a crossing at the start (a freewheel
+            # released at zero slip whose slip, at first with no rate, runs its blocked way)
+            band = 0.0
+            for q in range(mi[H_N]):
+                band = max(band, abs(y_old[q]))
+            band = 64.0 * 2.220446049250313e-16 * (1.0 + band)
+            for i in range(mi[H_NF]):
+                if -band <= gs[0, i] < 0.0 and gs[1, i] < -band:
+                    if friction.slip_guard(i, mi, si, w):
+                        gs[0, i] = 0.0
             for p in range(GUARD_SAMPLES + 1):
                 for i in range(ng):
                     if _crosses(gs[p, i], gs[p + 1, i]):

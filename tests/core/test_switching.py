@@ -1459,6 +1459,48 @@ STOPPED_BY_A_FREEWHEEL = {
 }
 
 
+BLOCKED_FROM_ZERO = {
+    "masses": [
+        {"id": "J0", "inertia": 0.329, "omega0": 0.0},
+        {"id": "J1", "inertia": 2.145, "omega0": -11.01},
+        {"id": "J2", "inertia": 2.623, "omega0": 8.31},
+        {"id": "J3", "inertia": 0.629, "omega0": 0.0},
+        {"id": "J4", "inertia": 0.97, "omega0": 17.64},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "one_way_clutch", "links": ["J0", "J1"]},
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J1", "J2"]},
+        {"id": "D2", "kind": "differential", "links": ["J1", "J0", "J3"], "ratio": -2.0},
+        {
+            "id": "D3",
+            "kind": "spring_damper",
+            "links": ["J0", "J4"],
+            "stiffness": 391.3,
+            "damping": 0.49,
+            "torque0": 4.74,
+        },
+        {
+            "id": "D4",
+            "kind": "clutch",
+            "links": ["J0", "J2"],
+            "capacity": 36.86,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 30.45,
+            "engagement": {"table": [[0, 1], [0.276, 1], [1.785, 1]]},
+            "static_factor": 1.3,
+        },
+        {"id": "W1", "kind": "damper", "links": ["J1"], "damping": 1.93},
+    ],
+    "loads": [{"id": "L0", "kind": "torque", "mass": "J0", "torque": -17.328}],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1713,3 +1755,24 @@ def test_a_freewheel_that_stops_a_gear_train_at_the_start_leaves_its_brakes_lock
     np.testing.assert_allclose(r["omega.J3"][early], w3[early], rtol=1e-7, atol=1e-7)
     np.testing.assert_array_equal(r["lambda.B2"][t > 0], 0.0)
     np.testing.assert_array_equal(r["lambda.B4"][t > 0], 0.0)
+
+
+def test_a_freewheel_released_at_zero_slip_never_runs_its_blocked_way_from_there() -> None:
+    # at 0.2144 s freewheels D0 (J0 -> J1) and D1 (J1 -> J2), which carry one moment, are
+    # released together as it turns. D1's slip then starts with no rate and falls (-250
+    # rad/s² at first); its guard began at -4e-26 by rounding, so no sample saw it cross,
+    # and D1 ran its blocked way to -0.175 rad/s for 30 ms at rtol 1e-6 (final speeds 1.3e-4
+    # off those at 1e-12). A slip that starts on zero and is below it at the next sample
+    # crosses at the start: D1 locks again at once
+    s = scheme(**BLOCKED_FROM_ZERO, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    runs = [vsdyn.simulate(s, rtol=tol, atol=tol) for tol in (1e-6, 1e-9, 1e-12)]
+    for r in runs:
+        _friction_laws_hold(r, s["devices"])
+        d1 = [(e.event, e.time) for e in r.events if e.device == "D1" and 0.2 < e.time < 0.25]
+        assert [k for k, _ in d1] == ["unlock", "lock"]
+        assert d1[1][1] - d1[0][1] < 1e-9
+    last = runs[-1]
+    for r, off in zip(runs[:-1], (1e-5, 1e-6), strict=True):  # 1.3e-4 at rtol 1e-9 before
+        for m in s["masses"]:
+            k = f"omega.{m['id']}"
+            assert abs(r.final(k) - last.final(k)) < off * (1 + abs(last.final(k)))

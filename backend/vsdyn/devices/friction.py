@@ -767,6 +767,13 @@ def leaves_zero(
     return bool(sf[si[S_S] + i] * slip(i, f, mf, mi) > RATE_EPS * scale)
 
 
+@njit(cache=True, error_model="numpy")
+def slip_guard(i: int, mi: IntArray, si: IntArray, w: FloatArray) -> bool:
+    """Whether device i's guard is its slip s·Δω: it slips (or runs free), engaged, its slip
+    not held at zero by the locked set (see :func:`guards`)."""
+    return bool(si[si[S_LAM] + i] == 1 and si[si[S_HLD] + i] < 0 and w[si[W_MS] + i] > 0.0)
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _basis_weights(mi: IntArray, si: IntArray, w: FloatArray) -> tuple[float, float, float]:
     """The largest static capacity on the basis's friction rows, a one-way clutch's weight
