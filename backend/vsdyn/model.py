@@ -41,7 +41,6 @@ from vsdyn.layout import (
     I_DMM,
     I_ELI,
     I_ELP,
-    I_FLG,
     I_FRI,
     I_FRP,
     I_FRS,
@@ -457,8 +456,7 @@ def _held(m: Model, f: Factor, lam: tuple[int, ...]) -> tuple[IntArray, FloatArr
     the index of each (-1: not held) and their c, k per held device."""
     nfr, k = m.n_fric, int(f.basis.size)
     held = np.full(nfr, -1, dtype=np.int64)
-    oflg = int(m.mi[I_FLG])
-    cand = [i for i in range(nfr) if lam[i] == 1 and int(m.mi[oflg + i]) < 0]
+    cand = [i for i in range(nfr) if lam[i] == 1]
     if k == 0 or not cand:
         return held, np.zeros(0)
     G = np.asarray(f.G.toarray() if hasattr(f.G, "toarray") else f.G, dtype=np.float64)

@@ -184,7 +184,16 @@ class Switching:
             and abs(after[i]) <= still
         }
         if stopped:
-            lam, s, y2, loss = self._states(t, y, st, try_lock | stopped, no_lock)
+            try_lock = try_lock | stopped
+            lam, s, y2, loss = self._states(t, y, st, try_lock, no_lock)
+        # the lossy gears' driving sides of the final states may differ from those the
+        # release saw (each trial sets them): with them, a locked device may be past its
+        # limit (a clutch in a loop of two lossy gears was locked 2 % over its capacity)
+        for _ in range(2 if m.lossy else 0):
+            self.sides(t, y2, m.structure(tuple(lam), tuple(s)))
+            if not self._over(t, y2, lam, s):
+                break
+            lam, s, y2, loss = self._states(t, y, st, try_lock, no_lock)
         y = y2
         self.w_lock += loss
         new = m.structure(tuple(lam), tuple(s))

@@ -1501,6 +1501,188 @@ BLOCKED_FROM_ZERO = {
 }
 
 
+LOSSY_LOOP = {
+    "masses": [
+        {"id": "J0", "inertia": 0.552, "omega0": 12.49},
+        {"id": "J1", "inertia": 2.691, "omega0": 0.0},
+        {"id": "J2", "inertia": 2.634, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.743, "omega0": 0.0},
+        {"id": "J4", "inertia": 1.313, "omega0": -5.22},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "elasto_backlash",
+            "links": ["J0", "J1"],
+            "c": 2731.7,
+            "d": 9.41,
+            "b": 0.309,
+        },
+        {
+            "id": "D1",
+            "kind": "lossy_gear",
+            "links": ["J0", "J2"],
+            "ratio": 0.5,
+            "eta_mf1": 0.566,
+            "eta_mf2": 0.698,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J0", "J3"],
+            "capacity": 8.43,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "D3", "kind": "one_way_clutch", "links": ["J1", "J4"]},
+        {
+            "id": "D4",
+            "kind": "lossy_gear",
+            "links": ["J3", "J2"],
+            "ratio": 3.0,
+            "eta_mf1": 0.668,
+            "eta_mf2": 0.623,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "D5",
+            "kind": "spring_damper",
+            "links": ["J0", "J2"],
+            "stiffness": 940.2,
+            "damping": 0.39,
+            "ratio": 3.0,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 28.3,
+            "engagement": {"table": [[0, 1], [0.188, 1], [1.801, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {"id": "W2", "kind": "damper", "links": ["J2"], "damping": 1.61},
+    ],
+    "loads": [
+        {"id": "L0", "kind": "torque", "mass": "J4", "torque": 0.29},
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "sine": {"amplitude": 31.414, "frequency": 2.926, "phase": 1.098, "offset": 5.07}
+            },
+        },
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J2",
+            "speed": [-24.3, -7.4, 3.1],
+            "torque": [-3.0, -6.6, -4.6],
+        },
+    ],
+}
+
+
+HELD_LOSSY_GEAR = {
+    "masses": [
+        {"id": "J0", "inertia": 1.204, "omega0": -3.66},
+        {"id": "J1", "inertia": 2.387, "omega0": 0.0},
+        {"id": "J2", "inertia": 2.31, "omega0": 12.86},
+        {"id": "J3", "inertia": 0.439, "omega0": 0.0},
+        {"id": "J4", "inertia": 1.02, "omega0": -1.9},
+        {"id": "J5", "inertia": 0.615, "omega0": 0.0},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "shaft", "links": ["J0", "J1"]},
+        {"id": "D1", "kind": "differential", "links": ["J1", "J0", "J2"], "ratio": -2.0},
+        {"id": "D2", "kind": "differential", "links": ["J1", "J3", "J2"], "ratio": 0.4},
+        {
+            "id": "D3",
+            "kind": "spring_damper",
+            "links": ["J3", "J4"],
+            "stiffness": 1808.6,
+            "damping": 4.52,
+            "torque0": -14.89,
+        },
+        {
+            "id": "D4",
+            "kind": "lossy_gear",
+            "links": ["J0", "J5"],
+            "ratio": 2.0,
+            "eta_mf1": 0.823,
+            "eta_mf2": 0.556,
+            "tau_bf1": 0.606,
+            "tau_bf2": 0.606,
+        },
+        {
+            "id": "D5",
+            "kind": "clutch",
+            "links": ["J0", "J5"],
+            "capacity": 36.22,
+            "engagement": {"table": [[0, 0], [0.629, 0], [0.907, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 39.62,
+            "engagement": {"table": [[0, 1], [0.726, 0], [0.99, 0]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 39.57,
+            "engagement": {"table": [[0, 1], [0.95, 0], [1.353, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B5",
+            "kind": "brake",
+            "links": ["J5"],
+            "capacity": 28.76,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "W0", "kind": "damper", "links": ["J0"], "damping": 2.64},
+        {
+            "id": "F2",
+            "kind": "bearing_friction",
+            "links": ["J2"],
+            "tau_pos": [[0.0, 0.88], [10.0, 4.96]],
+            "peak": 1.2,
+        },
+        {
+            "id": "F3",
+            "kind": "bearing_friction",
+            "links": ["J3"],
+            "tau_pos": [[0.0, 0.32], [10.0, 1.41]],
+            "peak": 1.0,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J5",
+            "torque": {
+                "table": [
+                    [0.0, 18.114],
+                    [0.223, 1.399],
+                    [0.4005, -0.384],
+                    [1.8142999999999998, -16.022],
+                ]
+            },
+        }
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1776,3 +1958,41 @@ def test_a_freewheel_released_at_zero_slip_never_runs_its_blocked_way_from_there
         for m in s["masses"]:
             k = f"omega.{m['id']}"
             assert abs(r.final(k) - last.final(k)) < off * (1 + abs(last.final(k)))
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_clutch_in_a_loop_of_lossy_gears_is_released_where_their_driving_sides_load_it(
+    tol: float,
+) -> None:
+    # lossy gears D1 (J0 -> J2) and D4 (J3 -> J2) close a loop through clutch D2 (J0 ->
+    # J3): locked, D2 stops the loop. Its moment depends on which side drives each gear.
+    # At 0.117 s the locking was checked with the sides of a trial, not those of the final
+    # states, and D2 was locked 2 % over its capacity; at 0.1265 s a gear's side changed
+    # and left D2 45 % over it, released only at the end of a 43 ms step. The final
+    # states' sides are checked, and a change of side that leaves a device past its limit
+    # is resolved at once
+    s = scheme(**LOSSY_LOOP, t_end=0.5, output_interval=0.001)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    _friction_laws_hold(r, s["devices"])
+    for g in ("D1", "D4"):  # a gear's losses never deliver power
+        assert np.all(r[f"power.{g}.loss"] >= -1e-9)
+
+
+def test_a_lossy_gear_held_at_rest_by_a_locked_clutch_and_brake_lets_the_run_go_on() -> None:
+    # clutch D5 beside lossy gear D4 (ratio 2) between J0 and J5, and brake B5 on J5,
+    # locked: they hold J0 and J5 at rest, and D4 rolls there at zero speed. Its guard was
+    # its speed, zero, so every step asked for the states again, and the run crawled at
+    # steps of 1e-14 s from 0.8898 s (hours for the 2 s run). A rolling lossy gear whose
+    # speed the locked set holds has no guard until the set lets go
+    s = scheme(**HELD_LOSSY_GEAR, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    calls = [0]
+
+    def budget(info: Any) -> bool:
+        calls[0] += 1
+        return calls[0] < 20_000
+
+    for tol in (1e-6, 1e-9, 1e-12):
+        calls[0] = 0
+        r = vsdyn.simulate(s, rtol=tol, atol=tol, step_callback=budget)
+        assert r.status == "finished", r.message
+        _friction_laws_hold(r, s["devices"])

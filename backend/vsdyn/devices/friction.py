@@ -971,7 +971,9 @@ def guard_values(
     ohld = si[S_HLD]
     for i in range(nf):
         if si[olam + i] == 1:
-            if si[ohld + i] >= 0 and mi[mi[I_OWC] + i] == 1:  # free, its slip held at zero:
+            if si[ohld + i] >= 0 and mi[mi[I_FLG] + i] >= 0:  # a lossy gear rolling at the
+                g[i] = 1.0  # speed the locked set holds: it rolls so until the set lets go
+            elif si[ohld + i] >= 0 and mi[mi[I_OWC] + i] == 1:  # free, its slip held at zero:
                 g[i] = held_moment(si[ohld + i], mi, sf, si, w)  # its moment if it locked
             elif si[ohld + i] >= 0 and w[oms + i] > 0.0:  # slipping so: the same, to C_i
                 g[i] = held_margin(i, si[ohld + i], mi, sf, si, w)
