@@ -240,7 +240,9 @@ export function App(): ReactElement {
     setFailure(null);
     if (live) {
       count("started");
-      setRun((r) => ({ ...r, status: "running", message: "Live run", fraction: 0, t: 0 }));
+      // the progress bar stays as it is: its width transition would repaint the header for
+      // 100 ms, twice per preview run, on the CPU that draws the charts
+      setRun((r) => ({ ...r, status: "running", message: "Live run", t: 0 }));
     } else {
       const previous = acc.current;
       if (previous && previous.time.length) setPastRuns((p) => [...p, { label: `run ${p.length + 1}`, data: previous.data() }]);
@@ -276,7 +278,7 @@ export function App(): ReactElement {
               count("finished");
               setLiveKey(`live-${token}`);
               setLiveQuick(!keepGhost);
-              setRun((r) => ({ status: "finished", message: "finished", runId: null, fraction: 1, t: a.t, revision: a.revision + 1, seq: r.seq + 1 }));
+              setRun((r) => ({ status: "finished", message: "finished", runId: null, fraction: r.fraction, t: a.t, revision: a.revision + 1, seq: r.seq + 1 }));
               return;
             }
             setRun((r) => ({ ...r, status: m.status === "finished" ? "finished" : "stopped", message: m.message || m.status, runId: m.run_id ?? null, fraction: m.status === "finished" ? 1 : a.fraction, t: a.t, revision: live ? r.revision : a.revision + 1 }));
