@@ -72,6 +72,14 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """Start the API with the built frontend on a free port of 127.0.0.1; yield its URL."""
     if not (DIST / "index.html").is_file():
         pytest.fail(f"{DIST}/index.html is missing: run `npm run build` first", pytrace=False)
+    if "VSDYN_E2E_BACKEND" not in os.environ:
+        # the solver's kernels into numba's cache on disk first: after an edit of a kernel
+        # file the server's processes (its runs' and each check worker's) compiled them each
+        # on their own, for minutes on this machine, and the first tests timed out
+        import vsdyn
+        from vsdyn.examples import load_example
+
+        vsdyn.simulate(load_example("case3"))
     port = _free_port()
     data = tmp_path_factory.mktemp("server")
     env = {
@@ -116,6 +124,15 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
                     f"the server did not answer in 90 s: {(data / 'server.log').read_text()}"
                 )
             time.sleep(0.3)
+        # ready when a check has been answered: the check workers start in the background,
+        # and a first validation that waited on them took longer than an expect() (5 s)
+        req = urllib.request.Request(
+            url + "/api/validate",
+            data=urllib.request.urlopen(url + "/api/examples/case3", timeout=10).read(),
+            headers={"Content-Type": "application/json"},
+        )
+        with urllib.request.urlopen(req, timeout=120) as r:
+            assert r.status == 200
         yield url
     finally:
         proc.terminate()
