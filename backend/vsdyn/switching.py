@@ -362,15 +362,17 @@ class Switching:
             # carried one so far together, from the speeds before the impact (one at a time,
             # the second undid the first: a freewheel stopped a gear train, the next one
             # pulled it on, and the first was left running its blocked way)
-            blocked = self._blocked(released, lam, y, still)
-            if blocked:
-                carried |= set(blocked)
+            # until none is left: one carried may leave another running its blocked way
+            blocked = set(self._blocked(released, lam, y, still))
+            while blocked - carried:
+                carried |= blocked
                 lam2 = list(lam)
                 for i in carried:
                     lam2[i] = 0
                 base, _ = self.project(y_in, m.structure(tuple(lam2), tuple(s)))
                 y, _ = self.project(base, new)
                 loss = kinetic_energy(y_in[: m.n], m.J) - kinetic_energy(y[: m.n], m.J)
+                blocked = set(self._blocked(released, lam, y, still))
             self.sides(t, y, new)
             g, _ = self.guards(t, y, new)
             gl = g[: m.n_fric].tolist()

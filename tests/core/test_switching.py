@@ -1683,6 +1683,69 @@ HELD_LOSSY_GEAR = {
 }
 
 
+TWO_IMPACTS_IN_A_ROW = {
+    "masses": [
+        {"id": "J0", "inertia": 2.164, "omega0": 13.88},
+        {"id": "J1", "inertia": 1.603, "omega0": -8.89},
+        {"id": "J2", "inertia": 0.716, "omega0": 5.09},
+        {"id": "J3", "inertia": 0.906, "omega0": 0.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "clutch",
+            "links": ["J0", "J1"],
+            "capacity": 11.57,
+            "engagement": {"table": [[0, 1], [1.132, 1], [1.832, 1]]},
+            "static_factor": 1.2,
+        },
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J1", "J2"]},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J1", "J3"],
+            "capacity": 17.87,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {"id": "D3", "kind": "one_way_clutch", "links": ["J2", "J3"]},
+        {"id": "D4", "kind": "one_way_clutch", "links": ["J0", "J2"]},
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 11.73,
+            "engagement": {"table": [[0, 1], [0.827, 1], [1.24, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {"id": "W1", "kind": "damper", "links": ["J1"], "damping": 1.3},
+    ],
+    "loads": [
+        {"id": "L0", "kind": "torque", "mass": "J3", "torque": 26.043},
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J2",
+            "torque": {
+                "table": [
+                    [0.0, 6.293],
+                    [1.3626999999999998, -9.117],
+                    [1.4742, 29.147],
+                    [1.7511999999999999, 15.53],
+                ]
+            },
+        },
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J3",
+            "speed": [-21.3, -1.8, 26.3],
+            "torque": [10.5, 6.2, -21.7],
+        },
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -1996,3 +2059,24 @@ def test_a_lossy_gear_held_at_rest_by_a_locked_clutch_and_brake_lets_the_run_go_
         r = vsdyn.simulate(s, rtol=tol, atol=tol, step_callback=budget)
         assert r.status == "finished", r.message
         _friction_laws_hold(r, s["devices"])
+
+
+@pytest.mark.parametrize("t_end", [0.005, 2.0])
+def test_freewheels_in_a_row_carry_their_impacts_at_the_start_together(t_end: float) -> None:
+    # J1 (-8.89 rad/s) runs freewheel D1 (J1 -> J2) its blocked way: the given speeds put
+    # J1 and J2 together at -4.57. That runs D3 (J2 -> J3, J3 at rest on brake B3) its
+    # blocked way too; carried, D3 took J2 to J3 and left D1 blocked again, at -2.55 rad/s.
+    # No step could start (step size underflow at t = 0 with t_end = 5 ms), and over 2 s the
+    # run lost 2.6 J that no term accounts for. Each new blocked freewheel joins those that
+    # carry the impact: J1, J2 and J3 turn at sum J w0 / sum J (brake B3 carries no impulse
+    # and slips), and the energy balances
+    s = scheme(**TWO_IMPACTS_IN_A_ROW, t_end=t_end, output_interval=t_end / 100)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s)
+    J = {m["id"]: m["inertia"] for m in s["masses"]}
+    w0 = {m["id"]: m["omega0"] for m in s["masses"]}
+    common = sum(J[k] * w0[k] for k in ("J1", "J2", "J3")) / sum(J[k] for k in ("J1", "J2", "J3"))
+    for k in ("J1", "J2", "J3"):
+        assert r[f"omega.{k}"][0] == pytest.approx(common, rel=1e-12)
+    assert r["lambda.B3"][0] == 1.0
+    assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+    _friction_laws_hold(r, s["devices"])
