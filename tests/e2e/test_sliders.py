@@ -65,6 +65,11 @@ def test_a_slider_reruns_redraws_keeps_a_ghost_and_cancels_superseded_runs(
 ) -> None:
     open_app(page, server)
     page.get_by_test_id("example-mzkt7922").click()
+    # the example is open (its 11 masses, its 3 s) before its fields are edited: set on the
+    # scheme before it, t_end was replaced when the example arrived, the run took 3 s and the
+    # wait below for t = 100 s on the chart timed out
+    expect(page.locator(".vs-mass")).to_have_count(11)
+    expect(page.get_by_test_id("f-t_end")).to_have_value("3")
     # 100 s of simulated time: a run takes long enough that a superseded one is still running
     # when its cancel arrives (no timing is asserted)
     set_field(page, "f-t_end", "100")
