@@ -12,10 +12,11 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.optimize
 
 from vsdyn.devices import elastic
 from vsdyn.equations import eval_capacities, eval_guards, eval_moments, eval_rhs
-from vsdyn.layout import F_DAMP, F_TRT, I_BLM, I_LGD, FloatArray
+from vsdyn.layout import F_DAMP, F_TRT, I_BLM, I_FLG, I_LGD, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
 from vsdyn.signals import breakpoints
@@ -34,6 +35,19 @@ SEARCH_MAX = 6
 # device's own friction moves its slip by less: a capacity rising from zero at a breakpoint
 RATE_TOL = 1e-9
 RATE_SHARE = 1e-3
+
+
+def _box_minimum(D: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """argmin of x^T D x / 2 - b^T x over lo <= x <= hi, D symmetric positive semidefinite
+    (b in its range): the bounded least squares min |L x - d| with D = L^T L, L^T d = b."""
+    w, Q = np.linalg.eigh(D)
+    rank = w > 1e-12 * max(1.0, float(w.max(initial=0.0)))
+    if not rank.any():
+        return np.clip(np.zeros(b.size), lo, hi)
+    L = np.sqrt(w[rank])[:, None] * Q[:, rank].T
+    d = (Q[:, rank].T @ b) / np.sqrt(w[rank])
+    x: FloatArray = scipy.optimize.lsq_linear(L, d, bounds=(lo, hi), method="bvls").x
+    return x
 
 
 class SimulationError(RuntimeError):
@@ -270,8 +284,11 @@ class Switching:
         zero = [i for i in range(m.n_fric) if abs(slip[i]) <= still and (ms[i] > 0 or owc[i])]
         if any(lam[i] == 1 for i in zero) and not self._slips_hold(t, y2, lam, s, zero):
             found = self._search(t, y2, lam, s, zero, no_lock)
+            if found is None:
+                found = self._complementary(t, y2, lam, s, zero, no_lock)
             if found is not None:
-                lam, s, y2, loss = found
+                lam, s, y2, more = found
+                loss += more  # from y2 on: the release's projection was a loss too
         return lam, s, y2, loss
 
     def _over(self, t: float, y: FloatArray, lam: list[int], s: list[int]) -> bool:
@@ -295,6 +312,11 @@ class Switching:
         g, _ = self.guards(t, y, st)
         if any(lam[i] == 0 and g[i] < 0 for i in range(m.n_fric)):
             return False, y, loss
+        if m.lossy:  # a rolling lossy gear drives from one side: the one sides() set holds
+            o = m.n_fric + len(m.backlash) + len(m.triggers)
+            tol = LIMIT_TOL * (1.0 + float(np.abs(self.moments(t, y, st)).max(initial=0.0)))
+            if any(g[o + q] < -tol for q in range(len(m.lossy))):
+                return False, y, loss
         if self._leaving(t, y, st, g, self.capacities(t, y, st)):
             return False, y, loss
         return self._slips_hold(t, y, lam, s, zero), y, loss
@@ -341,6 +363,80 @@ class Switching:
             if ok:
                 return lam2, s2, y, loss
         return None
+
+    def _complementary(
+        self,
+        t: float,
+        y: FloatArray,
+        lam: list[int],
+        s: list[int],
+        zero: list[int],
+        no_lock: frozenset[int],
+    ) -> tuple[list[int], list[int], FloatArray, float] | None:
+        """The states of the devices at zero slip as one complementarity problem, where the
+        search cannot (too many devices, or none of its trials holds). Their slip rates are
+        affine in their moments, r = b - D M (D = C^T P J^-1 C: their columns C of the SRM,
+        P the projection onto the other constraints, symmetric and positive semidefinite);
+        (21)-(22) ask for each: |M| <= its static capacity and r = 0 (locked), or M at the
+        limit and r the way it pushes (slipping; a one-way clutch: M <= 0, free where r > 0).
+        That is the minimum of M^T D M / 2 - b^T M over the box of the limits (a bounded
+        least-squares problem), whose rates are unique even where the split of the moments
+        is not. A device that slips from a static limit above its kinetic moment slips at
+        that moment; the others are solved again with it, until none more slips. None if
+        the states it finds do not hold, or a lossy gear is among the devices."""
+        m = self.m
+        flg = int(m.mi[I_FLG])
+        if any(int(m.mi[flg + i]) >= 0 for i in zero):
+            return None
+        owc = np.array([m.fric_kind[i] == "one_way_clutch" for i in zero])
+        lam_b, s_b = list(lam), list(s)
+        for i in zero:  # every one slipping, the positive way: the moments where M = 0 ...
+            lam_b[i], s_b[i] = 1, 1
+        st = m.structure(tuple(lam_b), tuple(s_b))
+        f = eval_rhs(t, y, m.mf, m.mi, st.sf, st.si)
+        kinetic = self.moments(t, y, st)[zero]
+        D = np.empty((len(zero), len(zero)))
+        for q, j in enumerate(zero):  # ... and how each moment moves the slips
+            col = m.srm.A[:, m.fric[j]]
+            v = np.zeros_like(y)
+            v[: m.n] = np.asarray(col.toarray() if hasattr(col, "toarray") else col).ravel()
+            v[: m.n] /= m.J
+            pv, _ = self.project(v, st)
+            D[:, q] = m.slip(pv)[zero]
+        D = 0.5 * (D + D.T)
+        b = m.slip(f)[zero] + D @ kinetic
+        static = self.capacities(t, y, st)[zero]
+        tol = self.rate_tol(f, self.capacities(t, y, st))[zero]
+        lo = np.where(owc, -np.inf, -static)
+        hi = np.where(owc, 0.0, static)
+        way = np.zeros(len(zero), dtype=np.int64)  # fixed at the kinetic moment: +1, -1
+        for _ in range(len(zero) + 1):
+            fixed = way != 0
+            M = np.where(fixed, way * np.abs(kinetic), 0.0)
+            free = ~fixed
+            if free.any():
+                M[free] = _box_minimum(
+                    D[np.ix_(free, free)],
+                    b[free] - D[np.ix_(free, fixed)] @ M[fixed],
+                    lo[free],
+                    hi[free],
+                )
+            rate = b - D @ M
+            slips = (np.abs(rate) > tol) & ~owc | owc & (rate > tol)
+            new = slips & ~fixed & ~owc & (static > np.abs(kinetic))
+            if not new.any():
+                break
+            way[new] = np.where(rate[new] > 0, 1, -1)
+        lam2, s2 = list(lam), list(s)
+        for q, i in enumerate(zero):
+            if slips[q]:
+                lam2[i], s2[i] = 1, 1 if owc[q] or rate[q] > 0 else -1
+            elif i in no_lock:
+                return None  # released now, its friction would hold it: not these states
+            else:
+                lam2[i] = 0
+        ok, y2, loss = self._consistent(t, y, lam2, s2, zero)
+        return (lam2, s2, y2, loss) if ok else None
 
     def _release(
         self, t: float, y_in: FloatArray, lam: list[int], s: list[int], released: set[int]

@@ -1746,6 +1746,177 @@ TWO_IMPACTS_IN_A_ROW = {
 }
 
 
+# found by the random search (seed 207, case 132): five masses come to rest at once with six
+# friction devices on them
+SIX_AT_REST = {
+    "masses": [
+        {"id": "J0", "inertia": 1.606, "omega0": 0.0},
+        {"id": "J1", "inertia": 2.777, "omega0": -1.1},
+        {"id": "J2", "inertia": 1.302, "omega0": -14.85},
+        {"id": "J3", "inertia": 2.977, "omega0": 19.56},
+        {"id": "J4", "inertia": 0.389, "omega0": 2.22},
+        {"id": "J5", "inertia": 1.863, "omega0": 14.22},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "gear", "links": ["J0", "J1"], "ratio": 0.5},
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J1", "J2"]},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J0", "J3"],
+            "capacity": 18.52,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D3",
+            "kind": "clutch",
+            "links": ["J2", "J4"],
+            "capacity": 39.3,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "D4",
+            "kind": "spring_damper",
+            "links": ["J1", "J5"],
+            "stiffness": 1763.5,
+            "damping": 4.11,
+        },
+        {"id": "D5", "kind": "shaft", "links": ["J1", "J4"]},
+        {
+            "id": "D6",
+            "kind": "clutch",
+            "links": ["J1", "J3"],
+            "capacity": 32.19,
+            "engagement": {"table": [[0, 0], [0.555, 1], [1.258, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 4.63,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 38.73,
+            "engagement": {"table": [[0, 0], [0.327, 1], [0.874, 1]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 32.39,
+            "engagement": {"table": [[0, 1], [1.0, 1], [1.472, 0]]},
+            "static_factor": 1.0,
+        },
+        {"id": "W0", "kind": "damper", "links": ["J0"], "damping": 1.13},
+        {
+            "id": "F0",
+            "kind": "bearing_friction",
+            "links": ["J0"],
+            "tau_pos": [[0.0, 1.57], [10.0, 0.25]],
+            "peak": 1.0,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "sine": {"amplitude": 8.758, "frequency": 2.557, "phase": 5.641, "offset": 3.608}
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J3",
+            "torque": {"step": {"time": 0.973, "before": -24.42, "after": -2.14}},
+        },
+    ],
+}
+
+
+# found by the random search (seed 207, case 173): a lossy gear in a loop with a differential,
+# stuck with a bearing friction beside it
+LOSSY_SIDE_HOLDS = {
+    "masses": [
+        {"id": "J0", "inertia": 2.457, "omega0": 0.0},
+        {"id": "J1", "inertia": 0.94, "omega0": -17.11},
+        {"id": "J2", "inertia": 1.561, "omega0": 9.82},
+        {"id": "J3", "inertia": 1.781, "omega0": 9.51},
+        {"id": "J4", "inertia": 2.564, "omega0": 7.58},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "spring_damper",
+            "links": ["J0", "J1"],
+            "stiffness": 1063.0,
+            "damping": 0.78,
+        },
+        {"id": "D1", "kind": "gear", "links": ["J0", "J2"], "ratio": 0.5},
+        {
+            "id": "D2",
+            "kind": "spring_damper",
+            "links": ["J0", "J3"],
+            "stiffness": 972.8,
+            "damping": 4.71,
+        },
+        {
+            "id": "D3",
+            "kind": "lossy_gear",
+            "links": ["J1", "J4"],
+            "ratio": 2.0,
+            "eta_mf1": 0.568,
+            "eta_mf2": 0.745,
+            "tau_bf1": 0.029,
+            "tau_bf2": 0.029,
+        },
+        {"id": "D4", "kind": "differential", "links": ["J2", "J1", "J4"], "ratio": -1.5},
+        {"id": "W1", "kind": "damper", "links": ["J1"], "damping": 0.1},
+        {"id": "W2", "kind": "damper", "links": ["J2"], "damping": 1.72},
+        {
+            "id": "F2",
+            "kind": "bearing_friction",
+            "links": ["J2"],
+            "tau_pos": [[0.0, 1.11], [10.0, 3.14]],
+            "peak": 1.2,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J1",
+            "torque": {"step": {"time": 0.594, "before": -27.24, "after": 28.71}},
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J4",
+            "torque": {
+                "sine": {"amplitude": 2.582, "frequency": 2.454, "phase": 2.244, "offset": -1.444}
+            },
+        },
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J0",
+            "speed": [-21.8, -5.0, 2.2],
+            "torque": [-14.3, -14.8, -15.8],
+        },
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2080,3 +2251,39 @@ def test_freewheels_in_a_row_carry_their_impacts_at_the_start_together(t_end: fl
     assert r["lambda.B3"][0] == 1.0
     assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
     _friction_laws_hold(r, s["devices"])
+
+
+def test_six_friction_devices_at_rest_at_once_take_the_states_that_hold() -> None:
+    # J0-J4 (gear D0, freewheel D1, clutch D3 and shaft D5 locked) stop together at
+    # 0.78671 s, as brake B3 lets go: clutches D2 and D6, brakes B0, B1, B3 and bearing
+    # F0 are all at zero slip. Releasing one at a time and turning directions ended in
+    # states that do not hold, and a search of 8 devices (2 * 3^7 trials) was not tried:
+    # D2 slipped on at its limit the way that drives (-0.85 W at rtol 1e-9) and locked
+    # 8-19 ms later, at a time set by the tolerance. The states at zero slip solve one
+    # complementarity problem (a bounded least squares of their slip rates): D2 locks
+    # (J0 and J3 turn together), the others slip the way the load turns the set
+    s = scheme(**SIX_AT_REST, t_end=0.9, output_interval=0.001)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        k = (r.time > 0.7868) & (r.time < 0.839)
+        assert np.all(r["lambda.D2"][k] == 0.0)
+        np.testing.assert_allclose(r["omega.J0"][k], r["omega.J3"][k], rtol=0, atol=1e-9)
+        for d in ("B0", "B1", "B3", "D6"):
+            assert np.all(r[f"lambda.{d}"][k] == 1.0)
+        assert np.all(r["omega.J0"][k] < 0.0)
+
+
+def test_a_lossy_gear_rolls_from_a_side_that_holds_or_the_friction_beside_it_slips() -> None:
+    # lossy gear D3 (J1 -> J4; a loop through differential D4 and gear D1) and bearing
+    # friction F2 on J2 are stuck together at rest. At 0.51839 s D3 rolls: with F2 locked,
+    # neither of its driving sides held at the direction the release gave it, and the states
+    # were taken as holding after sides() flipped once, to a side whose own guard was
+    # negative. Flipped back, F2 was locked at -122 N m against its 1.332 N m (1.11 * 1.2)
+    # for 9-20 ms, by the tolerance. A rolling lossy gear's side must hold too: F2 slips
+    s = scheme(**LOSSY_SIDE_HOLDS, t_end=0.6, output_interval=0.0005)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        locked = r["lambda.F2"] == 0.0
+        assert np.all(np.abs(r["torque.F2"][locked]) <= 1.11 * 1.2 * (1 + 1e-9) + 1e-9)
+        assert np.all(r["power.F2"] >= -1e-9)
+        assert np.all(r["power.D3.loss"] >= -1e-9)
+        k = (r.time > 0.5186) & (r.time < 0.595)
+        assert np.all(r["lambda.F2"][k] == 1.0)
