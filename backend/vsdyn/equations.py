@@ -217,8 +217,14 @@ def guards_after_rhs(
 @njit(cache=True, error_model="numpy", inline="always")
 def n_knots(mi: IntArray) -> int:
     """Tables over a state, each with a guard of its piece: one per speed curve, converter
-    and friction device; 0 when none has a kink (no curve, no converter, no mu table of
-    more than one point), and the stepper looks at none."""
+    and friction device; none when no table has a kink (no curve, no converter, no mu table
+    of more than one point). Then the kinks of each lossy gear's limits while it is stuck
+    (lossy.KINKS each). 0: the stepper looks at none."""
+    return _table_knots(mi) + lossy.KINKS * int(mi[H_NLG])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _table_knots(mi: IntArray) -> int:
     omul = mi[I_MUL]
     kinked = mi[H_NCV] + mi[H_NTC] > 0
     for i in range(mi[H_NF]):
@@ -230,24 +236,39 @@ def n_knots(mi: IntArray) -> int:
 def hold_pieces(y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, on: bool) -> None:
     """Hold every table over a state (speed curves, converters, slipping devices' mu) on
     the piece its argument is on at y (``on``: the stepper, for the steps that follow), or
-    release them (looked up again: Python's evaluations between runs of the stepper)."""
+    release them (looked up again: Python's evaluations between runs of the stepper). The
+    lossy gears' kinks are taken again where next evaluated."""
     loads.hold_pieces(y, mf, mi, on)
     converter.hold_pieces(y, mf, mi, on)
     if mi[H_NF]:
         friction.hold_pieces(y, mf, mi, si, on)
+    if mi[H_NLG]:
+        lossy.hold_kinks(mi)
 
 
 @njit(cache=True, error_model="numpy")
 def knot_guards(
-    y: FloatArray, mf: FloatArray, mi: IntArray, si: IntArray, g: FloatArray, o: int
+    y: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    g: FloatArray,
+    o: int,
 ) -> None:
     """The guards of the held pieces to g[o:], positive while each table's argument is
     inside its piece: a knot is a kink of the law, and the stepper cuts its step there
-    instead of stepping across it (the law is held on the piece up to the crossing)."""
-    loads.knot_guards(y, mf, mi, g, o)
-    converter.knot_guards(y, mf, mi, g, o + mi[H_NCV])
-    if mi[H_NF]:
-        friction.knot_guards(y, mf, mi, si, g, o + mi[H_NCV] + mi[H_NTC])
+    instead of stepping across it (the law is held on the piece up to the crossing). Then
+    the stuck lossy gears' kinks, from the moments in w (guards() at y computed them)."""
+    n = _table_knots(mi)
+    if n:
+        loads.knot_guards(y, mf, mi, g, o)
+        converter.knot_guards(y, mf, mi, g, o + mi[H_NCV])
+        if mi[H_NF]:
+            friction.knot_guards(y, mf, mi, si, g, o + mi[H_NCV] + mi[H_NTC])
+    if mi[H_NLG]:
+        lossy.knot_guards(mf, mi, sf, si, w, g, o + n)
 
 
 @njit(cache=True, error_model="numpy")

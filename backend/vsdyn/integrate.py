@@ -48,6 +48,7 @@ from vsdyn.layout import (
     H_NERR,
     H_NF,
     H_NG,
+    H_NLG,
     RESOLVE,
     S_LAM,
     UNDERFLOW,
@@ -369,10 +370,10 @@ def _locate(
             c = 0.5 * (a + b)
         c = min(max(c, a + 0.01 * (b - a)), b - 0.01 * (b - a))
         _dense((c - t0) / h, y_old, Fd, yt)
-        if i < nd:
+        if i < nd or mi[H_NLG]:  # a lossy gear's kinks are in the moments guards() leaves
             guards(c, yt, mf, mi, sf, si, w, g)
-        else:
-            knot_guards(yt, mf, mi, si, g, nd)
+        if i >= nd:
+            knot_guards(yt, mf, mi, sf, si, w, g, nd)
         gc = g[i]
         if gc > 0.0:
             a, ga = c, gc
@@ -440,7 +441,7 @@ def _dip(
     if nd:
         guards(tc, yt, mf, mi, sf, si, w, g)
     if ng > nd:
-        knot_guards(yt, mf, mi, si, g, nd)
+        knot_guards(yt, mf, mi, sf, si, w, g, nd)
     found = False
     for i in range(ng):
         found = found or _crosses(gs[p, i], g[i])
@@ -492,7 +493,7 @@ def _advance(
     ytmp = np.empty(size)
     guards(t, y, mf, mi, sf, si, w, g0)
     if ng > nf:
-        knot_guards(y, mf, mi, si, g0, nf)
+        knot_guards(y, mf, mi, sf, si, w, g0, nf)
     for i in range(nf):
         crossed[i] = 0
     shrinks = 0
@@ -548,7 +549,7 @@ def _advance(
         # the last stage's rhs at (tg1, ynew) left the moments there in w
         resolve = guards_after_rhs(ynew, mf, mi, sf, si, w, g1) if nf else False
         if ng > nf:
-            knot_guards(ynew, mf, mi, si, g1, nf)
+            knot_guards(ynew, mf, mi, sf, si, w, g1, nf)
         for q in range(size):
             y_old[q] = y[q]
         dense_ready = False
@@ -568,7 +569,7 @@ def _advance(
                 _dense(x, y_old, Fd, ytmp)
                 guards(ts[p], ytmp, mf, mi, sf, si, w, gs[p])
                 if ng > nf:
-                    knot_guards(ytmp, mf, mi, si, gs[p], nf)
+                    knot_guards(ytmp, mf, mi, sf, si, w, gs[p], nf)
             # a slip that starts on zero (below it by rounding) and is below zero by more at
             # the next sample leaves zero the wrong way: a crossing at the start (a freewheel
             # released at zero slip whose slip, at first with no rate, runs its blocked way)
@@ -579,6 +580,15 @@ def _advance(
             for i in range(mi[H_NF]):
                 if -band <= gs[0, i] < 0.0 and gs[1, i] < -band:
                     if friction.slip_guard(i, mi, si, w):
+                        gs[0, i] = 0.0
+            # likewise another device's guard (a backlash's) that starts below zero by no more
+            # than its fall over the events' time tolerance: its state came from a crossing
+            # located within that tolerance of another one, where its new state's guard was
+            # still just past zero; it crosses at the start (it would never cross from below)
+            near = 4.0 * (EVENT_XTOL * h + 4.0 * 2.220446049250313e-16 * abs(t1)) / (ts[1] - t)
+            for i in range(mi[H_NF], nf):
+                if gs[0, i] < 0.0 and gs[1, i] < gs[0, i]:
+                    if -gs[0, i] <= near * (gs[0, i] - gs[1, i]):
                         gs[0, i] = 0.0
             for p in range(GUARD_SAMPLES + 1):
                 for i in range(ng):
@@ -670,6 +680,43 @@ def _advance(
                         nf,
                     )
                     t_ev = min(t_ev, times[i])
+            # a guard past zero at t_ev but not at the interval's end dipped below zero and
+            # came back inside it, unseen (a stuck lossy gear's margin, up to a kink of its
+            # limits that another guard located): it crosses too, maybe earlier
+            gev = np.empty(ng)
+            for _again in range(4):
+                _dense((t_ev - t) / h, y_old, Fd, ytmp)
+                if nf:
+                    guards(t_ev, ytmp, mf, mi, sf, si, w, gev)
+                if ng > nf:
+                    knot_guards(ytmp, mf, mi, sf, si, w, gev, nf)
+                earlier = t_ev
+                for i in range(ng):
+                    if times[i] == math.inf and _crosses(gs[first, i], gev[i]):
+                        times[i] = _locate(
+                            i,
+                            ts[first],
+                            t_ev,
+                            gs[first, i],
+                            gev[i],
+                            t,
+                            h,
+                            y_old,
+                            Fd,
+                            ytmp,
+                            mf,
+                            mi,
+                            sf,
+                            si,
+                            w,
+                            g1,
+                            xtol,
+                            nf,
+                        )
+                        earlier = min(earlier, times[i])
+                if earlier >= t_ev:
+                    break
+                t_ev = earlier
             kink = True  # only tables' pieces cross: the step is cut there, the run goes on
             for i in range(nf):
                 crossed[i] = 1 if times[i] <= t_ev + xtol else 0
@@ -702,7 +749,7 @@ def _advance(
                 counters[2] += 1
                 resolve = guards(t_new, y, mf, mi, sf, si, w, g0) if nf else False
                 if ng > nf:
-                    knot_guards(y, mf, mi, si, g0, nf)
+                    knot_guards(y, mf, mi, sf, si, w, g0, nf)
                 t = t_new
                 h = h_next
                 if resolve:

@@ -96,8 +96,9 @@ IntArray = NDArray[np.int64]
     I_LGS,  # lossy gears: the support's mass (a carrier; -1: the ground)
     I_KNS,  # tables over a state (speed curves, converters, friction mu): the piece each is
     # held on during a step (-1: none, looked up), set by the stepper (signals.segment)
+    I_LGK,  # lossy gears: the side of each kink of a stuck gear's limits (0: not seen yet)
     MODEL_HEADER,
-) = range(78)
+) = range(79)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

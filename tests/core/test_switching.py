@@ -1917,6 +1917,89 @@ LOSSY_SIDE_HOLDS = {
 }
 
 
+# found by the random search (seed 213, case 88): three elasto-backlashes and a lossy gear
+BACKLASH_AT_A_RELEASE = {
+    "masses": [
+        {"id": "J0", "inertia": 1.82, "omega0": 12.05},
+        {"id": "J1", "inertia": 1.204, "omega0": 15.34},
+        {"id": "J2", "inertia": 0.363, "omega0": 13.72},
+        {"id": "J3", "inertia": 1.007, "omega0": 17.4},
+        {"id": "J4", "inertia": 1.395, "omega0": -19.0},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "shaft", "links": ["J0", "J1"]},
+        {
+            "id": "D1",
+            "kind": "elasto_backlash",
+            "links": ["J1", "J2"],
+            "c": 1204.8,
+            "d": 6.6,
+            "b": 0.314,
+        },
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J2", "J3"],
+            "capacity": 34.69,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "D3",
+            "kind": "elasto_backlash",
+            "links": ["J1", "J4"],
+            "c": 639.9,
+            "d": 2.09,
+            "b": 0.118,
+        },
+        {
+            "id": "D4",
+            "kind": "lossy_gear",
+            "links": ["J2", "J0"],
+            "ratio": 2.0,
+            "eta_mf1": 0.737,
+            "eta_mf2": 0.754,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "D5",
+            "kind": "elasto_backlash",
+            "links": ["J0", "J2"],
+            "c": 3951.9,
+            "d": 2.28,
+            "b": 0.253,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 36.78,
+            "engagement": {"table": [[0, 0], [0.691, 1], [0.927, 1]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 16.75,
+            "engagement": {"table": [[0, 0], [1.205, 1], [1.885, 1]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 17.33,
+            "engagement": {"table": [[0, 0], [0.894, 0], [0.927, 0]]},
+            "static_factor": 1.0,
+        },
+        {"id": "W3", "kind": "damper", "links": ["J3"], "damping": 2.04},
+    ],
+    "loads": [{"id": "L0", "kind": "torque", "mass": "J3", "torque": 5.139}],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2287,3 +2370,37 @@ def test_a_lossy_gear_rolls_from_a_side_that_holds_or_the_friction_beside_it_sli
         assert np.all(r["power.D3.loss"] >= -1e-9)
         k = (r.time > 0.5186) & (r.time < 0.595)
         assert np.all(r["lambda.F2"][k] == 1.0)
+
+
+def test_a_stuck_lossy_gear_is_released_where_its_margin_dips_between_the_kinks_of_its_limits() -> (
+    None
+):
+    # the scheme of the test above, on to 2 s: D3 and F2 stuck at rest again and again. A
+    # stuck gear's limits L_min(mu) <= L <= L_max(mu) turn where mu or the moment change
+    # quadrant or sign, and so does the split of the set's moment between D3 and F2 (it is
+    # weighted by the limits): their margins are kinked. D3's fell below zero at 0.95151 s
+    # and came back above it 0.8 ms later, between two samples of a 13 ms step at rtol 1e-9
+    # (seen at 1e-12); at 1.34747 s another guard, located at a kink, ended the step 0.8 ms
+    # after D3's margin crossed. The kinks are guards of their own (the step is cut there),
+    # and a guard past zero where the step is cut crosses too: the same events at every
+    # tolerance, to 1e-7 s
+    s = scheme(**LOSSY_SIDE_HOLDS, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        locked = r["lambda.F2"] == 0.0
+        assert np.all(np.abs(r["torque.F2"][locked]) <= 1.11 * 1.2 * (1 + 1e-9) + 1e-9)
+        assert np.all(r["power.D3.loss"] >= -1e-9)
+
+
+def test_a_backlash_whose_new_state_starts_just_past_its_limit_leaves_it() -> None:
+    # at 1.31271 s lossy gear D4's loss device unlocks and backlash D3 (J1 -> J4), in
+    # contact, passes to another piece of its characteristic within 2.3e-14 s of it (inside
+    # the events' time tolerance): both at the earlier time, where the new piece's guard was
+    # -2.3e-11, still past zero. It never crossed from below: J4 ran on at -1.546 rad/s
+    # through the gap and the wall beyond it, 11 % of the energy unaccounted for at rtol
+    # 1e-9. A guard that starts below zero by no more than it falls over the time
+    # tolerance crosses at the start
+    s = scheme(**BACKLASH_AT_A_RELEASE, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+        # J4 meets the wall of the gap again (it ran on through it before)
+        assert any(e.device == "D3" and e.event == "contact" and e.time > 1.32 for e in r.events)

@@ -39,6 +39,7 @@ from vsdyn.layout import (
     I_LGC,
     I_LGD,
     I_LGF,
+    I_LGK,
     I_LGL,
     I_LGO,
     I_LGS,
@@ -57,6 +58,8 @@ from vsdyn.layout import (
     W_LGD,
     W_LGQ,
     W_M,
+    W_MB,
+    W_ML,
     W_MS,
     Buffers,
     FloatArray,
@@ -66,6 +69,10 @@ from vsdyn.params import DeviceBase, Num, param
 from vsdyn.signals import interp
 
 LossRow = tuple[Num, Num, Num, Num, Num]
+# kinks of a stuck gear's limits in the moments, each a guard of the stepper's (a knot):
+# for its weight in a split and for its own guard, the sign of its moment and the quadrants
+# of L_max and L_min (stuck_bounds)
+KINKS = 6
 # η this close to 1 on both sides: the bearing friction cannot be split between the sides
 ETA_EPS = 1e-15
 LOSS_SUFFIX = ".loss"
@@ -227,6 +234,7 @@ def pack(
     b.ints(I_LGD, [1] * len(gears))
     b.ints(I_LGO, off)
     b.ints(I_LGL, lens)
+    b.ints(I_LGK, [0] * (KINKS * len(gears)))
     b.head[H_NLG] = len(gears)
     b.head[H_NG] += len(gears)  # guards: ..., then the lossy gears' driving sides
     of = [-1] * len(fric_ids)
@@ -476,23 +484,76 @@ def stuck_weights(
 ) -> None:
     """Static capacities of the stuck gears' loss devices (the split's weights) to w[W_MS:],
     in the direction of the moment that their set carries."""
-    olgf, opos, olp, oM, oms, olam = mi[I_LGF], si[S_POS], si[S_LGP], si[W_M], si[W_MS], si[S_LAM]
-    nd, ni, oC, oinv = si[S_ND], si[S_NI], si[S_C], si[S_INV]
+    olgf, olp, oM, oms, olam = mi[I_LGF], si[S_LGP], si[W_M], si[W_MS], si[S_LAM]
     for q in range(mi[H_NLG]):
         i = mi[olgf + q]
         if si[olam + i] != 0:
             continue
-        p = si[opos + i]
-        if p >= 0:
-            sign = w[oM + p]
-        else:
-            d = -2 - p
-            sign, big = 0.0, 0.0
-            for a in range(ni):
-                c = sf[oC + a * nd + d]
-                if abs(c) > big:
-                    big = abs(c)
-                    sign = c * w[oM + si[oinv + a]]
         gp = si[olp + q]
         mu = w[oM + gp] if gp >= 0 else 0.0
-        w[oms + i] = stuck_capacity(q, mu, sign, mf, mi)
+        w[oms + i] = stuck_capacity(q, mu, _set_moment(i, sf, si, w), mf, mi)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _set_moment(i: int, sf: FloatArray, si: IntArray, w: FloatArray) -> float:
+    """The moment (17) of stuck loss device i, or of the basis row its dependency leans on
+    most (its sign is the direction of the split's weight)."""
+    oM, p = si[W_M], si[si[S_POS] + i]
+    if p >= 0:
+        return float(w[oM + p])
+    nd, ni, oC, oinv = si[S_ND], si[S_NI], si[S_C], si[S_INV]
+    d = -2 - p
+    sign, big = 0.0, 0.0
+    for a in range(ni):
+        c = sf[oC + a * nd + d]
+        if abs(c) > big:
+            big = abs(c)
+            sign = c * w[oM + si[oinv + a]]
+    return sign
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _kink(mi: IntArray, slot: int, v: float) -> float:
+    """A kink's guard: v on the side it was first seen on since the stepper held it."""
+    if mi[slot] == 0 and v != 0.0:
+        mi[slot] = 1 if v > 0.0 else -1
+    return mi[slot] * v if mi[slot] != 0 else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def hold_kinks(mi: IntArray) -> None:
+    """Forget the kinks' sides: each is taken again where it is next evaluated (from the
+    start of a step, or a kink crossed)."""
+    ok = mi[I_LGK]
+    for k in range(KINKS * mi[H_NLG]):
+        mi[ok + k] = 0
+
+
+@njit(cache=True, error_model="numpy")
+def knot_guards(
+    mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray, g: FloatArray, o: int
+) -> None:
+    """Guards to g[o:] of the kinks of each stuck gear's limits, from the moments in w
+    (stuck_weights, friction.guards): the split of a locked set that holds a stuck gear turns
+    at them, and a margin there may dip below zero and back between the stepper's samples.
+    The step is cut at each (1: a rolling gear's)."""
+    olgf, olp, olam, ok = mi[I_LGF], si[S_LGP], si[S_LAM], mi[I_LGK]
+    oM, oMB, oML = si[W_M], si[W_MB], si[W_ML]
+    for q in range(mi[H_NLG]):
+        i = mi[olgf + q]
+        base = o + KINKS * q
+        if si[olam + i] != 0:
+            for k in range(KINKS):
+                g[base + k] = 1.0
+            continue
+        e1, e2, b1, b2 = losses(q, 0.0, mf, mi)
+        ta = bearing_a(e1, e2, b1, b2)
+        gp = si[olp + q]
+        for half in range(2):  # the split's weight (moments of (17)), the guard (after it)
+            mu = (w[oM + gp] if half == 0 else w[oMB + gp]) if gp >= 0 else 0.0
+            sign = _set_moment(i, sf, si, w) if half == 0 else w[oML + i]
+            slot = ok + KINKS * q + 3 * half
+            at = base + 3 * half
+            g[at] = _kink(mi, slot, sign)
+            g[at + 1] = _kink(mi, slot + 1, (mu + b1) / e1 - ta)  # mu + L_max - ta, quadrant 1
+            g[at + 2] = _kink(mi, slot + 2, e2 * (mu - b2) + ta)  # mu + L_min + ta, quadrant 4
