@@ -250,6 +250,7 @@ class Switching:
         relocked: set[int] = set()
         for _ in range(m.n_fric + 1):
             y2, loss = self._release(t, y, lam, s, released)
+            released_with = list(s)
             # a slipping device keeps or takes the direction of its slip (one in the rounding
             # band, at zero slip, keeps its own: the sign of ~1e-16 rad/s is no direction)
             slip = m.slip(y2)
@@ -266,12 +267,12 @@ class Switching:
             for i in moved:
                 s[i] = -s[i]
             # released together, a device may find that its friction holds it after all
-            before = list(s)
             stuck = self._start_directions(t, y2, lam, s, slip, still) - relocked - no_lock
             # a device turned to slip the other way changes the moments of the locked set:
             # if one is then past its limit, (21) again (a brake whose slip passed zero and
-            # reversed loaded the clutch beside it past its capacity)
-            turned = any(s[i] != before[i] for i in range(m.n_fric))
+            # reversed loaded the clutch beside it past its capacity; a clutch whose slip an
+            # impact reversed left a freewheel locked and pulling)
+            turned = any(s[i] != released_with[i] for i in range(m.n_fric))
             over = turned and self._over(t, y2, lam, s)
             if not stuck and not moved and not over:
                 break

@@ -2000,6 +2000,65 @@ BACKLASH_AT_A_RELEASE = {
 }
 
 
+# found by the random search (seed 212, case 59): two freewheels and a clutch on J1
+IMPACT_TURNS_A_CLUTCH = {
+    "masses": [
+        {"id": "J0", "inertia": 1.143, "omega0": -2.73},
+        {"id": "J1", "inertia": 0.416, "omega0": -8.87},
+        {"id": "J2", "inertia": 0.786, "omega0": 0.0},
+        {"id": "J3", "inertia": 0.894, "omega0": 4.21},
+        {"id": "J4", "inertia": 0.517, "omega0": -11.2},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "one_way_clutch", "links": ["J0", "J1"]},
+        {
+            "id": "D1",
+            "kind": "clutch",
+            "links": ["J1", "J2"],
+            "capacity": 33.79,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "D2", "kind": "one_way_clutch", "links": ["J1", "J3"]},
+        {
+            "id": "D3",
+            "kind": "elasto_backlash",
+            "links": ["J3", "J4"],
+            "c": 3384.1,
+            "d": 2.63,
+            "b": 0.278,
+        },
+        {
+            "id": "D4",
+            "kind": "spring_damper",
+            "links": ["J4", "J0"],
+            "stiffness": 321.6,
+            "damping": 0.32,
+            "torque0": 8.74,
+        },
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 39.75,
+            "engagement": {"table": [[0, 1], [0.103, 1], [0.251, 0.5]]},
+            "static_factor": 1.0,
+        },
+        {"id": "W3", "kind": "damper", "links": ["J3"], "damping": 0.24},
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J1",
+            "torque": {
+                "sine": {"amplitude": 28.072, "frequency": 2.448, "phase": 4.608, "offset": 2.549}
+            },
+        }
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2404,3 +2463,30 @@ def test_a_backlash_whose_new_state_starts_just_past_its_limit_leaves_it() -> No
         assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
         # J4 meets the wall of the gap again (it ran on through it before)
         assert any(e.device == "D3" and e.event == "contact" and e.time > 1.32 for e in r.events)
+
+
+def test_a_freewheel_left_pulling_where_an_impact_turns_a_clutch_runs_free() -> None:
+    # freewheels D0 (J0 -> J1) and D2 (J1 -> J3) both run their blocked way at t = 0: the
+    # impact takes J0, J1 and J3 to sum J w0 / sum J = -1.242 rad/s, and clutch D1 (J1 ->
+    # J2, J2 at rest) slips the other way from then on. Its friction, turned, pulled J1
+    # ahead of J3, but the locking had been checked with its direction before the impact:
+    # D2 stayed locked pulling 5.65 N m for 48 us. Every direction an impact changes is
+    # checked against (21) again. Both freewheels run free; up to D0's lock at 0.0139 s
+    # J1 feels only its moment and D1's friction, J3 only its damper (closed forms)
+    s = scheme(**IMPACT_TURNS_A_CLUTCH, t_end=0.01, output_interval=1e-4)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s)
+    J = {m["id"]: m["inertia"] for m in s["masses"]}
+    w0 = {m["id"]: m["omega0"] for m in s["masses"]}
+    c = sum(J[k] * w0[k] for k in ("J0", "J1", "J3")) / (J["J0"] + J["J1"] + J["J3"])
+    for k in ("J0", "J1", "J3"):
+        assert r[f"omega.{k}"][0] == pytest.approx(c, rel=1e-12)
+    assert np.all(r["lambda.D2"] == 1.0) and np.all(r["lambda.D0"] == 1.0)
+    assert np.all(r["torque.D2"] == 0.0)
+    assert r.events == []
+    t = r.time
+    a, f, ph, off = 28.072, 2.448, 4.608, 2.549  # L0 on J1; D1 slips at C = 33.79
+    w = 2 * np.pi * f
+    w1 = c + ((off + 33.79) * t - a / w * (np.cos(w * t + ph) - np.cos(ph))) / J["J1"]
+    np.testing.assert_allclose(r["omega.J1"], w1, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r["omega.J3"], c * np.exp(-0.24 * t / J["J3"]), rtol=0, atol=1e-9)
+    _friction_laws_hold(r, s["devices"])
