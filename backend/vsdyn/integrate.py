@@ -655,50 +655,19 @@ def _advance(
         kink = False
         if first >= 0:
             xtol = EVENT_XTOL * h + 4.0 * 2.220446049250313e-16 * abs(t1)
-            t_ev = ts[first + 1]
             times = np.full(ng, np.inf)
-            for i in range(ng):
-                if _crosses(gs[first, i], gs[first + 1, i]):
-                    times[i] = _locate(
-                        i,
-                        ts[first],
-                        ts[first + 1],
-                        gs[first, i],
-                        gs[first + 1, i],
-                        t,
-                        h,
-                        y_old,
-                        Fd,
-                        ytmp,
-                        mf,
-                        mi,
-                        sf,
-                        si,
-                        w,
-                        g1,
-                        xtol,
-                        nf,
-                    )
-                    t_ev = min(t_ev, times[i])
-            # a guard past zero at t_ev but not at the interval's end dipped below zero and
-            # came back inside it, unseen (a stuck lossy gear's margin, up to a kink of its
-            # limits that another guard located): it crosses too, maybe earlier
-            gev = np.empty(ng)
-            for _again in range(4):
-                _dense((t_ev - t) / h, y_old, Fd, ytmp)
-                if nf:
-                    guards(t_ev, ytmp, mf, mi, sf, si, w, gev)
-                if ng > nf:
-                    knot_guards(ytmp, mf, mi, sf, si, w, gev, nf)
-                earlier = t_ev
+            end = ts[first + 1]
+            g_end = gs[first + 1].copy()
+            t_ev = end
+            for again in range(5):
                 for i in range(ng):
-                    if times[i] == math.inf and _crosses(gs[first, i], gev[i]):
+                    if times[i] == math.inf and _crosses(gs[first, i], g_end[i]):
                         times[i] = _locate(
                             i,
                             ts[first],
-                            t_ev,
+                            end,
                             gs[first, i],
-                            gev[i],
+                            g_end[i],
                             t,
                             h,
                             y_old,
@@ -713,10 +682,18 @@ def _advance(
                             xtol,
                             nf,
                         )
-                        earlier = min(earlier, times[i])
-                if earlier >= t_ev:
+                        t_ev = min(t_ev, times[i])
+                if again > 0 and t_ev >= end:
                     break
-                t_ev = earlier
+                # a guard past zero at t_ev but not at the interval's end dipped below zero
+                # and came back inside it, unseen (a stuck lossy gear's margin, up to a kink
+                # of its limits that another guard located): it crosses too, maybe earlier
+                end = t_ev
+                _dense((end - t) / h, y_old, Fd, ytmp)
+                if nf:
+                    guards(end, ytmp, mf, mi, sf, si, w, g_end)
+                if ng > nf:
+                    knot_guards(ytmp, mf, mi, sf, si, w, g_end, nf)
             kink = True  # only tables' pieces cross: the step is cut there, the run goes on
             for i in range(nf):
                 crossed[i] = 1 if times[i] <= t_ev + xtol else 0
