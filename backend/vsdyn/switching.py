@@ -31,6 +31,9 @@ LIMIT_STEP = 1e-8
 # the states of at most this many devices at zero slip are searched when releasing one at a
 # time ends in states that do not hold (3^6 = 729 trials at most)
 SEARCH_MAX = 6
+# ... and of at most this many lossy gears among more (each state of each is tried, the
+# other devices solved as one complementarity problem with it: 3^3 = 27 problems at most)
+COMPLEMENT_GEARS = 3
 # a slip rate the wrong way by less than this (of the speeds' rates) is rounding, unless the
 # device's own friction moves its slip by less: a capacity rising from zero at a breakpoint
 RATE_TOL = 1e-9
@@ -375,20 +378,48 @@ class Switching:
         no_lock: frozenset[int],
     ) -> tuple[list[int], list[int], FloatArray, float] | None:
         """The states of the devices at zero slip as one complementarity problem, where the
-        search cannot (too many devices, or none of its trials holds). Their slip rates are
-        affine in their moments, r = b - D M (D = C^T P J^-1 C: their columns C of the SRM,
-        P the projection onto the other constraints, symmetric and positive semidefinite);
-        (21)-(22) ask for each: |M| <= its static capacity and r = 0 (locked), or M at the
-        limit and r the way it pushes (slipping; a one-way clutch: M <= 0, free where r > 0).
-        That is the minimum of M^T D M / 2 - b^T M over the box of the limits (a bounded
-        least-squares problem), whose rates are unique even where the split of the moments
-        is not. A device that slips from a static limit above its kinetic moment slips at
-        that moment; the others are solved again with it, until none more slips. None if
-        the states it finds do not hold, or a lossy gear is among the devices."""
+        search cannot (too many devices, or none of its trials holds); see :meth:`_box`.
+        A lossy gear's loss among them is no box (its limits depend on its mesh moment):
+        each of its states (stuck, rolling either way) is tried, the others solved with it.
+        None if no states found so hold."""
         m = self.m
         flg = int(m.mi[I_FLG])
-        if any(int(m.mi[flg + i]) >= 0 for i in zero):
+        geared = [i for i in zero if int(m.mi[flg + i]) >= 0]
+        rest = [i for i in zero if i not in geared]
+        if not rest or len(geared) > COMPLEMENT_GEARS:
             return None
+        options = [([] if i in no_lock else [(0, s[i])]) + [(1, 1), (1, -1)] for i in geared]
+        for combo in itertools.product(*options):
+            lam_c, s_c = list(lam), list(s)
+            for i, (a, b) in zip(geared, combo, strict=True):
+                lam_c[i], s_c[i] = a, b
+            found = self._box(t, y, lam_c, s_c, rest, zero, no_lock)
+            if found is not None:
+                return found
+        return None
+
+    def _box(
+        self,
+        t: float,
+        y: FloatArray,
+        lam: list[int],
+        s: list[int],
+        zero: list[int],
+        every: list[int],
+        no_lock: frozenset[int],
+    ) -> tuple[list[int], list[int], FloatArray, float] | None:
+        """The states of the friction devices ``zero`` at zero slip (22), the others as in
+        (lam, s). Their slip rates are affine in their moments, r = b - D M (D = C^T P J^-1
+        C: their columns C of the SRM, P the projection onto the other constraints,
+        symmetric and positive semidefinite); (21)-(22) ask for each: |M| <= its static
+        capacity and r = 0 (locked), or M at the limit and r the way it pushes (slipping; a
+        one-way clutch: M <= 0, free where r > 0). That is the minimum of M^T D M / 2 -
+        b^T M over the box of the limits (a bounded least-squares problem), whose rates are
+        unique even where the split of the moments is not. A device that slips from a
+        static limit above its kinetic moment slips at that moment; the others are solved
+        again with it, until none more slips. The states found, if those of all of
+        ``every`` (at zero slip) then hold (:meth:`_consistent`), else None."""
+        m = self.m
         owc = np.array([m.fric_kind[i] == "one_way_clutch" for i in zero])
         lam_b, s_b = list(lam), list(s)
         for i in zero:  # every one slipping, the positive way: the moments where M = 0 ...
@@ -436,7 +467,7 @@ class Switching:
                 return None  # released now, its friction would hold it: not these states
             else:
                 lam2[i] = 0
-        ok, y2, loss = self._consistent(t, y, lam2, s2, zero)
+        ok, y2, loss = self._consistent(t, y, lam2, s2, every)
         return (lam2, s2, y2, loss) if ok else None
 
     def _release(

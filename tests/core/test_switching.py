@@ -2059,6 +2059,145 @@ IMPACT_TURNS_A_CLUTCH = {
 }
 
 
+# found by the random search (seed 223, case 78): six brakes and clutches, a freewheel and two
+# lossy gears on six masses
+SEVEN_WITH_LOSSY_GEARS = {
+    "masses": [
+        {"id": "J0", "inertia": 1.311, "omega0": 10.7},
+        {"id": "J1", "inertia": 1.36, "omega0": 0.0},
+        {"id": "J2", "inertia": 2.364, "omega0": 5.44},
+        {"id": "J3", "inertia": 2.559, "omega0": 0.0},
+        {"id": "J4", "inertia": 0.667, "omega0": 0.0},
+        {"id": "J5", "inertia": 2.601, "omega0": 0.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "elasto_backlash",
+            "links": ["J0", "J1"],
+            "c": 4700.2,
+            "d": 1.69,
+            "b": 0.098,
+        },
+        {"id": "D1", "kind": "one_way_clutch", "links": ["J1", "J2"]},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J2", "J3"],
+            "capacity": 21.87,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D3",
+            "kind": "lossy_gear",
+            "links": ["J2", "J4"],
+            "ratio": 3.0,
+            "eta_mf1": 0.961,
+            "eta_mf2": 0.556,
+            "tau_bf1": 1.812,
+            "tau_bf2": 1.812,
+        },
+        {
+            "id": "D4",
+            "kind": "elasto_backlash",
+            "links": ["J3", "J5"],
+            "c": 678.5,
+            "d": 2.55,
+            "b": 0.085,
+        },
+        {
+            "id": "D5",
+            "kind": "lossy_gear",
+            "links": ["J1", "J2"],
+            "ratio": 3.0,
+            "eta_mf1": 0.593,
+            "eta_mf2": 0.911,
+            "tau_bf1": 1.577,
+            "tau_bf2": 1.577,
+        },
+        {
+            "id": "B1",
+            "kind": "brake",
+            "links": ["J1"],
+            "capacity": 18.87,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 30.61,
+            "engagement": {"table": [[0, 0], [0.607, 1], [1.441, 1]]},
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B3",
+            "kind": "brake",
+            "links": ["J3"],
+            "capacity": 17.37,
+            "engagement": {"table": [[0, 1], [0.86, 0], [1.052, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 23.52,
+            "engagement": {"table": [[0, 0], [0.779, 0], [0.949, 0]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B5",
+            "kind": "brake",
+            "links": ["J5"],
+            "capacity": 34.18,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "F0",
+            "kind": "bearing_friction",
+            "links": ["J0"],
+            "tau_pos": [[0.0, 0.21], [10.0, 3.89]],
+            "peak": 1.2,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J3",
+            "torque": {
+                "table": [
+                    [0.0, 16.137],
+                    [0.2713, -10.789],
+                    [1.2788, 6.704],
+                    [1.8785999999999998, -14.451],
+                ]
+            },
+        },
+        {"id": "L1", "kind": "torque", "mass": "J2", "torque": -17.355},
+        {
+            "id": "L2",
+            "kind": "torque",
+            "mass": "J5",
+            "torque": {
+                "sine": {"amplitude": 18.22, "frequency": 2.412, "phase": 3.164, "offset": 8.975}
+            },
+        },
+        {
+            "id": "SC",
+            "kind": "speed_curve",
+            "mass": "J4",
+            "speed": [-23.6, 23.0, 28.2],
+            "torque": [-23.6, -7.7, -5.6],
+        },
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2490,3 +2629,19 @@ def test_a_freewheel_left_pulling_where_an_impact_turns_a_clutch_runs_free() -> 
     np.testing.assert_allclose(r["omega.J1"], w1, rtol=0, atol=1e-9)
     np.testing.assert_allclose(r["omega.J3"], c * np.exp(-0.24 * t / J["J3"]), rtol=0, atol=1e-9)
     _friction_laws_hold(r, s["devices"])
+
+
+def test_devices_at_zero_slip_beside_lossy_gears_take_the_states_that_hold() -> None:
+    # at 0.35594 s brake B1 lets go, and with it seven devices at zero slip are released
+    # (clutch D2, brakes B2 and B3, freewheel D1, the losses of lossy gears D3 and D5): no
+    # trial of one at a time held, there were too many to search, and the complementarity
+    # problem left out every set with a lossy gear (its limits depend on its mesh moment).
+    # D2 slipped on the way that drives (-2.1 W at rtol 1e-9) until its slip turned. Each
+    # state of each lossy gear is now tried with the others solved as one problem: B3
+    # stays locked, D2 slips the way its slip starts
+    s = scheme(**SEVEN_WITH_LOSSY_GEARS, t_end=0.45, output_interval=0.001)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        k = (r.time > 0.356) & (r.time < 0.363)
+        assert np.all(r["lambda.B3"][k] == 0.0)
+        for g in ("D3", "D5"):
+            assert np.all(r[f"power.{g}.loss"] >= -1e-9)
