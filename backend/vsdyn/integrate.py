@@ -610,7 +610,9 @@ def _advance(
                 upto = GUARD_SAMPLES + 2 if first < 0 else first + 1
                 coarse = False
                 for i in range(mi[H_NF]):
-                    if si[si[S_LAM] + i] != 0:
+                    # ... and likewise a slip that passes near zero (a clutch whose slip
+                    # turned back within 0.3 ms, stuck for that moment, its friction driving)
+                    if si[si[S_LAM] + i] != 0 and not friction.slip_guard(i, mi, si, w):
                         continue
                     if gs[0, i] <= 0.0:
                         continue

@@ -508,6 +508,8 @@ def _friction_laws_hold(r: vsdyn.Result, devices: list[dict[str, Any]]) -> None:
             slip = r[f"omega.{a}"] - r[f"omega.{b}"]
             assert np.all(slip[~locked] >= -1e-9), d["id"]
             continue
+        if "capacity" not in d:  # MSL's form (mu over the slip, heat): the power only
+            continue
         e = d.get("engagement", 1.0)
         x, v = zip(*e["table"], strict=True) if isinstance(e, dict) else ([0.0], [e])
         cap = d["capacity"] * np.maximum(np.interp(t, x, v), 0.0) * d.get("static_factor", 1.0)
@@ -2198,6 +2200,104 @@ SEVEN_WITH_LOSSY_GEARS = {
 }
 
 
+# found by a random search with MSL-form clutches, clutch heat and converters (seed 307,
+# case 19)
+SLIP_TURNS_BACK = {
+    "masses": [
+        {"id": "J0", "inertia": 1.888, "omega0": -18.68},
+        {"id": "J1", "inertia": 1.114, "omega0": 7.67},
+        {"id": "J2", "inertia": 1.998, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.741, "omega0": -6.84},
+        {"id": "J4", "inertia": 0.264, "omega0": 0.0},
+        {"id": "J5", "inertia": 2.689, "omega0": 0.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "clutch",
+            "links": ["J0", "J1"],
+            "fn_max": 99.6,
+            "cgeo": 0.145,
+            "mu_pos": [[0.0, 0.415], [4.99, 0.362], [26.28, 0.468]],
+            "peak": 1.3,
+            "f_normalized": 1.0,
+            "heat_capacity": 218.3,
+            "thermal_conductance": 3.51,
+            "temperature0": 293.15,
+            "mu_temperature": [[293.15, 1.0], [303.16, 0.783]],
+        },
+        {"id": "D1", "kind": "gear", "links": ["J1", "J2"], "ratio": -0.5},
+        {"id": "D2", "kind": "one_way_clutch", "links": ["J1", "J3"]},
+        {
+            "id": "D3",
+            "kind": "lossy_gear",
+            "links": ["J3", "J4"],
+            "ratio": -2.0,
+            "eta_mf1": 0.578,
+            "eta_mf2": 0.513,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "D4",
+            "kind": "clutch",
+            "links": ["J2", "J5"],
+            "fn_max": 207.1,
+            "cgeo": 0.181,
+            "mu_pos": [[0.0, 0.193], [4.7, 0.357], [11.22, 0.339]],
+            "peak": 1.3,
+            "f_normalized": 1.0,
+            "heat_capacity": 93.8,
+            "thermal_conductance": 3.26,
+            "temperature0": 293.15,
+            "mu_temperature": [[293.15, 1.0], [311.73, 0.743]],
+        },
+        {
+            "id": "D5",
+            "kind": "spring_damper",
+            "links": ["J5", "J0"],
+            "stiffness": 1745.4,
+            "damping": 2.94,
+            "torque0": -19.44,
+        },
+        {
+            "id": "D6",
+            "kind": "clutch",
+            "links": ["J4", "J5"],
+            "capacity": 12.37,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 25.58,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "F5",
+            "kind": "bearing_friction",
+            "links": ["J5"],
+            "tau_pos": [[0.0, 2.98], [10.0, 0.74]],
+            "peak": 1.2,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J2",
+            "torque": {
+                "sine": {"amplitude": 31.892, "frequency": 2.17, "phase": 1.442, "offset": 4.324}
+            },
+        },
+        {"id": "L1", "kind": "torque", "mass": "J5", "torque": -12.893},
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2645,3 +2745,16 @@ def test_devices_at_zero_slip_beside_lossy_gears_take_the_states_that_hold() -> 
         assert np.all(r["lambda.B3"][k] == 0.0)
         for g in ("D3", "D5"):
             assert np.all(r[f"power.{g}.loss"] >= -1e-9)
+
+
+def test_a_clutch_whose_slip_turns_back_near_zero_sticks_for_that_moment() -> None:
+    # clutch D4 (J2 -> J5; mu over its slip, heated) slips down to zero at 0.15822 s, sticks
+    # and slips on 0.32 ms later. At rtol 1e-9 a 11.5 ms step sampled the slip guard at
+    # 0.366, 0.166, 0.043, 2.3e-5 and 0.035: the slip fell to -8.5e-5 and came back between
+    # two samples, unseen, and the friction drove (-6e-4 W) instead. A slip whose samples
+    # have a local minimum above zero but below their fourth difference halves the step, as
+    # a locked device's margin does
+    s = scheme(**SLIP_TURNS_BACK, t_end=0.2, output_interval=5e-5)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        assert [(e.device, e.event) for e in r.events] == [("D4", "lock"), ("D4", "unlock")]
+        assert np.all(r["power.D4"] >= -1e-9)
