@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 import time
 from pathlib import Path
+from typing import Any
 
 from playwright.sync_api import Page, expect
 
@@ -258,3 +259,30 @@ def test_charts_are_drawn_to_the_end_of_the_run(page: Page, server: str) -> None
     while not reaches_the_end() and time.monotonic() < deadline:
         page.wait_for_timeout(200)
     assert reaches_the_end(), ends
+
+
+def test_an_example_that_arrives_after_the_gallery_is_closed_replaces_nothing(
+    page: Page, server: str
+) -> None:
+    open_app(page, server)
+    gallery = page.get_by_test_id("examples-dialog")
+    expect(gallery).to_be_visible()
+    # the server's answer for the example is held until the gallery is closed
+    held: list[Any] = []
+    page.route("**/api/examples/case3", lambda route: held.append(route))
+    page.get_by_test_id("example-case3").click()
+    expect(page.get_by_test_id("example-opening")).to_contain_text("case3")
+    expect(page.get_by_test_id("example-mzkt7922"), "one example at a time").to_have_attribute(
+        "aria-disabled", "true"
+    )
+    assert held, "the request for the example is on its way"
+    page.keyboard.press("Escape")
+    expect(gallery).to_be_hidden()
+    drop(page, "mass", 300, 200)  # the user goes on with a scheme of their own
+    expect(page.locator(".vs-mass")).to_have_count(1)
+    with page.expect_response("**/api/examples/case3"):
+        held[0].fulfill(response=held[0].fetch())
+    # two frames after the answer: any replacement of the scheme would be drawn by then
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    expect(page.locator(".vs-mass")).to_have_count(1)
+    assert page.context.errors == []  # type: ignore[attr-defined]

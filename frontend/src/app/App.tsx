@@ -542,15 +542,29 @@ function ExamplesDialog({ onClose, onOpen, onRestore }: { onClose: () => void; o
   const [list, setList] = useState<ExampleInfo[] | null>(null);
   const previous = useMemo(() => loadAutosave(localStorage, PREVIOUS_KEY), []);
   const [err, setErr] = useState<string | null>(null);
+  // the example being fetched: the gallery waits for it; closed before it arrives, the dialog
+  // drops it (it would replace what the user went back to edit)
+  const [opening, setOpening] = useState<string | null>(null);
+  const open = useRef(true);
+  useEffect(() => { open.current = true; return () => { open.current = false; }; }, []);
   useEffect(() => { api.examples().then(setList, (e: unknown) => setErr(String(e))); }, []);
+  const pick = (x: ExampleInfo) => {
+    if (opening !== null) return; // one at a time
+    setOpening(x.name);
+    api.example(x.name).then(
+      (s) => { if (open.current) onOpen(s, `the example "${x.title}"`); },
+      (e: unknown) => { if (open.current) { setOpening(null); setErr(String(e)); } },
+    );
+  };
   return (
     <Dialog label="Examples" onClose={onClose} testId="examples-dialog">
         <h3>Examples <button className="close" onClick={onClose} aria-label="Close">×</button></h3>
         {err && <p className="error">{err}</p>}
         {!list && !err && <p className="muted">Loading…</p>}
+        {opening && <p className="muted" data-testid="example-opening">Opening {opening}…</p>}
         <div className="gallery">
           {list?.map((x) => (
-            <button key={x.name} className="example" data-testid={`example-${x.name}`} onClick={() => api.example(x.name).then((s) => onOpen(s, `the example "${x.title}"`), (e: unknown) => setErr(String(e)))}>
+            <button key={x.name} className="example" data-testid={`example-${x.name}`} aria-disabled={opening !== null} onClick={() => pick(x)}>
               <b>{x.title}</b><span className="muted small">{x.name}</span><span className="small">{x.description}</span>
             </button>
           ))}
