@@ -612,17 +612,21 @@ def _advance(
                 for i in range(mi[H_NF]):
                     # ... and likewise a slip that passes near zero (a clutch whose slip
                     # turned back within 0.3 ms, stuck for that moment, its friction driving)
-                    if si[si[S_LAM] + i] != 0 and not friction.slip_guard(i, mi, si, w):
+                    slips = si[si[S_LAM] + i] != 0
+                    if slips and not friction.slip_guard(i, mi, si, w):
                         continue
                     if gs[0, i] <= 0.0:
                         continue
+                    # a slip in the rounding band is none, and a slip's guard at the step's
+                    # start may be an open device's 1 (its capacity rises from zero there)
+                    floor, p0 = (band, 2) if slips else (0.0, 1)
                     d4 = gs[0, i] - 4.0 * gs[1, i] + 6.0 * gs[2, i] - 4.0 * gs[3, i] + gs[4, i]
                     # inner samples only: a margin that starts near zero and rises (a device
                     # locked where its capacity rises from zero) is no dip, and halving
                     # would never resolve it
-                    for p in range(1, min(upto, GUARD_SAMPLES + 1)):
+                    for p in range(p0, min(upto, GUARD_SAMPLES + 1)):
                         v = gs[p, i]
-                        if v <= 0.0:
+                        if v <= floor:
                             break
                         if gs[p - 1, i] > v and gs[p + 1, i] > v and abs(d4) > v:
                             coarse = True  # a sample at a local minimum, near zero

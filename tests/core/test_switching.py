@@ -2298,6 +2298,58 @@ SLIP_TURNS_BACK = {
 }
 
 
+# found by the random search (seed 225, case 20): a brake whose engagement rises from zero at
+# the start, beside a lossy gear and a freewheel
+ENGAGED_FROM_ZERO = {
+    "masses": [
+        {"id": "J0", "inertia": 2.092, "omega0": 2.75},
+        {"id": "J1", "inertia": 1.708, "omega0": 0.0},
+        {"id": "J2", "inertia": 1.771, "omega0": -11.3},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "one_way_clutch", "links": ["J0", "J1"]},
+        {
+            "id": "D1",
+            "kind": "lossy_gear",
+            "links": ["J0", "J2"],
+            "ratio": 0.5,
+            "eta_mf1": 0.559,
+            "eta_mf2": 0.676,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 29.16,
+            "engagement": {"table": [[0, 0], [0.445, 1], [0.591, 0]]},
+            "static_factor": 1.3,
+        },
+        {"id": "W1", "kind": "damper", "links": ["J1"], "damping": 1.31},
+        {
+            "id": "F1",
+            "kind": "bearing_friction",
+            "links": ["J1"],
+            "tau_pos": [[0.0, 1.26], [10.0, 1.16]],
+            "peak": 1.2,
+        },
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "sine": {"amplitude": 15.179, "frequency": 2.787, "phase": 3.434, "offset": -1.158}
+            },
+        },
+        {"id": "L1", "kind": "torque", "mass": "J1", "torque": 20.964},
+        {"id": "L2", "kind": "torque", "mass": "J2", "torque": 4.93},
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2758,3 +2810,15 @@ def test_a_clutch_whose_slip_turns_back_near_zero_sticks_for_that_moment() -> No
     for r in _same_at_every_tolerance(s):
         assert [(e.device, e.event) for e in r.events] == [("D4", "lock"), ("D4", "unlock")]
         assert np.all(r["power.D4"] >= -1e-9)
+
+
+def test_a_brake_engaged_from_zero_at_the_start_lets_the_first_step_go_on() -> None:
+    # brake B2's engagement rises from zero at t = 0: its guard is an open device's 1 at the
+    # start and its slip (1e-12 rad/s and rising) from the first sample on. Read as a slip
+    # with a local minimum near zero, that halved the first step 8 times per try, down to a
+    # step size underflow at t = 0 (at rtol 1e-9 and 1e-12). A slip's first sample is no
+    # local minimum, and a slip in the rounding band is none
+    s = scheme(**ENGAGED_FROM_ZERO, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        assert r.status == "finished"
+        assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
