@@ -2300,7 +2300,7 @@ SLIP_TURNS_BACK = {
 
 # found by the random search (seed 225, case 20): a brake whose engagement rises from zero at
 # the start, beside a lossy gear and a freewheel
-ENGAGED_FROM_ZERO = {
+BRAKE_OPEN_AT_START = {
     "masses": [
         {"id": "J0", "inertia": 2.092, "omega0": 2.75},
         {"id": "J1", "inertia": 1.708, "omega0": 0.0},
@@ -2818,7 +2818,7 @@ def test_a_brake_engaged_from_zero_at_the_start_lets_the_first_step_go_on() -> N
     # with a local minimum near zero, that halved the first step 8 times per try, down to a
     # step size underflow at t = 0 (at rtol 1e-9 and 1e-12). A slip's first sample is no
     # local minimum, and a slip in the rounding band is none
-    s = scheme(**ENGAGED_FROM_ZERO, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    s = scheme(**BRAKE_OPEN_AT_START, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
     for r in _same_at_every_tolerance(s):
         assert r.status == "finished"
         assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
