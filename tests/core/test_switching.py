@@ -2350,6 +2350,46 @@ BRAKE_OPEN_AT_START = {
 }
 
 
+# found by the random search (seed 225, case 37): a backlash beside a stuck lossy gear
+FREE_FLIGHT_PAST_AN_EDGE = {
+    "masses": [
+        {"id": "J0", "inertia": 1.993, "omega0": 5.32},
+        {"id": "J1", "inertia": 0.665, "omega0": -4.92},
+        {"id": "J2", "inertia": 2.015, "omega0": 0.0},
+    ],
+    "devices": [
+        {
+            "id": "D0",
+            "kind": "elasto_backlash",
+            "links": ["J0", "J1"],
+            "c": 3492.6,
+            "d": 3.37,
+            "b": 0.289,
+        },
+        {
+            "id": "D1",
+            "kind": "lossy_gear",
+            "links": ["J0", "J2"],
+            "ratio": 0.5,
+            "eta_mf1": 0.787,
+            "eta_mf2": 0.522,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 22.47,
+            "engagement": 1.0,
+            "static_factor": 1.0,
+        },
+        {"id": "W0", "kind": "damper", "links": ["J0"], "damping": 2.59},
+    ],
+    "loads": [{"id": "L0", "kind": "torque", "mass": "J1", "torque": 16.298}],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2822,3 +2862,25 @@ def test_a_brake_engaged_from_zero_at_the_start_lets_the_first_step_go_on() -> N
     for r in _same_at_every_tolerance(s):
         assert r.status == "finished"
         assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+
+
+def test_a_backlash_in_free_flight_meets_the_edge_of_its_gap_in_a_long_step() -> None:
+    # at 0.45904 s lossy gear D1 and brake B2 stick and hold J0 at rest; J1 flies free in
+    # backlash D0's gap under its 16.3 N m and meets the edge at 0.5028 s. Nothing else
+    # moves, so the steps grow to 0.3 s; the free guard min(gap - M_Y, gap + M_Y) has a kink
+    # at M_Y = 0, and the quartic through the samples missed M_Y passing the edge and
+    # coming back: at rtol 1e-9 J1 ran through the wall for 0.2 s, 0.89 of the speeds off at
+    # the end. The free guard is (gap - M_Y)(gap + M_Y) / 2 gap, smooth: the same events at
+    # every tolerance, and the energy balances
+    s = scheme(**FREE_FLIGHT_PAST_AN_EDGE, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+        # in free flight J1 turns against J0 by at most the gap, b = 0.289 rad
+        stuck = next(
+            e.time for e in r.events if e.device == "B2" and e.event == "lock" and e.time > 0.4
+        )
+        meet = next(e for e in r.events if e.device == "D0" and e.time > stuck)
+        assert meet.event == "contact"
+        k = (r.time >= stuck) & (r.time <= meet.time)
+        turned = np.trapezoid(r["omega.J0"][k] - r["omega.J1"][k], r.time[k])
+        assert abs(turned) <= 0.289

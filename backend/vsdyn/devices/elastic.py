@@ -236,7 +236,7 @@ def moment(q: int, y: FloatArray, mf: FloatArray, mi: IntArray) -> float:
 @njit(cache=True, error_model="numpy", inline="always")
 def guard_values(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -> None:
     """Guards of the backlash devices to g[H_NF:], positive while the contact state holds
-    (in moment units): free, the distance of M_Y from the gap's edges; in contact, the
+    (in moment units): free, how far M_Y is inside the gap (see below); in contact, the
     distance from the edges of its piece (u >= 0, and v against u)."""
     n, o = mi[H_N], mi[H_NF]
     oblq, oblm, ogap, odamp = mi[I_BLQ], mi[I_BLM], mi[F_GAP], mi[F_DAMP]
@@ -246,7 +246,13 @@ def guard_values(y: FloatArray, mf: FloatArray, mi: IntArray, g: FloatArray) -> 
         m_y, gap = y[n + q], mf[ogap + q]
         st = mi[oblm + k]
         if st == FREE:
-            g[o + k] = min(gap - m_y, gap + m_y)
+            # (gap - M_Y)(gap + M_Y) / 2 gap: the distance from the nearer edge there, and
+            # smooth across M_Y = 0 (min(gap - M_Y, gap + M_Y) has a kink there: the quartic
+            # through a step's samples missed M_Y passing an edge and coming back)
+            if gap > 0.0:
+                g[o + k] = (gap - m_y) * (gap + m_y) / (2.0 * gap)
+            else:
+                g[o + k] = min(gap - m_y, gap + m_y)
             continue
         r = 0.0
         for p in range(mi[oelp + q], mi[oelp + q + 1]):
