@@ -16,7 +16,7 @@ import scipy.optimize
 
 from vsdyn.devices import elastic
 from vsdyn.equations import eval_capacities, eval_guards, eval_moments, eval_rhs
-from vsdyn.layout import F_DAMP, F_TRT, I_BLM, I_FLG, I_LGD, FloatArray
+from vsdyn.layout import F_DAMP, F_TRT, I_BLM, I_FLG, I_LGD, S_HLD, FloatArray
 from vsdyn.model import Model, Structure
 from vsdyn.result import Event
 from vsdyn.signals import breakpoints
@@ -286,7 +286,12 @@ class Switching:
         else:  # pragma: no cover - each pass locks one more device again, at most once
             y2, loss = self._release(t, y, lam, s, released)
         zero = [i for i in range(m.n_fric) if abs(slip[i]) <= still and (ms[i] > 0 or owc[i])]
-        if any(lam[i] == 1 for i in zero) and not self._slips_hold(t, y2, lam, s, zero):
+        if any(lam[i] == 1 for i in zero) and (
+            not self._slips_hold(t, y2, lam, s, zero)
+            or self._held_would_lock(
+                st2 := m.structure(tuple(lam), tuple(s)), self.guards(t, y2, st2)[0], no_lock
+            )
+        ):
             found = self._search(t, y2, lam, s, zero, no_lock)
             if found is None:
                 found = self._complementary(t, y2, lam, s, zero, no_lock)
@@ -324,6 +329,18 @@ class Switching:
         if self._leaving(t, y, st, g, self.capacities(t, y, st)):
             return False, y, loss
         return self._slips_hold(t, y, lam, s, zero), y, loss
+
+    def _held_would_lock(
+        self, st: Structure, g: FloatArray, no_lock: frozenset[int] = frozenset()
+    ) -> bool:
+        """Whether a slipping device whose slip the locked set holds at zero would fit if it
+        locked (its guard, the margin of that moment over its limit, below zero), and may
+        lock (not just released): then these states do not hold."""
+        o = int(st.si[S_HLD])
+        return any(
+            st.lam[i] == 1 and st.si[o + i] >= 0 and g[i] < 0 and i not in no_lock
+            for i in range(self.m.n_fric)
+        )
 
     def _slips_hold(
         self, t: float, y: FloatArray, lam: list[int], s: list[int], zero: list[int]

@@ -2390,6 +2390,86 @@ FREE_FLIGHT_PAST_AN_EDGE = {
 }
 
 
+# found by a random search with MSL-form clutches, heat and converters (seed 314, case 90):
+# three brakes and a bearing friction on a rigid set through a lossy gear
+HELD_WOULD_FIT = {
+    "masses": [
+        {"id": "J0", "inertia": 1.271, "omega0": -2.27},
+        {"id": "J1", "inertia": 1.892, "omega0": 0.0},
+        {"id": "J2", "inertia": 0.567, "omega0": -14.89},
+        {"id": "J3", "inertia": 1.464, "omega0": -19.33},
+        {"id": "J4", "inertia": 2.924, "omega0": 0.0},
+        {"id": "J5", "inertia": 1.073, "omega0": 16.31},
+    ],
+    "devices": [
+        {"id": "D0", "kind": "shaft", "links": ["J0", "J1"]},
+        {"id": "D1", "kind": "shaft", "links": ["J1", "J2"]},
+        {
+            "id": "D2",
+            "kind": "lossy_gear",
+            "links": ["J2", "J3"],
+            "ratio": 0.5,
+            "eta_mf1": 0.516,
+            "eta_mf2": 0.821,
+            "tau_bf1": 0.0,
+            "tau_bf2": 0.0,
+        },
+        {
+            "id": "D3",
+            "kind": "spring_damper",
+            "links": ["J2", "J4"],
+            "stiffness": 1458.7,
+            "damping": 0.39,
+        },
+        {"id": "D4", "kind": "gear", "links": ["J3", "J5"], "ratio": -2.0},
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 1.34,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B2",
+            "kind": "brake",
+            "links": ["J2"],
+            "capacity": 34.58,
+            "engagement": {"table": [[0, 0], [0.508, 0], [0.804, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B5",
+            "kind": "brake",
+            "links": ["J5"],
+            "capacity": 27.12,
+            "engagement": 1.0,
+            "static_factor": 1.3,
+        },
+        {"id": "W1", "kind": "damper", "links": ["J1"], "damping": 1.27},
+        {
+            "id": "F1",
+            "kind": "bearing_friction",
+            "links": ["J1"],
+            "tau_pos": [[0.0, 1.12], [10.0, 0.7]],
+            "peak": 1.0,
+        },
+    ],
+    "loads": [
+        {"id": "L0", "kind": "torque", "mass": "J4", "torque": 22.321},
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J3",
+            "torque": {
+                "table": [[0.0, 25.386], [0.1857, 13.116], [0.3714, -12.433], [0.5614, -18.762]]
+            },
+        },
+        {"id": "L2", "kind": "torque", "mass": "J3", "torque": 19.769},
+    ],
+}
+
+
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
     # the direction of its moment before, but with B0 released too its slip starts the
@@ -2884,3 +2964,16 @@ def test_a_backlash_in_free_flight_meets_the_edge_of_its_gap_in_a_long_step() ->
         k = (r.time >= stuck) & (r.time <= meet.time)
         turned = np.trapezoid(r["omega.J0"][k] - r["omega.J1"][k], r.time[k])
         assert abs(turned) <= 0.289
+
+
+def test_devices_held_at_zero_slip_that_would_fit_if_locked_are_not_left_slipping() -> None:
+    # at 1.82961 s lossy gear D2 rolls again; J0-J5 rest, one rigid set through shafts D0,
+    # D1, D2 and gear D4. Released one at a time, only brake B0 stayed locked, and brakes B2,
+    # B5 and bearing F1 slipped at zero slip, their slips held by B0: each would have fitted
+    # if locked (the margins of their shares were -5.2, -8.1 and -0.16 N m), a state that
+    # does not hold. Taken as it was, the next steps resolved it differently at each
+    # tolerance (B5 locked at 1e-9, B0 again at 1e-12; the speeds 3e-3 apart at 2 s). Such
+    # states are searched like those whose slips run the wrong way
+    s = scheme(**HELD_WOULD_FIT, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    for r in _same_at_every_tolerance(s):
+        assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
