@@ -455,6 +455,8 @@ class Switching:
         D = 0.5 * (D + D.T)
         b = m.slip(f)[zero] + D @ kinetic
         static = self.capacities(t, y, st)[zero]
+        if np.any(~owc & ~(static > 0.0)):  # an open device has no box (nor a guard)
+            return None
         tol = self.rate_tol(f, self.capacities(t, y, st))[zero]
         lo = np.where(owc, -np.inf, -static)
         hi = np.where(owc, 0.0, static)
