@@ -9,6 +9,7 @@ static capacity right after locking keeps slipping, in the direction of that mom
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -64,6 +65,7 @@ class Switching:
     w_lock: float = 0.0  # kinetic energy removed by projections at locking
     new_breakpoints: list[float] = field(default_factory=list)  # of fired triggers
     _reach: FloatArray | None = None  # c_i^T J^-1 c_i of each friction device
+    _owc: list[bool] | None = None  # which friction devices are one-way clutches
 
     def rate_tol(self, f: FloatArray, ms: FloatArray) -> FloatArray:
         """How far a slip rate may run against a device's slip direction by rounding: RATE_TOL
@@ -183,6 +185,10 @@ class Switching:
         that has no slip), then release the locked device most over its static capacity,
         one at a time, until every locked one holds (21); project the speeds."""
         m = self.m
+        quick = None if no_lock else self._plain(t, y, st, try_lock)
+        if quick is not None:
+            lam, s, y2, loss = quick
+            return self._settle(t, y, st, y2, loss, lam, s)
         lam, s, y2, loss = self._states(t, y, st, try_lock, no_lock)
         # an engaged device that the impact of a locking brought to zero slip locks with it
         # (a freewheel stopped a gear train on which a brake slipped): the states again, with
@@ -211,15 +217,86 @@ class Switching:
             if not self._over(t, y2, lam, s):
                 break
             lam, s, y2, loss = self._states(t, y, st, try_lock, no_lock)
-        y = y2
+        return self._settle(t, y, st, y2, loss, lam, s)
+
+    def _settle(
+        self,
+        t: float,
+        y: FloatArray,
+        st: Structure,
+        y2: FloatArray,
+        loss: float,
+        lam: list[int],
+        s: list[int],
+    ) -> tuple[FloatArray, Structure]:
+        """The states found by :meth:`resolve` taken: the projection's loss, the sides of
+        the lossy gears, the events."""
+        m = self.m
         self.w_lock += loss
         new = m.structure(tuple(lam), tuple(s))
-        self.sides(t, y, new)
+        self.sides(t, y2, new)
         for i in range(m.n_fric):
             if lam[i] != st.lam[i]:
                 kind = "lock" if lam[i] == 0 else "unlock"
                 self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
-        return y, new
+        return y2, new
+
+    def _plain(
+        self, t: float, y: FloatArray, st: Structure, try_lock: set[int]
+    ) -> tuple[list[int], list[int], FloatArray, float] | None:
+        """What :meth:`_states` finds where nothing is to be decided, at the cost of one
+        projection and one look at the guards: the candidates lock, every other engaged
+        device slips clear of zero slip (before and after the projection, the way it
+        slips), and every locked device holds clear of its limit (21). None where any of
+        that fails, or with lossy gears or a locked one-way clutch: then the full logic
+        decides (its first trial is this one; the result is the same)."""
+        m = self.m
+        if m.lossy:
+            return None
+        owc = self._owc
+        if owc is None:
+            owc = self._owc = [k == "one_way_clutch" for k in m.fric_kind]
+        ms = self.capacities(t, y, st).tolist()
+        before = m.slip(y).tolist()
+        still = SLIP_TOL * (1.0 + float(np.abs(y[: m.n]).max(initial=0.0)))
+        lam, s = list(st.lam), list(st.s)
+        for i in range(m.n_fric):
+            v = before[i]
+            if i in try_lock:
+                if owc[i] or (lam[i] == 1 and ms[i] <= 0):
+                    return None
+                lam[i] = 0
+            elif lam[i] == 0:
+                if owc[i]:
+                    return None
+            elif owc[i]:  # free: it must run its free way clear of zero
+                if s[i] != 1 or v <= still:
+                    return None
+            elif abs(v) > still:  # (20): it slips the way it slips
+                s[i] = 1 if v > 0 else -1
+            elif ms[i] > 0:  # engaged at zero slip: it would lock
+                return None
+        new = m.structure(tuple(lam), tuple(s))
+        y2, loss = self.project(y, new)
+        g, _ = self.guards(t, y2, new)
+        caps = self.capacities(t, y2, new).tolist()
+        gl = g[: m.n_fric].tolist()
+        after = m.slip(y2).tolist()
+        for i in range(m.n_fric):
+            v = after[i]
+            if lam[i] == 0:
+                c = caps[i]
+                if gl[i] <= LIMIT_TOL * (c if math.isfinite(c) and c > 0 else 1.0):
+                    return None  # over its limit, or at it (it may be leaving)
+            elif owc[i]:
+                if v <= still:
+                    return None
+            elif abs(v) > still:
+                if (1 if v > 0 else -1) != s[i]:
+                    return None  # the projection turned it
+            elif ms[i] > 0 or caps[i] > 0:
+                return None  # the projection stopped it
+        return lam, s, y2, loss
 
     def _states(
         self,

@@ -2977,3 +2977,46 @@ def test_devices_held_at_zero_slip_that_would_fit_if_locked_are_not_left_slippin
     s = scheme(**HELD_WOULD_FIT, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
     for r in _same_at_every_tolerance(s):
         assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+
+
+_HARD = sorted(
+    k for k, v in dict(globals()).items() if k.isupper() and isinstance(v, dict) and "masses" in v
+)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [*_HARD, "coupled_clutches", "mzkt7922", "case3", "msl_one_way_clutch", "clutch_startoff"],
+)
+def test_the_plain_path_of_a_resolve_finds_what_the_full_logic_finds(
+    name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # where nothing is to be decided a resolve takes its first trial's states without the
+    # full logic (a cost of ~50 us instead of ~200); it must come to the same states: every
+    # hard case of this module and five examples run the same, bit for bit, with it and
+    # without it
+    if name in _HARD:
+        s: Any = scheme(**globals()[name], t_end=2.0, output_interval=0.002)
+    else:
+        s = vsdyn.load_scheme(name)
+    from vsdyn.switching import Switching
+
+    plain = Switching._plain
+    taken = []
+
+    def counted(self: Switching, *a: Any) -> Any:
+        out = plain(self, *a)
+        taken.append(out is not None)
+        return out
+
+    monkeypatch.setattr(Switching, "_plain", counted)
+    fast = vsdyn.simulate(s)
+    monkeypatch.setattr(Switching, "_plain", lambda self, *a: None)
+    full = vsdyn.simulate(s)
+    assert [(e.time, e.device, e.event) for e in fast.events] == [
+        (e.time, e.device, e.event) for e in full.events
+    ]
+    for k in full.series:
+        assert np.array_equal(fast[k], full[k], equal_nan=True), k
+    if name not in _HARD:
+        assert any(taken)  # the plain path is what the examples take
