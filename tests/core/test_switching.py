@@ -5,7 +5,9 @@ and an engagement that crosses zero inside a table segment."""
 
 from __future__ import annotations
 
+import copy
 import math
+import random
 import threading
 from typing import Any
 
@@ -3020,3 +3022,76 @@ def test_the_plain_path_of_a_resolve_finds_what_the_full_logic_finds(
         assert np.array_equal(fast[k], full[k], equal_nan=True), k
     if name not in _HARD:
         assert any(taken)  # the plain path is what the examples take
+
+
+def _mirrored(s: dict[str, Any]) -> dict[str, Any]:
+    """Every speed and moment of s negated (a one-way clutch's links swapped, so that its
+    free way turns with them): the motion must be the same, negated."""
+
+    def neg(v: Any) -> Any:
+        if isinstance(v, (int, float)):
+            return -float(v)
+        if "table" in v:
+            return {"table": [[x, -y] for x, y in v["table"]]}
+        if "sine" in v:
+            w = dict(v["sine"])
+            w["amplitude"], w["offset"] = -w["amplitude"], -w.get("offset", 0.0)
+            return {"sine": w}
+        w = dict(v["step"])
+        w["before"], w["after"] = -w["before"], -w["after"]
+        return {"step": w}
+
+    out = copy.deepcopy(s)
+    for m in out["masses"]:
+        m["omega0"] = -m.get("omega0", 0.0)
+    for d in out["devices"]:
+        if d["kind"] == "one_way_clutch":
+            d["links"] = d["links"][::-1]
+        if "torque0" in d:
+            d["torque0"] = -d["torque0"]
+    for load in out["loads"]:
+        if load["kind"] == "speed_curve":
+            load["speed"] = [-x for x in load["speed"][::-1]]
+            load["torque"] = [-x for x in load["torque"][::-1]]
+        else:
+            load["torque"] = neg(load["torque"])
+    return out
+
+
+# the states that a lossy gear at rest takes beside the friction at zero slip next to it
+# depend on the order of the devices in the scheme: shuffled, these cases move differently,
+# by up to 0.4 rad/s (SEVEN_WITH_LOSSY_GEARS); an open defect, see the README
+_ORDER_DEPENDENT = {
+    "BRAKE_OPEN_AT_START",
+    "HELD_WOULD_FIT",
+    "LOSSY_SIDE_HOLDS",
+    "SEVEN_WITH_LOSSY_GEARS",
+}
+
+
+@pytest.mark.parametrize("name", [n for n in _HARD if n not in _ORDER_DEPENDENT])
+def test_a_hard_case_moves_the_same_whatever_the_order_of_its_parts_and_mirrored(
+    name: str,
+) -> None:
+    # the physics does not depend on the order in which a scheme lists its masses, devices
+    # and loads, nor on the sense of rotation: three shuffles and the mirror image (speeds
+    # and moments negated) of every hard case of this module give the same speeds (the ties
+    # among devices at zero slip are where an order could leak in)
+    s = scheme(**globals()[name], t_end=2.0, output_interval=0.002)
+    ref = vsdyn.simulate(s)
+    speeds = [k for k in ref.series if k.startswith("omega.")]
+    # 1e-6 of the peak speed, the accuracy the defaults promise: rounding in another order,
+    # amplified by a backlash's impacts, stays far below it (at most 1.1e-7 here); a state
+    # taken differently moves the masses apart by 1e-4 or more
+    tol = 1e-6 * max(1.0, max(float(np.max(np.abs(ref[k]))) for k in speeds))
+    rng = random.Random(1)
+    for _ in range(3):
+        t = copy.deepcopy(s)
+        for key in ("masses", "devices", "loads"):
+            rng.shuffle(t[key])
+        r = vsdyn.simulate(t)
+        for k in speeds:
+            assert np.max(np.abs(r[k] - ref[k])) < tol, (k, [d["id"] for d in t["devices"]])
+    r = vsdyn.simulate(_mirrored(s))
+    for k in speeds:
+        assert np.max(np.abs(r[k] + ref[k])) < tol, k
