@@ -363,6 +363,7 @@ class Switching:
         else:  # pragma: no cover - each pass locks one more device again, at most once
             y2, loss = self._release(t, y, lam, s, released)
         zero = [i for i in range(m.n_fric) if abs(slip[i]) <= still and (ms[i] > 0 or owc[i])]
+        zero.sort(key=m.device_name)  # the search's trials in an order of their own
         if any(lam[i] == 1 for i in zero) and (
             not self._slips_hold(t, y2, lam, s, zero)
             or self._held_would_lock(

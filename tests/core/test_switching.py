@@ -2471,6 +2471,96 @@ HELD_WOULD_FIT = {
     ],
 }
 
+RELEASED_IN_ORDER = {
+    "masses": [
+        {"id": "J5", "inertia": 2.771, "omega0": 0.0},
+        {"id": "J2", "inertia": 2.739, "omega0": 5.12},
+        {"id": "J0", "inertia": 2.67, "omega0": 0.0},
+        {"id": "J3", "inertia": 2.864, "omega0": 19.24},
+        {"id": "J4", "inertia": 2.318, "omega0": 0.0},
+        {"id": "J1", "inertia": 2.923, "omega0": 0.0},
+    ],
+    "devices": [
+        {"id": "W2", "kind": "damper", "links": ["J2"], "damping": 2.3},
+        {
+            "id": "D6",
+            "kind": "clutch",
+            "links": ["J3", "J5"],
+            "capacity": 5.7,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {
+            "id": "D3",
+            "kind": "spring_damper",
+            "links": ["J0", "J4"],
+            "stiffness": 1901.7,
+            "damping": 1.73,
+            "ratio": 0.5,
+        },
+        {"id": "W4", "kind": "damper", "links": ["J4"], "damping": 0.07},
+        {"id": "D0", "kind": "gear", "links": ["J0", "J1"], "ratio": 3.0},
+        {
+            "id": "D2",
+            "kind": "clutch",
+            "links": ["J1", "J3"],
+            "capacity": 26.94,
+            "engagement": 1.0,
+            "static_factor": 1.2,
+        },
+        {
+            "id": "B5",
+            "kind": "brake",
+            "links": ["J5"],
+            "capacity": 13.81,
+            "engagement": {"table": [[0, 0], [0.212, 0], [0.711, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {"id": "D4", "kind": "one_way_clutch", "links": ["J4", "J5"]},
+        {"id": "D1", "kind": "gear", "links": ["J1", "J2"], "ratio": 2.0},
+        {
+            "id": "B0",
+            "kind": "brake",
+            "links": ["J0"],
+            "capacity": 20.88,
+            "engagement": {"table": [[0, 1], [0.85, 1], [1.169, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {
+            "id": "B4",
+            "kind": "brake",
+            "links": ["J4"],
+            "capacity": 38.53,
+            "engagement": {"table": [[0, 0], [0.231, 1], [0.874, 0.5]]},
+            "static_factor": 1.3,
+        },
+        {"id": "D5", "kind": "gear", "links": ["J3", "J4"], "ratio": -2.0},
+    ],
+    "loads": [
+        {
+            "id": "L0",
+            "kind": "torque",
+            "mass": "J1",
+            "torque": {
+                "sine": {"amplitude": 34.363, "frequency": 3.976, "phase": 0.787, "offset": 3.36}
+            },
+        },
+        {
+            "id": "L1",
+            "kind": "torque",
+            "mass": "J0",
+            "torque": {
+                "table": [
+                    [0.0, -3.744],
+                    [0.1588, 3.516],
+                    [1.004, -3.741],
+                    [1.8783999999999998, -13.746],
+                ]
+            },
+        },
+    ],
+}
+
 
 def test_devices_released_together_slip_the_way_their_slips_start() -> None:
     # at 1.5908 s D1 slips, D2 locks and B0 and B4 reach their limits; B4 was released in
@@ -3095,3 +3185,23 @@ def test_a_hard_case_moves_the_same_whatever_the_order_of_its_parts_and_mirrored
     r = vsdyn.simulate(_mirrored(s))
     for k in speeds:
         assert np.max(np.abs(r[k] + ref[k])) < tol, k
+
+
+def test_the_devices_released_with_a_brake_do_not_depend_on_the_order_of_the_scheme() -> None:
+    # (random search, seed 23, case 60) brakes B0, B4, B5 and clutches D4, D6 lock at 1.7258 s
+    # in one statically indeterminate set; where B0 reaches its limit at 1.7424 s another goes
+    # with it, and at 1.7492 s one of two brakes slipping at zero slip locks again. Which of
+    # two states that both hold came first was the order of the devices in the scheme: in
+    # this order the speeds were 1.4e-3 rad/s from those of the others at 2 s. The search
+    # tries the devices at zero slip in the order of their names
+    s = scheme(**RELEASED_IN_ORDER, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
+    ref = vsdyn.simulate(s)
+    speeds = [k for k in ref.series if k.startswith("omega.")]
+    rng = random.Random(2)
+    for _ in range(4):
+        t = copy.deepcopy(s)
+        for key in ("masses", "devices", "loads"):
+            rng.shuffle(t[key])
+        r = vsdyn.simulate(t)
+        for k in speeds:
+            assert np.max(np.abs(r[k] - ref[k])) < 1e-8, (k, [d["id"] for d in t["devices"]])
