@@ -3267,3 +3267,42 @@ def test_a_hard_case_moves_the_same_in_other_units_of_moment(name: str) -> None:
     r = vsdyn.simulate(_scaled(s, 1000.0))
     for k in speeds:
         assert np.max(np.abs(r[k] - ref[k])) < tol, k
+
+
+def _split(s: dict[str, Any], mass: str, share: float, rng: random.Random) -> dict[str, Any]:
+    """s with ``mass`` split in two joined by a shaft (``share`` of its inertia stays), about
+    half of its devices and loads moved to the other half: the motion is the same."""
+    out = copy.deepcopy(s)
+    m = next(x for x in out["masses"] if x["id"] == mass)
+    other = mass + "_b"
+    out["masses"].append(
+        {"id": other, "inertia": m["inertia"] * (1 - share), "omega0": m.get("omega0", 0.0)}
+    )
+    m["inertia"] *= share
+    for d in out["devices"]:
+        if rng.random() < 0.5:
+            d["links"] = [other if x == mass else x for x in d["links"]]
+    for load in out["loads"]:
+        if load["mass"] == mass and rng.random() < 0.5:
+            load["mass"] = other
+    out["devices"].append({"id": "SPLIT", "kind": "shaft", "links": [mass, other]})
+    return out
+
+
+@pytest.mark.parametrize("name", _HARD)
+def test_a_hard_case_moves_the_same_with_a_mass_split_in_two(name: str) -> None:
+    # a flywheel is two halves on a rigid shaft: each of the first three masses of every hard
+    # case split so (a quarter, half or three quarters of its inertia on the other half, some
+    # of its devices and loads moved there) moves the same, to 1e-6 of the peak speed
+    # (observed within 3.5e-8): the locked sets, their splits and the impacts see the rigid
+    # set, not how its inertia is spread over its masses
+    s = scheme(**globals()[name], t_end=2.0, output_interval=0.002)
+    ref = vsdyn.simulate(s)
+    speeds = [k for k in ref.series if k.startswith("omega.")]
+    tol = 1e-6 * max(1.0, max(float(np.max(np.abs(ref[k]))) for k in speeds))
+    rng = random.Random(5)
+    for m in [x["id"] for x in s["masses"]][:3]:
+        r = vsdyn.simulate(_split(s, m, rng.choice([0.25, 0.5, 0.75]), rng))
+        for k in speeds:
+            assert np.max(np.abs(r[k] - ref[k])) < tol, (m, k)
+        assert np.max(np.abs(r[f"omega.{m}_b"] - ref[f"omega.{m}"])) < tol
