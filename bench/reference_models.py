@@ -1073,3 +1073,128 @@ class MSLBacklash:
         elastic moment -c phi1 and the backlash's moment -tau."""
         tau2 = self.tau_backlash(float(y[2]), float(y[3]), int(mode[0]))
         return np.array([-self.c * y[0], -tau2])
+
+
+# --- MSL Rotational.Examples.Friction ------------------------------------------------------
+
+
+@dataclass
+class MSLFriction:
+    """inertia3 driven by A sin(w t) until t_stop, a clutch (C_c, engaged throughout) to
+    inertia2, a spring-damper (c, d) from inertia2 to inertia1, and a brake (C_b) on inertia1
+    applied by a step at t_brake. MSL's friction law with a constant mu: static = kinetic.
+
+    State [w3, w2, w1, phi] with phi = phi2 - phi1; the spring's moment M_s = c phi +
+    d (w2 - w1) pulls inertia2 back and inertia1 on. Mode (clutch locked, its slip
+    direction, brake locked, its slip direction). Locked clutch: w3 = w2 move as one, and
+    it carries M_c = T - J3 a (what inertia3 passes on)."""
+
+    J3: float = 1.0
+    J2: float = 0.05
+    J1: float = 1.0
+    w0: tuple[float, float, float] = (100.0, 90.0, 90.0)
+    A: float = 200.0
+    w: float = 100.0  # rad/s: MSL's f = 50 / pi Hz
+    t_stop: float = 0.5  # MSL's step2: the drive ends
+    C_c: float = 80.0  # fn_max cgeo mu = 160 x 1 x 0.5
+    C_b: float = 800.0  # 1600 x 1 x 0.5
+    t_brake: float = 0.5
+    c: float = 160.0
+    d: float = 1.0
+    t_end: float = 3.0
+    masses: list[str] = field(default_factory=lambda: ["inertia3", "inertia2", "inertia1"])
+    devices: list[str] = field(default_factory=lambda: ["clutch", "spring", "brake"])
+
+    def breakpoints(self) -> list[float]:
+        return sorted({self.t_stop, self.t_brake})
+
+    def drive(self, t: float, t_mid: float) -> float:
+        return self.A * math.sin(self.w * t) if t_mid < self.t_stop else 0.0
+
+    def spring(self, y: FloatArray) -> float:
+        return float(self.c * y[3] + self.d * (y[1] - y[2]))
+
+    def accel(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        cl, sc, bl, sb = mode
+        T, Ms = self.drive(t, t_mid), self.spring(y)
+        if cl:
+            a3 = a2 = (T - Ms) / (self.J3 + self.J2)
+        else:
+            a3 = (T - self.C_c * sc) / self.J3
+            a2 = (self.C_c * sc - Ms) / self.J2
+        braking = t_mid >= self.t_brake
+        a1 = 0.0 if braking and bl else (Ms - (self.C_b * sb if braking else 0.0)) / self.J1
+        return np.array([a3, a2, a1])
+
+    def clutch_moment(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> float:
+        return float(self.drive(t, t_mid) - self.J3 * self.accel(t, y, mode, t_mid)[0])
+
+    def initial(self) -> tuple[FloatArray, Mode, list[EventRecord]]:
+        w3, w2, w1 = self.w0
+        return np.array([w3, w2, w1, 0.0]), (False, sign(w3 - w2), False, sign(w1)), []
+
+    def rhs(self, mode: Mode, t_mid: float) -> Rhs:
+        def f(t: float, y: FloatArray) -> FloatArray:
+            a = self.accel(t, y, mode, t_mid)
+            return np.array([a[0], a[1], a[2], y[1] - y[2]])
+
+        return f
+
+    def guards(self, mode: Mode, t_mid: float) -> list[tuple[int, Guard]]:
+        cl, sc, bl, sb = mode
+        out: list[tuple[int, Guard]] = []
+        if cl:
+            out.append((0, lambda t, y: self.C_c - abs(self.clutch_moment(t, y, mode, t_mid))))
+        else:
+            out.append((0, lambda t, y: float(sc * (y[0] - y[1]))))
+        if t_mid >= self.t_brake:
+            if bl:
+                out.append((1, lambda t, y: self.C_b - abs(self.spring(y))))
+            else:
+                out.append((1, lambda t, y: float(sb * y[2])))
+        return out
+
+    def switch(
+        self, t: float, y: FloatArray, mode: Mode, fired: int | None, t_mid: float
+    ) -> tuple[FloatArray, Mode, list[EventRecord]]:
+        cl, sc, bl, sb = mode
+        y = y.copy()
+        evs: list[EventRecord] = []
+        if fired == 0 and cl:  # (21): torn loose the way its moment pulls
+            sc = sign(self.clutch_moment(t, y, mode, t_mid))
+            cl = False
+            evs.append((t, "clutch", "unlock"))
+        elif fired == 0:  # (22): the slip reached zero; it locks if it then holds
+            y[0] = y[1] = (self.J3 * y[0] + self.J2 * y[1]) / (self.J3 + self.J2)
+            trial = (True, sc, bl, sb)
+            if abs(self.clutch_moment(t, y, trial, t_mid)) <= self.C_c * (1 + CAPACITY_TOL):
+                cl = True
+                evs.append((t, "clutch", "lock"))
+            else:
+                sc = -sc
+        elif fired == 1 and bl:
+            sb, bl = sign(self.spring(y)), False
+            evs.append((t, "brake", "unlock"))
+        elif fired == 1:
+            y[2] = 0.0
+            if abs(self.spring(y)) <= self.C_b * (1 + CAPACITY_TOL):
+                bl = True
+                evs.append((t, "brake", "lock"))
+            else:
+                sb = -sb
+        else:  # a breakpoint (the drive ends, the brake is applied): the clutch may let go
+            sb = sign(y[2])
+            if cl and abs(self.clutch_moment(t, y, mode, t_mid)) > self.C_c:
+                sc, cl = sign(self.clutch_moment(t, y, mode, t_mid)), False
+                evs.append((t, "clutch", "unlock"))
+        return y, (cl, sc, bl, sb), evs
+
+    def speeds(self, Y: FloatArray) -> FloatArray:
+        return np.asarray(Y[:3].T, dtype=np.float64)
+
+    def moments(self, t: float, y: FloatArray, mode: Mode, t_mid: float) -> FloatArray:
+        cl, sc, bl, sb = mode
+        mc = self.clutch_moment(t, y, mode, t_mid) if cl else self.C_c * sc
+        braking = t_mid >= self.t_brake
+        mb = self.spring(y) if braking and bl else (self.C_b * sb if braking else 0.0)
+        return np.array([mc, -self.spring(y), mb])

@@ -84,7 +84,11 @@ class SineSpec(Model):
     amplitude: Num = param("Amplitude A", default=1.0)
     frequency: Num = param("Frequency f", "Hz", ge=0.0, default=1.0)
     phase: Num = param("Phase", "rad", default=0.0)
-    offset: Num = param("Offset c: value = c + A sin(2 pi f t + phase)", default=0.0)
+    offset: Num = param("Offset c: value = c + A sin(2 pi f (t - start) + phase)", default=0.0)
+    start: Num = param(
+        "Start: the offset alone before it (the phase is the phase here)", "s", default=0.0
+    )
+    stop: Num | None = param("Stop: the offset alone from it on (none: never)", "s", default=None)
 
 
 class SineSignal(Model):

@@ -1,4 +1,5 @@
-"""Signals of time: a number, a table (piecewise linear, held outside), a step, a sine.
+"""Signals of time: a number, a table (piecewise linear, held outside), a step, a sine
+(from its start, up to its stop if it has one: the offset alone outside).
 
 A signal is packed as ``[kind, ...parameters]`` and evaluated by one compiled function,
 :func:`at`, that the kernel calls on its buffer and Python calls through :func:`value`.
@@ -27,7 +28,8 @@ MAX_SINE_BREAKPOINTS = 10_000
 
 
 def pack(sig: Signal) -> FloatArray:
-    """Packed form: CONST v | TABLE n t0..tn-1 v0..vn-1 | STEP T before after | SINE A f phi c."""
+    """Packed form: CONST v | TABLE n t0..tn-1 v0..vn-1 | STEP T before after |
+    SINE A f phi c start stop (stop inf: none)."""
     if isinstance(sig, TableSignal):
         pts = np.asarray(sig.table, dtype=float).reshape(-1, 2)
         return np.concatenate(([TABLE, len(pts)], pts[:, 0], pts[:, 1]))
@@ -36,7 +38,8 @@ def pack(sig: Signal) -> FloatArray:
         return np.array([STEP, s.time, s.before, s.after])
     if isinstance(sig, SineSignal):
         w = sig.sine
-        return np.array([SINE, w.amplitude, w.frequency, w.phase, w.offset])
+        stop = math.inf if w.stop is None else w.stop
+        return np.array([SINE, w.amplitude, w.frequency, w.phase, w.offset, w.start, stop])
     return np.array([CONST, float(sig)])
 
 
@@ -108,7 +111,10 @@ def at(kind: int, buf: FloatArray, o: int, n: int, t: float) -> float:
         return interp(t, buf, o, o + n, n)
     if kind == STEP:
         return float(buf[o + 2] if t >= buf[o] else buf[o + 1])
-    return float(buf[o + 3] + buf[o] * math.sin(2.0 * math.pi * buf[o + 1] * t + buf[o + 2]))
+    if t < buf[o + 4] or t >= buf[o + 5]:
+        return float(buf[o + 3])
+    x = 2.0 * math.pi * buf[o + 1] * (t - buf[o + 4]) + buf[o + 2]
+    return float(buf[o + 3] + buf[o] * math.sin(x))
 
 
 @njit(cache=True, error_model="numpy")
@@ -138,16 +144,20 @@ def breakpoints(p: FloatArray, t_end: float, engagement: bool = False) -> list[f
                     out.append(float(ts[a] + (0.0 - v0) * (ts[a + 1] - ts[a]) / (v1 - v0)))
     elif kind == STEP:
         out.append(float(p[1]))
-    elif kind == SINE and engagement:
-        amp, f, phi, c = (float(v) for v in p[1:5])
-        if f > 0 and abs(c) < abs(amp) and 2 * f * t_end <= MAX_SINE_BREAKPOINTS:
-            # c + A sin(2 pi f t + phi) = 0 at 2 pi f t + phi = theta0 + 2 pi k, pi - theta0 + ...
+    elif kind == SINE:
+        amp, f, phi, c, start, stop = (float(v) for v in p[1:7])
+        out += [start] + ([stop] if math.isfinite(stop) else [])
+        if engagement and f > 0 and abs(c) < abs(amp) and 2 * f * t_end <= MAX_SINE_BREAKPOINTS:
+            # c + A sin(2 pi f (t - start) + phi) = 0 at 2 pi f (t - start) + phi = theta0 +
+            # 2 pi k, pi - theta0 + 2 pi k (from the start on, before the stop)
             th = math.asin(-c / amp)
             w = 2 * math.pi * f
             for base in (th, math.pi - th):
                 k0 = math.ceil((phi - base) / (2 * math.pi))
-                for k in range(k0, k0 + int(f * t_end) + 2):
-                    out.append((base + 2 * math.pi * k - phi) / w)
+                for k in range(k0, k0 + int(f * max(t_end - start, 0.0)) + 2):
+                    x = start + (base + 2 * math.pi * k - phi) / w
+                    if x < stop:
+                        out.append(x)
     return sorted(x for x in set(out) if 0.0 < x < t_end)
 
 

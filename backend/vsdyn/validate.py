@@ -129,6 +129,13 @@ def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
     table = getattr(sig, "table", None)
     if table is not None and any(b[0] < a[0] for a, b in zip(table, table[1:], strict=False)):
         yield Diagnostic(path, dev, "table times must not decrease")
+    sine = getattr(sig, "sine", None)
+    if sine is not None and sine.stop is not None and not sine.stop > sine.start:
+        yield Diagnostic(
+            f"{path}.sine.stop",
+            dev,
+            f"stop must be > start = {sine.start:g} (got {sine.stop:g})",
+        )
 
 
 def _trigger(path: str, dev: str, tr: Any, scheme: Scheme) -> Iterator[Diagnostic]:

@@ -8,6 +8,7 @@ the same tests show that the gap between the two is Dymola's.
 from __future__ import annotations
 
 import csv
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,10 @@ import pytest
 
 import vsdyn
 from vsdyn.examples import example_data
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+import reference_models  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "msl"
 GRID = 0.0005  # the reference's output interval
@@ -134,3 +139,47 @@ def test_one_way_clutch_against_dymola() -> None:
     assert first == pytest.approx(1 / 6, abs=1e-9)
     dup = sorted({t[i] for i in range(1, len(t)) if t[i] == t[i - 1]})
     assert dup[1] - 1 / 6 > 1e-6
+
+
+def test_friction_against_dymola_and_a_hand_written_model() -> None:
+    # MSL's clutch.w_rel = w_b - w_a (inertia2 - inertia3), spring.w_rel = inertia1 - inertia2
+    h, a = _reference("Friction")
+    t = a[:, 0]
+    r = _run("msl_friction")
+    w3, w2, w1 = r["omega.inertia3"], r["omega.inertia2"], r["omega.inertia1"]
+    dymola = [
+        (a[:, h.index("inertia3.w")], w3),
+        (a[:, h.index("clutch.w_rel")], w2 - w3),
+        (a[:, h.index("spring.w_rel")], w1 - w2),
+    ]
+    apart = [_compare(r, t, ref, mine) for ref, mine in dymola]
+    assert max(apart) < 2e-5, apart  # observed 1.6e-6, 3.3e-6, 1.2e-5
+    # mode: -1 / 0 / +1 backward, stuck, forward sliding, 2 free (no normal force). Its
+    # changes to and from 0 are our lock / unlock events: the clutch locks, is torn loose by
+    # the sine, locks, is torn loose by the brake's step, locks; the brake holds from 0.64 s
+    for dev in ("clutch", "brake"):
+        want = [
+            (tt, "lock" if new == 0 else "unlock")
+            for tt, old, new in _transitions(t, a[:, h.index(f"{dev}.mode")])
+            if new == 0 or old == 0
+        ]
+        got = [(e.time, e.event) for e in r.events if e.device == dev]
+        assert [k for _, k in got] == [k for _, k in want], dev
+        np.testing.assert_allclose([g for g, _ in got], [w for w, _ in want], atol=5e-6)
+    # the gap is Dymola's: a hand-written solve_ivp model (bench/reference_models.py, at
+    # 1e-12) is as far from Dymola, and vsdyn at its defaults is within 1e-8 of its peak
+    # (observed 1.6e-9; the accuracy target is 1e-6)
+    hand = reference_models.run(reference_models.MSLFriction(), r.time, rtol=1e-12, atol=1e-12)
+    h3, h2, h1 = (hand.omega[k] for k in ("inertia3", "inertia2", "inertia1"))
+    for (ref, mine), theirs, gap in zip(dymola, (h3, h2 - h3, h1 - h2), apart, strict=True):
+        assert np.max(np.abs(mine - theirs)) < 1e-8 * np.max(np.abs(theirs))
+        assert _compare(r, t, ref, theirs) == pytest.approx(gap, rel=1e-3)
+    assert [(e, d) for _, d, e in hand.events] == [(e.event, e.device) for e in r.events]
+    times = [x for x, _, _ in hand.events]
+    np.testing.assert_allclose(times, [e.time for e in r.events], atol=1e-9)
+    # until the clutch first locks, inertia3 is driven by the sine against the clutch's 80
+    # N m: ω3 = 100 + 2 (1 - cos 100 t) - 80 t
+    first = r.events[0].time
+    on = r.time < first
+    exact = 100.0 + 2.0 * (1.0 - np.cos(100.0 * r.time[on])) - 80.0 * r.time[on]
+    assert np.max(np.abs(w3[on] - exact)) < 1e-9 * 100.0

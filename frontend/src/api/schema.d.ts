@@ -1528,7 +1528,7 @@ export interface components {
             frequency?: number;
             /**
              * Offset
-             * @description Offset c: value = c + A sin(2 pi f t + phase)
+             * @description Offset c: value = c + A sin(2 pi f (t - start) + phase)
              * @default 0
              */
             offset?: number;
@@ -1538,6 +1538,17 @@ export interface components {
              * @default 0
              */
             phase?: number;
+            /**
+             * Start
+             * @description Start: the offset alone before it (the phase is the phase here)
+             * @default 0
+             */
+            start?: number;
+            /**
+             * Stop
+             * @description Stop: the offset alone from it on (none: never)
+             */
+            stop?: number | null;
         };
         /**
          * Slider

@@ -33,12 +33,17 @@ export function SignalEditor({ spec, value, tEnd, onChange, serverError }: Props
         );
       })()}
       {kind === "sine" && (() => {
-        const sn = (v as { sine: { amplitude?: number; frequency?: number; phase?: number; offset?: number } }).sine;
+        const sn = (v as { sine: { amplitude?: number; frequency?: number; phase?: number; offset?: number; start?: number; stop?: number | null } }).sine;
         const set = (patch: Partial<typeof sn>) => onChange({ sine: { ...sn, ...patch } });
-        const f = (key: "amplitude" | "frequency" | "phase" | "offset", label: string, unit?: string, def = 0) => (
-          <NumberField spec={{ key, label, type: "number", help: label, default: def, ...(unit ? { unit } : {}) }} value={sn[key] ?? def} onChange={(x) => set({ [key]: x ?? def })} testId={`${spec.key}-${key}`} />
+        const f = (key: "amplitude" | "frequency" | "phase" | "offset" | "start", label: string, unit?: string, def = 0, help = label) => (
+          <NumberField spec={{ key, label, type: "number", help, default: def, ...(unit ? { unit } : {}) }} value={sn[key] ?? def} onChange={(x) => set({ [key]: x ?? def })} testId={`${spec.key}-${key}`} />
         );
-        return <div className="signal-grid">{f("amplitude", "Amplitude", undefined, 1)}{f("frequency", "Frequency", "Hz", 1)}{f("phase", "Phase", "rad")}{f("offset", "Offset")}</div>;
+        // no stop (empty): the sine runs to the end of the run
+        const stop = (
+          <NumberField spec={{ key: "stop", label: "Stop", type: "number", unit: "s", help: "From this time on the offset alone (empty: never)" }} value={sn.stop ?? undefined}
+            onChange={(x) => { const { stop: _old, ...rest } = sn; onChange({ sine: x === undefined ? rest : { ...rest, stop: x } }); }} testId={`${spec.key}-stop`} />
+        );
+        return <div className="signal-grid">{f("amplitude", "Amplitude", undefined, 1)}{f("frequency", "Frequency", "Hz", 1)}{f("phase", "Phase", "rad", 0, "Phase at the start")}{f("offset", "Offset")}{f("start", "Start", "s", 0, "Before this time the offset alone")}{stop}</div>;
       })()}
       <Preview signal={v} tEnd={tEnd} />
     </fieldset>

@@ -79,6 +79,8 @@ const SIGNAL_PARTS: Record<string, { label: string; unit?: "s" | "Hz" | "rad" | 
   "sine.frequency": { label: "sine frequency", unit: "Hz", min: 0 },
   "sine.phase": { label: "sine phase", unit: "rad" },
   "sine.offset": { label: "sine offset", unit: "value" },
+  "sine.start": { label: "sine start", unit: "s" },
+  "sine.stop": { label: "sine stop", unit: "s" },
 };
 
 function fieldsOf(scheme: Scheme, id: string): FieldSpec[] {

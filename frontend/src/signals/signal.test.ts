@@ -14,6 +14,20 @@ describe("evaluate", () => {
     expect(evaluate(undefined, 0, 7)).toBe(7);
   });
 
+  it("a sine from its start (the phase is its phase there) to its stop, the offset outside", () => {
+    const sn = { sine: { amplitude: 2, frequency: 1, phase: 0.5, offset: 0.25, start: 1, stop: 2.5 } };
+    expect(evaluate(sn, 0.99)).toBe(0.25);
+    expect(evaluate(sn, 1)).toBeCloseTo(0.25 + 2 * Math.sin(0.5), 12);
+    expect(evaluate(sn, 1.7)).toBeCloseTo(0.25 + 2 * Math.sin(2 * Math.PI * 0.7 + 0.5), 12);
+    expect(evaluate(sn, 2.5)).toBe(0.25);
+    // the preview keeps both corners sharp: the value just before each, then at it
+    const { t, v } = sample(sn, 3, 10);
+    const i = t.indexOf(1), j = t.indexOf(2.5);
+    expect([v[i], v[i + 1]]).toEqual([0.25, 0.25 + 2 * Math.sin(0.5)]);
+    expect(v[j]).toBeCloseTo(0.25 + 2 * Math.sin(2 * Math.PI * 1.5 + 0.5), 12);
+    expect(v[j + 1]).toBe(0.25);
+  });
+
   it("samples keep the step sharp", () => {
     const { t, v } = sample({ step: { time: 0.5, before: 0, after: 1 } }, 1, 10);
     const i = t.indexOf(0.5);

@@ -21,7 +21,9 @@ export function evaluate(s: Signal | undefined, t: number, fallback = 0): number
   }
   const sn = s.sine;
   const a = sn.amplitude ?? 1, f = sn.frequency ?? 1, ph = sn.phase ?? 0, c = sn.offset ?? 0;
-  return c + a * Math.sin(2 * Math.PI * f * t + ph);
+  const start = sn.start ?? 0, stop = sn.stop ?? Infinity;
+  if (t < start || t >= stop) return c;
+  return c + a * Math.sin(2 * Math.PI * f * (t - start) + ph);
 }
 
 export function interpolate(table: ReadonlyArray<readonly [number, number] | number[]>, t: number): number {
@@ -45,12 +47,22 @@ export function sample(s: Signal | undefined, tEnd: number, n = 200): { t: numbe
   const ts = new Set<number>();
   for (let i = 0; i <= n; i++) ts.add((tEnd * i) / n);
   if (s && typeof s === "object" && "table" in s) for (const [t] of s.table) if (t >= 0 && t <= tEnd) ts.add(t);
+  // a sine's start and stop are corners too: the value just before each, then at it
+  const left = new Map<number, number>();
+  if (s && typeof s === "object" && "sine" in s) {
+    const sn = s.sine, start = sn.start ?? 0, stop = sn.stop ?? Infinity, c = sn.offset ?? 0;
+    if (start > 0 && start <= tEnd) left.set(start, c);
+    if (stop > start && stop <= tEnd) left.set(stop, c + (sn.amplitude ?? 1) * Math.sin(2 * Math.PI * (sn.frequency ?? 1) * (stop - start) + (sn.phase ?? 0)));
+    for (const x of left.keys()) ts.add(x);
+  }
   const sorted = [...ts].sort((a, b) => a - b);
   const t: number[] = [], v: number[] = [];
   for (const x of sorted) {
     if (s && typeof s === "object" && "step" in s && x === s.step.time) {
       t.push(x); v.push(s.step.before ?? 0);
     }
+    const l = left.get(x);
+    if (l !== undefined) { t.push(x); v.push(l); }
     t.push(x); v.push(evaluate(s, x));
   }
   return { t, v };
