@@ -10,9 +10,12 @@ from __future__ import annotations
 import csv
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+import scipy.linalg
+from scipy.optimize import brentq
 
 import vsdyn
 from vsdyn.examples import example_data
@@ -183,3 +186,106 @@ def test_friction_against_dymola_and_a_hand_written_model() -> None:
     on = r.time < first
     exact = 100.0 + 2.0 * (1.0 - np.cos(100.0 * r.time[on])) - 80.0 * r.time[on]
     assert np.max(np.abs(w3[on] - exact)) < 1e-9 * 100.0
+
+
+def test_first_against_dymola_and_the_exact_solution() -> None:
+    # linear: the gear puts inertia1 (0.1) on inertia2 as 10² x 0.1 = 10 and its drive as
+    # 10 x 10 sin(10 pi t). x = [phi2, w2, phi3, w3, sin, cos] solves x' = A x exactly:
+    # x(t) = expm(A t) x(0), the sine and cosine carried as two more states
+    Je, J3, c, d, w, F = 2.0 + 10.0**2 * 0.1, 2.0, 1e4, 10.0, 10 * np.pi, 100.0
+    A = np.zeros((6, 6))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = [-c / Je, -d / Je, c / Je, 0.0, F / Je, 0.0]
+    A[3] = [c / J3, 0.0, -c / J3, 0.0, 0.0, 0.0]
+    A[4, 5], A[5, 4] = w, -w
+    h, a = _reference("First")
+    t = a[:, 0]
+    r = _run("msl_first")
+    X = np.array([scipy.linalg.expm(A * x) @ [0, 0, 0, 0, 0, 1.0] for x in r.time[::10]])
+    for k, col in ((1, "omega.inertia2"), (3, "omega.inertia3")):
+        peak = np.max(np.abs(X[:, k]))
+        assert np.max(np.abs(r[col][::10] - X[:, k])) < 1e-8 * peak  # observed 4.6e-9
+    assert abs(r["omega.inertia1"] - 10.0 * r["omega.inertia2"]).max() < 1e-12
+    # Dymola (its Tolerance 1e-6) is 8.2e-5 (w2) and 4.2e-4 (w3) of the peak off: we are as
+    # far from it as the exact solution is. MSL's damper.w_rel = 0 - w2 (flange_b fixed)
+    on = _on_grid(t)
+    for col, mine, k in (
+        ("inertia3.w", "omega.inertia3", 3),
+        ("damper.w_rel", "omega.inertia2", 1),
+    ):
+        sign = -1.0 if col == "damper.w_rel" else 1.0
+        gap = _compare(r, t, a[:, h.index(col)], sign * r[mine])
+        Xd = np.array([scipy.linalg.expm(A * x) @ [0, 0, 0, 0, 0, 1.0] for x in t[on][::8]])
+        theirs = np.max(np.abs(a[on, h.index(col)][::8] - sign * Xd[:, k]))
+        assert 5e-5 < gap < 5e-4
+        assert theirs / np.max(np.abs(a[:, h.index(col)])) == pytest.approx(gap, rel=0.05)
+
+
+def _freewheel_alone(t_end: float) -> tuple[list[tuple[float, str]], Any]:
+    """OneWayClutchDisengaged in closed form. Free: w_in' = 0.3 + 10 sin 4 pi t, w_out' =
+    -0.3; the freewheel locks where w_in catches up. Locked: w' = 5 sin 4 pi t (J 1 + 1),
+    it carries 0.3 + 5 sin 4 pi t and lets go where that turns negative. Events and a
+    function of t giving (w_in, w_out)."""
+    k = 10.0 / (4 * np.pi)
+    t0, wi0, wo0, events, pieces = 0.0, -0.5, 0.0, [], []
+    while t0 < t_end:
+
+        def gap(x: float, t0: float = t0, d0: float = wi0 - wo0) -> float:
+            return d0 + 0.6 * (x - t0) + k * (np.cos(4 * np.pi * t0) - np.cos(4 * np.pi * x))
+
+        xs = np.linspace(t0 + 1e-9, t_end, 20001)
+        up = np.flatnonzero(
+            (np.array([gap(x) for x in xs[:-1]]) < 0) & (np.array([gap(x) for x in xs[1:]]) >= 0)
+        )
+        tl = brentq(gap, xs[up[0]], xs[up[0] + 1], xtol=1e-15) if up.size else t_end
+        pieces.append(("free", t0, tl, wi0, wo0))
+        if not up.size:
+            break
+        wl = wo0 - 0.3 * (tl - t0)
+        events.append((tl, "lock"))
+        base = (np.pi + np.arcsin(0.06)) / (4 * np.pi)
+        tu = base + 0.5 * np.ceil((tl - base) / 0.5)
+        tu = min(tu, t_end)
+        pieces.append(("locked", tl, tu, wl, wl))
+        if tu >= t_end:
+            break
+        events.append((tu, "unlock"))
+        w = wl + 5.0 / (4 * np.pi) * (np.cos(4 * np.pi * tl) - np.cos(4 * np.pi * tu))
+        t0, wi0, wo0 = tu, w, w
+
+    def speeds(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        wi, wo = np.empty_like(t), np.empty_like(t)
+        for kind, a, b, w1, w2 in pieces:
+            on = (t >= a) & (t <= b)
+            x = t[on]
+            if kind == "free":
+                wi[on] = w1 + 0.3 * (x - a) + k * (np.cos(4 * np.pi * a) - np.cos(4 * np.pi * x))
+                wo[on] = w2 - 0.3 * (x - a)
+            else:
+                wi[on] = wo[on] = w1 + 5.0 / (4 * np.pi) * (
+                    np.cos(4 * np.pi * a) - np.cos(4 * np.pi * x)
+                )
+        return wi, wo
+
+    return events, speeds
+
+
+def test_one_way_clutch_disengaged_against_dymola_and_the_closed_form() -> None:
+    h, a = _reference("OneWayClutchDisengaged")
+    t = a[:, 0]
+    r = _run("msl_one_way_clutch_disengaged")
+    events, speeds = _freewheel_alone(2.0)
+    assert len(events) == 8
+    assert [(e.device, e.event) for e in r.events] == [("W", kind) for _, kind in events]
+    np.testing.assert_allclose([e.time for e in r.events], [x for x, _ in events], atol=1e-9)
+    wi, wo = speeds(r.time)
+    assert np.max(np.abs(r["omega.In"] - wi)) < 1e-8 * np.max(np.abs(wi))
+    assert np.max(np.abs(r["omega.Out"] - wo)) < 1e-8 * np.max(np.abs(wo))
+    # Dymola: speeds within 3.4e-5 of the peak; its events (two rows at one time) 2.4e-6 s
+    # late at most. MSL's w_rel = w_b - w_a (input -> output)
+    assert _compare(r, t, a[:, h.index("inertiaIn.w")], r["omega.In"]) < 4e-5
+    assert (
+        _compare(r, t, a[:, h.index("oneWayClutch.w_rel")], r["omega.Out"] - r["omega.In"]) < 2e-5
+    )
+    dup = np.array(sorted({t[i] for i in range(1, len(t)) if t[i] == t[i - 1]}))
+    assert max(float(np.min(np.abs(dup - x))) for x, _ in events) < 3e-6
