@@ -365,9 +365,10 @@ class ClutchLine:
                     locked[fired] = True
                 else:  # an open clutch: only the slip direction turns
                     s[fired] = -s[fired]
-        if fired is None:  # a breakpoint: an engaged clutch with no slip locks
+        if fired is None:  # a breakpoint: an engaged clutch with no slip (but rounding) locks
             for k in range(len(locked)):
-                if not locked[k] and self.cap(k, t, t_mid) > 0 and y[k] == y[k + 1]:
+                still = abs(y[k] - y[k + 1]) <= 1e-12 * (1 + abs(y[k]))
+                if not locked[k] and self.cap(k, t, t_mid) > 0 and still:
                     locked[k] = True
         y, new = self.resolve(t, y, locked, s, t_mid)
         evs = [
