@@ -109,3 +109,39 @@ def test_lossy_gear_from_the_palette_and_the_msl_lossy_gear_demo(
     expect(page.get_by_test_id("f-loss_table")).to_have_value("0 0.25 0.25 0.625 2.5")
     page.get_by_test_id("f-loss_table").fill("0 0.25 0.25 0.625")
     expect(page.get_by_test_id("properties")).to_contain_text("line 1: expected 5 numbers")
+
+
+def test_the_msl_friction_example_and_a_sine_that_starts_and_stops(
+    page: Page, server: str, shot: Shot
+) -> None:
+    open_app(page, server)
+    page.get_by_test_id("example-msl_friction").click()
+    expect(page.get_by_test_id("node-brake")).to_be_visible()
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+    # the drive is a sine with a stop; its start is the default 0
+    select(page, "torque")
+    expect(page.get_by_test_id("f-torque-stop")).to_have_value("0.5")
+    expect(page.get_by_test_id("f-torque-start")).to_have_value("0")
+    shot("01-sine-stop")
+    run_to_end(page)
+    # MSL's sequence: the clutch locks, is torn loose by the sine, locks, is torn loose by
+    # the brake's step at 0.5 s, the brake holds, the clutch locks for good
+    rows = page.get_by_test_id("event-item")
+    expect(rows).to_have_count(6)
+    texts = [t.strip() for t in rows.all_inner_texts()]
+    kinds = [" ".join(t.split()[:2]) for t in texts]  # "clutch lock @ 0.0068 s"
+    assert kinds == [
+        "clutch lock",
+        "clutch unlock",
+        "clutch lock",
+        "clutch unlock",
+        "brake lock",
+        "clutch lock",
+    ], texts
+    # a stop before the start is refused, naming the field; emptied, the stop is gone and the
+    # sine drives to the end: the clutch is never torn loose by the brake's step alone
+    page.get_by_test_id("f-torque-stop").fill("-1")
+    expect(page.get_by_test_id("why-not")).to_contain_text("stop must be > start", timeout=10_000)
+    page.get_by_test_id("f-torque-stop").fill("")
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+    shot("02-run")

@@ -71,5 +71,8 @@ describe("kinds", () => {
     expect(signalKind(convertSignal(0, "step"))).toBe("step");
     expect(signalKind(convertSignal(0, "sine"))).toBe("sine");
     expect(describeSignal({ step: { time: 1, before: 0, after: 1 } })).toBe("step 0→1 @1s");
+    expect(describeSignal({ sine: { amplitude: 200, frequency: 50 / Math.PI, stop: 0.5 } })).toBe("sine 200·15.92Hz 0–0.5s");
+    expect(describeSignal({ sine: { amplitude: 2, frequency: 5 } })).toBe("sine 2·5Hz");
+    expect(describeSignal({ sine: { start: 1.5 } })).toBe("sine 1·1Hz from 1.5s");
   });
 });

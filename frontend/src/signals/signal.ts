@@ -137,6 +137,12 @@ export function describeSignal(s: Signal | undefined): string {
     case "number": return String(s ?? "");
     case "table": return `table(${(s as { table: unknown[] }).table.length})`;
     case "step": { const st = (s as { step: { time: number; before?: number; after?: number } }).step; return `step ${st.before ?? 0}→${st.after ?? 1} @${st.time}s`; }
-    case "sine": { const sn = (s as { sine: { amplitude?: number; frequency?: number } }).sine; return `sine ${sn.amplitude ?? 1}·${sn.frequency ?? 1}Hz`; }
+    case "sine": {
+      const sn = (s as { sine: { amplitude?: number; frequency?: number; start?: number; stop?: number | null } }).sine;
+      const g = (x: number) => String(Number(x.toPrecision(4)));
+      const start = sn.start ?? 0, stop = sn.stop ?? null;
+      const span = stop !== null ? ` ${g(start)}–${g(stop)}s` : start !== 0 ? ` from ${g(start)}s` : "";
+      return `sine ${g(sn.amplitude ?? 1)}·${g(sn.frequency ?? 1)}Hz${span}`;
+    }
   }
 }
