@@ -128,7 +128,7 @@ class Model:
     area: FloatArray
     tc_ids: list[str]
     breakpoints: list[float]
-    time_scale: float  # the largest step the signals allow (inf if any)
+    time_scales: tuple[tuple[float, float, float], ...]  # (start, stop, largest step)
     mf: FloatArray
     mi: IntArray
     A: Any  # the SRM for factorising: dense when small (scipy.sparse costs more there)
@@ -326,7 +326,14 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     for d, p in zip(fd, eng, strict=True):
         if getattr(d, "trigger", None) is None:  # a triggered one's come when it fires
             bps.update(signals.breakpoints(p, t_end, engagement=True))
-    scale = min((signals.time_scale(p) for p in load_sigs + eng), default=math.inf)
+    # the step bounds of the sines, each while it runs ([start, stop), both breakpoints); a
+    # triggered engagement's runs from its trigger: its bound holds all the time
+    triggered = [False] * len(load_sigs) + [getattr(d, "trigger", None) is not None for d in fd]
+    scales: list[tuple[float, float, float]] = []
+    for p, trig in zip(load_sigs + eng, triggered, strict=True):
+        sc = signals.time_scale(p)
+        if math.isfinite(sc):
+            scales.append((-math.inf, math.inf, sc) if trig else (*signals.window(p), sc))
 
     b = Buffers(MODEL_HEADER)
     sigs = [_signal(b, p) for p in load_sigs + eng]
@@ -409,7 +416,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         area=area,
         tc_ids=[d.id for d in tcs],
         breakpoints=sorted(bps),
-        time_scale=scale,
+        time_scales=tuple(scales),
         mf=mf,
         mi=mi,
         A=A,

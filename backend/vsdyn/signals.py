@@ -166,3 +166,10 @@ def time_scale(p: FloatArray) -> float:
     if int(p[0]) == SINE and p[2] > 0 and p[1] != 0:
         return SINE_STEP_FRACTION / float(p[2])
     return math.inf
+
+
+def window(p: FloatArray) -> tuple[float, float]:
+    """[start, stop) where the signal varies as a sine (all time for the other kinds)."""
+    if int(p[0]) == SINE:
+        return float(p[5]), float(p[6])
+    return -math.inf, math.inf

@@ -138,7 +138,7 @@ class _Run:
         self.t_end = float(sim.t_end)
         self.rtol = sim.rtol or DEFAULT_RTOL
         self.atol = sim.atol or DEFAULT_ATOL
-        self.max_step = min(sim.max_step or math.inf, model.time_scale)
+        self.max_step = sim.max_step or math.inf
         self.switching = Switching(model)
         self.rec = Recorder(sim, model_series(model), self.switching.events, callback)
         self.cancel = cancel
@@ -154,7 +154,16 @@ class _Run:
         if cap is None:
             m = self.m
             cap = self.caps[id(st)] = stability_cap(t, y, m.mf, m.mi, st.sf, st.si)
-        return min(self.max_step, cap)
+        return min(self.signal_bound(t), cap)
+
+    def signal_bound(self, t: float) -> float:
+        """max_step, and the bound of each sine that runs from t on (up to the next
+        breakpoint: its start and stop are breakpoints)."""
+        out = self.max_step
+        for start, stop, scale in self.m.time_scales:
+            if start <= t < stop:
+                out = min(out, scale)
+        return out
 
     def rhs(self, t: float, y: FloatArray, st: Structure) -> FloatArray:
         out: FloatArray = eval_rhs(t, y, self.m.mf, self.m.mi, st.sf, st.si)
@@ -181,7 +190,9 @@ class _Run:
             )
         self.write_row(t, y, st)
         h = float(
-            initial_step(t, y, f, self.rtol, self.atol, self.max_step, m.mf, m.mi, st.sf, st.si)
+            initial_step(
+                t, y, f, self.rtol, self.atol, self.signal_bound(t), m.mf, m.mi, st.sf, st.si
+            )
         )
         status, message = "finished", ""
         bp = 0

@@ -65,3 +65,21 @@ def test_a_sine_that_stops_before_it_starts_is_refused_naming_the_field() -> Non
     (d,) = [d for d in vsdyn.validate(s) if d.severity == "error"]
     assert d.path == "loads[0].torque.sine.stop" and d.device == "T"
     assert "stop must be > start = 1" in d.message
+
+
+def test_a_sine_bounds_the_step_only_while_it_runs() -> None:
+    # a 200 Hz sine bounds the step to 1/8 of its period (0.625 ms) while it runs, 0.1 s
+    # here: ~160 steps. After its stop the run of 2 s is free of it (with the bound all the
+    # time it would take >= 3200). J ω' = A sin(2 pi f t): ω = A / (2 pi f J) (1 - cos 2 pi f t)
+    A, f, J = 3.0, 200.0, 0.5
+    sine = {"sine": {"amplitude": A, "frequency": f, "stop": 0.1}}
+    s = scheme(
+        [{"id": "J1", "inertia": J, "omega0": 0.0}], [], [torque("T", "J1", sine)], t_end=2.0
+    )
+    r = vsdyn.simulate(s)
+    assert 160 <= r.summary["steps"] < 400
+    k = A / (2 * math.pi * f * J)
+    t = np.minimum(r.time, 0.1)
+    np.testing.assert_allclose(
+        r["omega.J1"], k * (1.0 - np.cos(2 * math.pi * f * t)), atol=1e-9 * k
+    )
