@@ -316,6 +316,10 @@ class ClutchLine:
         self, t: float, y_in: FloatArray, locked: list[bool], s: list[int], t_mid: float
     ) -> tuple[FloatArray, Mode]:
         """Release the worst overloaded locked clutch until every one holds (21)."""
+        for k in range(len(locked)):  # an open clutch being engaged slips the way it slips now
+            slip = y_in[k] - y_in[k + 1]
+            if not locked[k] and abs(slip) > 1e-12 * (1 + abs(y_in[k])):
+                s[k] = sign(slip)
         for _ in range(2 * len(locked) + 2):
             y = self.equalise(y_in, locked)
             mode = (tuple(locked), tuple(s))
