@@ -399,6 +399,78 @@ class ClutchLine:
         return M
 
 
+def _signal(sig: Any, engagement: bool, t_end: float) -> tuple[Signal, list[float]]:
+    """A vsdyn signal (number, step, table, sine from t = 0 on) as a function of (t, t_mid),
+    and its kinks in (0, t_end): a step's time, a table's knots, an engagement's zeros."""
+    if isinstance(sig, int | float):
+        v = float(sig)
+        return (lambda t, tm: v), []
+    if "step" in sig:
+        st = sig["step"]
+        T, a, b = float(st["time"]), float(st.get("before", 0.0)), float(st.get("after", 1.0))
+        return (lambda t, tm: b if tm >= T else a), [T]
+    if "table" in sig:
+        xs = [float(r[0]) for r in sig["table"]]
+        vs = [float(r[1]) for r in sig["table"]]
+        kinks = list(xs)
+        if engagement:
+            kinks += [
+                x0 - v0 * (x1 - x0) / (v1 - v0)
+                for x0, x1, v0, v1 in zip(xs, xs[1:], vs, vs[1:], strict=False)
+                if v0 * v1 < 0
+            ]
+        return (lambda t, tm: float(np.interp(t, xs, vs))), kinks
+    sn = sig["sine"]
+    if sn.get("start", 0.0) != 0.0 or sn.get("stop") is not None:
+        raise ValueError("a sine with a start or a stop")
+    A, f = float(sn.get("amplitude", 1.0)), float(sn.get("frequency", 1.0))
+    ph, c = float(sn.get("phase", 0.0)), float(sn.get("offset", 0.0))
+    kinks = []
+    if engagement and f > 0 and abs(c) < abs(A):
+        th = math.asin(-c / A)
+        for base in (th, math.pi - th):
+            for k in range(-1, int(f * t_end) + 2):
+                kinks.append((base + 2 * math.pi * k - ph) / (2 * math.pi * f))
+    return (lambda t, tm: c + A * math.sin(2 * math.pi * f * t + ph)), kinks
+
+
+def clutch_line(scheme: dict[str, Any]) -> ClutchLine:
+    """The hand model of a vsdyn scheme whose masses are in a line, clutch k joining masses
+    k and k + 1 (in the order of the scheme's masses), with moments on the masses."""
+    ids = [m["id"] for m in scheme["masses"]]
+    t_end = float(scheme["simulation"]["t_end"])
+    devs = scheme["devices"]
+    if len(devs) != len(ids) - 1 or any(
+        d["kind"] != "clutch" or d["links"] != ids[k : k + 2] for k, d in enumerate(devs)
+    ):
+        raise ValueError("not a line of masses joined by clutches")
+    kinks: list[float] = []
+    engagement = []
+    for d in devs:
+        f, ks = _signal(d.get("engagement", 1.0), True, t_end)
+        engagement.append(f)
+        kinks += ks
+    torque: list[Signal] = [lambda t, tm: 0.0] * len(ids)
+    for ld in scheme.get("loads", []):
+        f, ks = _signal(ld["torque"], False, t_end)
+        j = ids.index(ld["mass"])
+        prev = torque[j]
+        torque[j] = lambda t, tm, f=f, prev=prev: prev(t, tm) + f(t, tm)
+        kinks += ks
+    return ClutchLine(
+        masses=ids,
+        clutches=[d["id"] for d in devs],
+        J=[float(m["inertia"]) for m in scheme["masses"]],
+        omega0=[float(m.get("omega0", 0.0)) for m in scheme["masses"]],
+        capacity=[float(d["capacity"]) for d in devs],
+        engagement=engagement,
+        static_factor=[float(d.get("static_factor", 1.0)) for d in devs],
+        torque=torque,
+        t_end=t_end,
+        kinks=sorted({k for k in kinks if 0.0 < k < t_end}),
+    )
+
+
 def two_mass_clutch(
     J1: float = 1.0,
     J2: float = 2.0,

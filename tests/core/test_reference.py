@@ -125,6 +125,28 @@ def test_two_mass_clutch_engagement(M1: float) -> None:
     assert_speeds(r, h.omega, grid)
 
 
+# --- random lines of clutches ----------------------------------------------------------
+
+CLUTCH_LINES = json.loads(
+    (Path(__file__).resolve().parents[1] / "data" / "clutch_lines.json").read_text()
+)
+
+
+@pytest.mark.parametrize("name", sorted(CLUTCH_LINES))
+def test_random_clutch_lines_against_the_hand_written_model(name: str) -> None:
+    # eight of 450 random lines of 2-5 clutches (tests/data/clutch_lines.json: constant,
+    # step, ramp and sine engagements, static factors to 1.3, constant and sine moments),
+    # those with most events, 15 to 70 locks and unlocks. The hand model's steps are held to
+    # 1 ms, so that a locked clutch's margin cannot dip below zero and back unseen inside one
+    s = CLUTCH_LINES[name]
+    grid = ref.output_grid(s["simulation"]["t_end"], s["simulation"]["output_interval"])
+    h = ref.run(ref.clutch_line(s), grid, max_step=1e-3, rtol=HAND_TOL, atol=HAND_TOL)
+    assert len(h.events) >= 10
+    r = vsdyn.simulate(s, rtol=VSDYN_TOL, atol=VSDYN_TOL)
+    assert_events(_events(r), h.events)
+    assert_speeds(r, h.omega, grid)
+
+
 # --- (b) Modelica CoupledClutches ------------------------------------------------------
 
 
