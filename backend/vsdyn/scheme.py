@@ -216,11 +216,38 @@ def format_loc(loc: tuple[int | str, ...]) -> str:
     return out or "(scheme)"
 
 
+_SIGNAL_KEYS = {"TableSignal": "table", "StepSignal": "step", "SineSignal": "sine"}
+
+
+def matched_signal_errors(errors: list[Any]) -> list[Any]:
+    """Pydantic's errors with, for a signal that fails every member of its union, only those
+    of the member whose key it has: a {"sine": {...}} with a bad amplitude is reported at
+    ...sine.amplitude, not as "not a number", "table missing", "sine not permitted"."""
+    matched: dict[tuple[Any, ...], str] = {}
+    for e in errors:
+        loc = tuple(e["loc"])
+        for k, part in enumerate(loc[:-2]):
+            if part in _SIGNAL_KEYS and loc[k + 1] == _SIGNAL_KEYS[part]:
+                matched[loc[:k]] = str(part)
+    if not matched:
+        return errors
+
+    def other_member(loc: tuple[Any, ...]) -> bool:
+        return any(
+            loc[:k] in matched
+            and (part in _SIGNAL_KEYS or part == "float")
+            and part != matched[loc[:k]]
+            for k, part in enumerate(loc)
+        )
+
+    return [e for e in errors if not other_member(tuple(e["loc"]))]
+
+
 def validation_messages(err: ValidationError) -> list[tuple[str, str]]:
     """(path, message) for each error of a pydantic validation of a scheme."""
     seen: set[tuple[str, str]] = set()
     out: list[tuple[str, str]] = []
-    for e in err.errors():
+    for e in matched_signal_errors(err.errors()):
         item = (format_loc(tuple(e["loc"])), str(e["msg"]))
         if item not in seen:
             seen.add(item)

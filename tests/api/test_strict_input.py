@@ -47,6 +47,31 @@ def test_non_finite_numbers_are_422_naming_the_field(
     assert r.json()["diagnostics"] and "capacity" in r.json()["diagnostics"][0]["path"]
 
 
+@pytest.mark.parametrize("route", SCHEME_ROUTES)
+@pytest.mark.parametrize(
+    "signal, path",
+    [
+        ({"sine": {"amplitude": "x"}}, "engagement.sine.amplitude"),
+        ({"sine": {"amplitude": 1.0, "stp": 1.0}}, "engagement.sine.stp"),
+        ({"table": [[0, 0], [1, "a"]]}, "engagement.table[1][1]"),
+        ({"step": {"time": None}}, "engagement.step.time"),
+    ],
+)
+def test_a_bad_signal_is_422_naming_its_own_field(
+    client: TestClient, route: str, signal: dict[str, Any], path: str
+) -> None:
+    # the signal is a union (number, table, step, sine): the answer names the field of the
+    # kind the signal has, not "not a number" from the number member
+    s = copy.deepcopy(CLUTCH)
+    s["devices"][0]["engagement"] = signal
+    r = post_raw(client, route, wrap(route, json.dumps(s)))
+    assert r.status_code == 422, r.text
+    body = r.json()
+    where = ("scheme." if route in ("/api/schemes", "/api/gears") else "") + f"devices[0].{path}"
+    assert body["message"].startswith(f"{where}: "), body["message"]
+    assert [d["path"] for d in body["diagnostics"]] == [where]
+
+
 def test_non_finite_number_is_not_stored(client: TestClient) -> None:
     text = json.dumps(CLUTCH).replace('"inertia": 2.0', '"inertia": NaN')
     assert post_raw(client, "/api/schemes", wrap("/api/schemes", text)).status_code == 422

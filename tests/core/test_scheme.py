@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -101,3 +102,24 @@ def test_two_sliders_of_one_parameter_are_refused() -> None:
     one = {"ref": "F2.capacity", "min": 1.0, "max": 2.0}
     with pytest.raises(vsdyn.SchemeError, match=r"sliders\[1\].ref 'F2.capacity': a second"):
         vsdyn.load_scheme(_with_sliders(one, one))
+
+
+@pytest.mark.parametrize(
+    "signal, message",
+    [
+        ({"sine": {"amplitude": "x"}}, "loads[0].torque.sine.amplitude: Input should be a valid"),
+        ({"sine": {"stop": 2.0, "stp": 1}}, "loads[0].torque.sine.stp: Extra inputs are not"),
+        ({"table": [[0, "a"]]}, "loads[0].torque.table[0][1]: Input should be a valid number"),
+    ],
+)
+def test_a_bad_signal_names_the_field_of_its_kind(signal: Any, message: str) -> None:
+    s = {
+        "format": "vsdyn.scheme/1",
+        "name": "t",
+        "masses": [{"id": "J1", "inertia": 1.0}],
+        "loads": [{"id": "T", "kind": "torque", "mass": "J1", "torque": signal}],
+        "simulation": {"t_end": 1.0},
+    }
+    with pytest.raises(vsdyn.SchemeError) as exc:
+        vsdyn.load_scheme(s)
+    assert str(exc.value).startswith(message) and "more" not in str(exc.value)

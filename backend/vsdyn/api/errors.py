@@ -16,7 +16,7 @@ from starlette.routing import compile_path
 import vsdyn
 from vsdyn.api.runner import Busy, CheckFailed, LimitExceeded
 from vsdyn.api.storage import NotFound, SchemeMismatch, StaleVersion
-from vsdyn.scheme import format_loc
+from vsdyn.scheme import format_loc, matched_signal_errors
 
 # answers documented on every route that takes a scheme
 SCHEME_ERRORS: dict[int | str, dict[str, Any]] = {
@@ -44,7 +44,7 @@ def diagnostics_of_errors(errors: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def pydantic_errors(raw: Any) -> list[dict[str, Any]]:
     out = []
-    for e in raw:
+    for e in matched_signal_errors(list(raw)):
         e = dict(e)
         e.pop("input", None)  # may echo the whole body back
         e.pop("url", None)
