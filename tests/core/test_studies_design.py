@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -95,3 +96,11 @@ def test_a_wrong_shape_names_the_field() -> None:
         doc([{"ref": "T.torque", "range": {"start": 0, "stop": 1, "num": 0}}])
     with pytest.raises(StudyError, match="format: expected 'vsdyn.study/1'"):
         load_study({"format": "vsdyn.study/2"})
+    # a bad signal in the study's scheme: the field of the signal's own kind
+    scheme = copy.deepcopy(BASE)
+    scheme["loads"][0]["torque"] = {"sine": {"amplitude": "x"}}
+    with pytest.raises(StudyError) as exc:
+        load_study({"scheme": scheme, "parameters": [], "figures": []})
+    assert str(exc.value).startswith(
+        "scheme.loads[0].torque.sine.amplitude: Input should be a valid number"
+    )

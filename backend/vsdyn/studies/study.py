@@ -10,7 +10,7 @@ from typing import Annotated, Any, Literal, TypeAlias
 from pydantic import Field, ValidationError
 
 from vsdyn.params import Id, Model, Num
-from vsdyn.scheme import Scheme, SchemeError, format_loc
+from vsdyn.scheme import Scheme, SchemeError, format_loc, matched_signal_errors
 
 FORMAT = "vsdyn.study/1"
 
@@ -126,7 +126,7 @@ def load_study(source: str | Path | dict[str, Any] | Study) -> Study:
     try:
         return Study.model_validate(data)
     except ValidationError as exc:
-        errs = exc.errors()
+        errs = matched_signal_errors(exc.errors())
         e = errs[0]
         loc = tuple(p for p in e["loc"] if p not in _TAGS)
         more = f" (and {len(errs) - 1} more)" if len(errs) > 1 else ""
