@@ -289,3 +289,49 @@ def test_one_way_clutch_disengaged_against_dymola_and_the_closed_form() -> None:
     )
     dup = np.array(sorted({t[i] for i in range(1, len(t)) if t[i] == t[i - 1]}))
     assert max(float(np.min(np.abs(dup - x))) for x, _ in events) < 3e-6
+
+
+def test_simple_gear_shift_approaches_dymola_as_the_ring_loses_its_inertia() -> None:
+    # MSL's planetary ring is massless; a clutch and a brake sit on it, so here it is a mass
+    # (1e-4 kg m² in the example). Its inertia is the only difference of the model: vsdyn's
+    # gap to Dymola falls tenfold with it, and Dymola's massless ring is its limit
+    h, a = _reference("SimpleGearShift")
+    t = a[:, 0]
+    on = np.abs(t / 0.005 - np.round(t / 0.005)) < 1e-6
+    gaps, runs = [], []
+    for J in (1e-3, 1e-4, 1e-5):
+        s = example_data("msl_simple_gear_shift")
+        s["masses"][1]["inertia"] = J
+        r = vsdyn.simulate(s)
+        runs.append(r)
+        gaps.append(
+            max(
+                float(np.max(np.abs(np.interp(t[on], r.time, r[f"omega.{m}"]) - a[on, k])))
+                for m, k in (("engine", h.index("engine.w")), ("load", h.index("load.w")))
+            )
+        )
+    assert 8.0 < gaps[0] / gaps[1] < 12.0, gaps  # observed 3.3e-3, 3.1e-4, 2.6e-5 rad/s
+    assert gaps[2] < 5e-5  # of a peak of 11.3 rad/s
+    # the brake breaks away at 2.0408 s and the clutch locks at 2.1108 s (Dymola's mode
+    # changes 0 -> 1 and -1 -> 0); the brake is free from 2.1 s (mode 2: no event here)
+    want = [
+        (tt, dev, "unlock" if old == 0 else "lock")
+        for dev in ("brake", "clutch")
+        for tt, old, new in _transitions(t, a[:, h.index(f"{dev}.mode")])
+        if old == 0 or new == 0
+    ]
+    got = [(e.time, e.device, e.event) for e in runs[2].events]
+    assert [(d, k) for _, d, k in got] == [(d, k) for _, d, k in want]
+    np.testing.assert_allclose([x for x, _, _ in got], [x for x, _, _ in want], atol=1e-5)
+    # from 0.5 s to 2 s the brake holds the ring: one degree of freedom, the carrier with
+    # J = 10 + 2.5² x 1 against 2.5 x 20 - 20 (w / w_n)²: w = W tanh(k (t - 0.5)), W = sqrt(a/b),
+    # k = sqrt(a b). The table of the load is at most 1.1e-4 N m above the parabola: 1.1e-5
+    # rad/s over 1.5 s at most (observed 6.7e-6); Dymola is 6.4e-7 off it
+    r = runs[1]
+    wn = 10.471975511966
+    a_, b_ = 50.0 / 16.25, 20.0 / (wn**2 * 16.25)
+    m = (r.time >= 0.5) & (r.time <= 2.0)
+    exact = np.sqrt(a_ / b_) * np.tanh(np.sqrt(a_ * b_) * (r.time[m] - 0.5))
+    assert np.max(np.abs(r["omega.load"][m] - exact)) < 1.1e-5
+    assert np.max(np.abs(r["omega.engine"][m] - 2.5 * exact)) < 2.5 * 1.1e-5
+    assert np.all(r["omega.engine"][r.time < 0.5] == 0.0)
