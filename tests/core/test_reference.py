@@ -134,7 +134,7 @@ CLUTCH_LINES = json.loads(
 
 @pytest.mark.parametrize("name", sorted(CLUTCH_LINES))
 def test_random_clutch_lines_against_the_hand_written_model(name: str) -> None:
-    # eight of 450 random lines of 2-5 clutches (tests/data/clutch_lines.json: constant,
+    # eight of 750 random lines of 2-5 clutches (tests/data/clutch_lines.json: constant,
     # step, ramp and sine engagements, static factors to 1.3, constant and sine moments),
     # those with most events, 15 to 70 locks and unlocks. The hand model's steps are held to
     # 1 ms, so that a locked clutch's margin cannot dip below zero and back unseen inside one
