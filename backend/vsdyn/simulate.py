@@ -11,7 +11,7 @@ import numpy as np
 
 from vsdyn.devices.elastic import elastic_energy
 from vsdyn.equations import eval_rhs, row
-from vsdyn.integrate import advance, initial_step, stability_cap
+from vsdyn.integrate import H_FLOOR, advance, initial_step, stability_cap
 from vsdyn.layout import (
     AT_STOP,
     CANCELLED,
@@ -26,15 +26,18 @@ from vsdyn.model import series_names as model_series
 from vsdyn.recorder import Recorder, StepCallback
 from vsdyn.result import Result, Summary
 from vsdyn.scheme import Scheme, load_scheme
+from vsdyn.signals import SINE_STEP_FRACTION
 from vsdyn.structure import InitialState, kinetic_energy
 from vsdyn.switching import SimulationError, Switching
-from vsdyn.validate import Checked, SchemeInvalid, check
+from vsdyn.validate import MAX_STEPS, Checked, SchemeInvalid, check
 
 __all__ = ["Cancel", "SchemeInvalid", "SimulationError", "series_names", "simulate"]
 
 DEFAULT_RTOL = 1e-9
 DEFAULT_ATOL = 1e-9
-MAX_STEPS = 20_000_000
+# from this many steps on (and at each doubling) the steps still needed are projected from
+# the rates so far: a run that would need more than twice MAX_STEPS stops there, not later
+STEP_CHECK = 250_000
 # the compiled stepper returns to Python (callback, progress) after this many tries
 BATCH_TRIES = 256
 FIRST_BATCH = 8  # the first rows reach a streaming client at once
@@ -146,6 +149,7 @@ class _Run:
         self.crossed = np.zeros(model.n_guards, dtype=np.int64)
         self.bps = [b for b in model.breakpoints if 0.0 < b < self.t_end]
         self.caps: dict[int, float] = {}  # structure -> its stability bound on the step
+        self.check = (STEP_CHECK, 0.0, 0)  # (next check at steps, t and steps of the last)
 
     def step_bound(self, t: float, y: FloatArray, st: Structure) -> float:
         """max_step, and the stability region of the structure (computed on its first use
@@ -198,8 +202,8 @@ class _Run:
         bp = 0
         first = True
         while t < self.t_end:
-            if self.counters[0] >= MAX_STEPS:
-                raise SimulationError(f"more than {MAX_STEPS} steps at t = {t:.9g} s")
+            if self.counters[0] >= self.check[0]:
+                self._project(t, y, st)
             while bp < len(self.bps) and self.bps[bp] <= t:
                 bp += 1
             t_stop = self.bps[bp] if bp < len(self.bps) else self.t_end
@@ -211,7 +215,7 @@ class _Run:
             )  # fmt: skip
             first = False
             if code == UNDERFLOW:
-                raise SimulationError(self._underflow(t, y, st))
+                raise SimulationError(self._underflow(t, h, y, st))
             if code == CANCELLED:
                 status, message = "stopped", f"stopped at t = {t:.6g} s"
                 break
@@ -255,7 +259,80 @@ class _Run:
             self.bps = sorted(set(self.bps) | {b for b in new if t < b < self.t_end})
             new.clear()
 
-    def _underflow(self, t: float, y: FloatArray, st: Structure) -> str:
+    def _project(self, t: float, y: FloatArray, st: Structure) -> None:
+        """Stop a run that cannot finish in MAX_STEPS: past it, or where the rate of the
+        steps since the last check and the rate of the whole run both say that more than
+        twice MAX_STEPS are needed; the message names the fastest mode."""
+        steps = int(self.counters[0])
+        _, t0, s0 = self.check
+        rest = self.t_end - t
+        need = min(
+            steps + (steps - s0) / (t - t0) * rest if t > t0 else math.inf,
+            steps + steps / t * rest if t > 0.0 else math.inf,
+        )
+        if steps >= MAX_STEPS:
+            why = f"more than {MAX_STEPS} steps at t = {t:.9g} s"
+        elif need > 2 * MAX_STEPS:
+            why = (
+                f"after {steps} steps, at t = {t:.6g} s, the run to t_end = {self.t_end:g} s "
+                f"needs about {need:.2g} steps at the rate so far (the limit is {MAX_STEPS})"
+            )
+        else:
+            self.check = (min(2 * steps, MAX_STEPS), t, steps)
+            return
+        bound = self.signal_bound(t)
+        h_mean = (t - t0) / max(steps - s0, 1)
+        if h_mean < 0.5 * bound:
+            cause = self.fastest_mode(t, y, st)[1]
+        elif bound == self.max_step:
+            cause = f"simulation.max_step = {bound:g} s bounds every step"
+        else:
+            cause = (
+                f"a sine of {SINE_STEP_FRACTION / bound:.3g} Hz bounds every step to "
+                f"{SINE_STEP_FRACTION:g} of its period ({bound:.3g} s)"
+            )
+        raise SimulationError(f"{why}: {cause}")
+
+    def fastest_mode(self, t: float, y: FloatArray, st: Structure) -> tuple[float, str]:
+        """The eigenvalue of the largest modulus of the linearised equations at (t, y) and
+        the mass and elastic device that carry most of its energy (small schemes): its
+        modulus and a sentence."""
+        m = self.m
+        n = m.n + m.n_elastic
+        if n > 400:
+            return math.nan, "a mode of the scheme is too fast for the steps to follow"
+        f0 = self.rhs(t, y, st)[:n]
+        jac = np.empty((n, n))
+        for q in range(n):
+            yp = y.copy()
+            eps = 1e-7 * max(1.0, abs(float(y[q])))
+            yp[q] += eps
+            jac[:, q] = (self.rhs(t, yp, st)[:n] - f0) / eps
+        if not np.all(np.isfinite(jac)):
+            return math.inf, "the equations are not finite near this state"
+        lam, vec = np.linalg.eig(jac)
+        k = int(np.argmax(np.abs(lam)))
+        ev, v = complex(lam[k]), np.abs(vec[:, k])
+        if abs(ev.imag) > 0.1 * abs(ev):
+            wn = abs(ev.imag)
+            what = f"a natural frequency of {wn:.3g} rad/s ({wn / (2 * math.pi):.3g} Hz)"
+        else:
+            what = f"a time constant of {1.0 / abs(ev):.2g} s" if ev != 0 else "no motion"
+        # the shares of its energy: J w^2 on the masses, M^2 / c on the elastic devices
+        j = int(np.argmax(v[: m.n] * np.sqrt(m.J)))
+        where = f"mass {m.srm.masses[j]} (inertia {m.J[j]:g} kg·m²)"
+        if m.n_elastic:
+            c = np.where(m.stiffness > 0, m.stiffness, np.inf)
+            e = int(np.argmax(v[m.n :] / np.sqrt(c)))
+            name = m.srm.devices[int(m.elastic[e])]
+            where += f" and elastic device {name} (stiffness {m.stiffness[e]:g} N·m/rad)"
+        fix = "the device softer or rigid" if "frequency" in what else "the damping smaller"
+        return abs(ev), (
+            f"the scheme's fastest mode, {what}, lives on {where}, and a step must follow "
+            f"it: make that inertia larger, {fix}, or t_end shorter"
+        )
+
+    def _underflow(self, t: float, h: float, y: FloatArray, st: Structure) -> str:
         m = self.m
         q = int(self.counters[3])
         names = [f"mass {x}" for x in m.srm.masses] + [
@@ -268,9 +345,12 @@ class _Run:
             if st.lam[i] == 0 or abs(m.slip(y)[i]) < 1e-6 * (1 + np.abs(y[: m.n]).max())
         ]
         at = f"; friction devices at their limit: {', '.join(near)}" if near else ""
+        rate, mode = self.fastest_mode(t, y, st)
+        shortest = max(h, H_FLOOR * max(1.0, abs(t)))
+        stiff = f"; {mode}" if rate * shortest > 1.0 else ""  # too fast for the shortest step
         return (
             f"step size underflow at t = {t:.12g} s: the error of {what} cannot be met "
-            f"(rtol {self.rtol:g}, atol {self.atol:g}){at}"
+            f"(rtol {self.rtol:g}, atol {self.atol:g}){at}{stiff}"
         )
 
     def finish(

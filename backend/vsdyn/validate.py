@@ -57,6 +57,8 @@ class Diagnostic:
 
 # most output points of a run (the API's limit, VSDYN_MAX_OUTPUT_POINTS, is usually lower)
 MAX_OUTPUT_POINTS = 10_000_001
+# most steps of a run
+MAX_STEPS = 20_000_000
 
 
 class SchemeInvalid(SchemeError):
@@ -226,6 +228,13 @@ def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagno
             None,
             f"t_end / output_interval gives {points} output points, more than "
             f"{MAX_OUTPUT_POINTS}: make output_interval larger",
+        )
+    if s.max_step is not None and s.t_end / s.max_step > MAX_STEPS:
+        yield Diagnostic(
+            "simulation.max_step",
+            None,
+            f"t_end / max_step needs {s.t_end / s.max_step:.3g} steps, more than {MAX_STEPS}: "
+            "make max_step larger",
         )
     if s.output_interval is not None and s.output_interval > s.t_end > 0:
         yield Diagnostic(

@@ -237,6 +237,8 @@ def test_a_clutch_beside_a_shaft_can_never_slip() -> None:
     [
         ({"t_end": 5e-324}, "simulation.t_end", "too small"),
         ({"t_end": 1.0, "output_interval": 1e-13}, "simulation.output_interval", "output points"),
+        # at least t_end / max_step = 2.5e7 steps, more than the 2e7 a run may take
+        ({"t_end": 1.0, "max_step": 4e-8}, "simulation.max_step", "2.5e+07 steps"),
     ],
 )
 def test_output_grids_that_cannot_be_made(sim: dict[str, Any], path: str, words: str) -> None:
