@@ -9,6 +9,7 @@ broken is reported with the device and the field instead of a pydantic type erro
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Annotated, Any, TypeAlias
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -22,6 +23,32 @@ Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 
 class Model(BaseModel):
     model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+
+# the largest ratio of the speeds one device may relate. From about 1e8 (along a path of
+# devices) the slower speed is below the rank test's tolerance in the SRM's null space, and
+# the validation called the device contradictory (letting that mass only stand still); no
+# gear of a machine comes near 1e6
+RATIO_RANGE = 1e6
+
+
+def ratio_rules(ratio: float, carrier: bool) -> Iterator[tuple[str, str]]:
+    """The range of a ratio u (0 has its own rule); with ``carrier`` (a planetary set) also
+    of the carrier's share 1 - u (1 has its own rule)."""
+    if ratio != 0.0 and not 1.0 / RATIO_RANGE <= abs(ratio) <= RATIO_RANGE:
+        yield (
+            "ratio",
+            f"ratio must lie between {1 / RATIO_RANGE:g} and {RATIO_RANGE:g} in magnitude "
+            f"(got {ratio:g}): no machine has such a gear, and from about 1e8 on the "
+            "slower speed cannot be told from rest",
+        )
+    share = 1.0 - ratio
+    if carrier and share != 0.0 and abs(share) < 1.0 / RATIO_RANGE:
+        yield (
+            "ratio",
+            f"1 - ratio (the carrier's share) must be at least {1 / RATIO_RANGE:g} in "
+            f"magnitude (got {share:g}): the carrier's speed could not be told from rest",
+        )
 
 
 def param(

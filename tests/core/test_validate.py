@@ -97,6 +97,33 @@ def test_simulation_rules(sim: dict[str, Any], path: str) -> None:
     assert errors(s)[0].path == path
 
 
+@pytest.mark.parametrize(
+    ("kind", "ratio", "words"),
+    [
+        # omega_a = 1e9 omega_b: B's share of the allowed speed is 1e-9, under the rank
+        # test's 1e-8; it was called contradictory ("only to stand still")
+        ("gear", 1e9, "got 1e+09"),
+        ("gear", -2e-7, "got -2e-07"),
+        ("differential", 3e6, "ratio must lie"),
+        ("differential", 1.0 + 1e-7, "1 - ratio (the carrier's share)"),
+        ("lossy_gear", 2e6, "got 2e+06"),
+        ("lossy_differential", 1.0 - 1e-7, "1 - ratio (the carrier's share)"),
+        ("spring_damper", 1e-9, "got 1e-09"),
+    ],
+)
+def test_a_ratio_out_of_range_is_refused_at_its_field(kind: str, ratio: float, words: str) -> None:
+    planetary = kind.endswith("differential")
+    links = ["A", "B", "C"] if planetary else ["A", "B"]
+    dev = {"id": "G", "kind": kind, "links": links, "ratio": ratio}
+    if kind == "spring_damper":
+        dev["stiffness"] = 100.0
+    s = scheme([{"id": m, "inertia": 1.0} for m in "ABC"], [dev])
+    (d,) = errors(s)
+    assert d.path == "devices[0].ratio" and d.device == "G" and words in d.message
+    s["devices"][0]["ratio"] = 1.0 - 1e-6 if planetary else 1e6  # the largest allowed
+    assert errors(s) == []
+
+
 def test_spring_and_ratio_rules() -> None:
     s = scheme(
         [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 1.0}, {"id": "C", "inertia": 1.0}],

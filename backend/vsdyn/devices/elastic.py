@@ -13,6 +13,7 @@ changes only at a located crossing of its guard.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -38,7 +39,7 @@ from vsdyn.layout import (
     FloatArray,
     IntArray,
 )
-from vsdyn.params import DeviceBase, Num, param
+from vsdyn.params import DeviceBase, Num, param, ratio_rules
 
 # a backlash below this is none (MSL's bEps): the device is a spring-damper
 BACKLASH_EPS = 1e-10
@@ -55,6 +56,10 @@ class SpringDamper(DeviceBase):
 
     def coefficients(self) -> list[float]:
         return [1.0, -self.ratio]
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        """Rules between fields (validate reports them with the device's path)."""
+        yield from ratio_rules(self.ratio, carrier=False)
 
 
 class ElastoBacklash(DeviceBase):

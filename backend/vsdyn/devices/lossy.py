@@ -65,7 +65,7 @@ from vsdyn.layout import (
     FloatArray,
     IntArray,
 )
-from vsdyn.params import DeviceBase, Num, param
+from vsdyn.params import DeviceBase, Num, param, ratio_rules
 from vsdyn.signals import interp
 
 LossRow = tuple[Num, Num, Num, Num, Num]
@@ -110,6 +110,7 @@ class _Lossy(DeviceBase):
         return [(0.0, self.eta_mf1, self.eta_mf2, self.tau_bf1, self.tau_bf2)]
 
     def rules(self) -> Iterator[tuple[str, str]]:
+        yield from ratio_rules(self.ratio, carrier=self.support() is not None)
         tab = self.loss_table
         if tab is not None:
             if len(tab) == 0:

@@ -6,9 +6,10 @@ their SRM column, i.e. the kinematic constraint sum_j A_jk omega_j = 0 (6).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import ClassVar, Literal
 
-from vsdyn.params import DeviceBase, Num, param
+from vsdyn.params import DeviceBase, Num, param, ratio_rules
 
 
 class Shaft(DeviceBase):
@@ -33,6 +34,10 @@ class Gear(DeviceBase):
     def coefficients(self) -> list[float]:
         return [1.0, -self.ratio]
 
+    def rules(self) -> Iterator[tuple[str, str]]:
+        """Rules between fields (validate reports them with the device's path)."""
+        yield from ratio_rules(self.ratio, carrier=False)
+
 
 class Differential(DeviceBase):
     """A differential or planetary set (Willis): omega_1 - u omega_2 - (1-u) omega_3 = 0."""
@@ -47,3 +52,7 @@ class Differential(DeviceBase):
 
     def coefficients(self) -> list[float]:
         return [1.0, -self.ratio, -(1.0 - self.ratio)]
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        """Rules between fields (validate reports them with the device's path)."""
+        yield from ratio_rules(self.ratio, carrier=True)
