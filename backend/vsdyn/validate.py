@@ -26,6 +26,7 @@ from vsdyn.devices.friction import trigger_terms
 from vsdyn.devices.lossy import LOSS_SUFFIX
 from vsdyn.params import bounds
 from vsdyn.scheme import Scheme, SchemeError, load_scheme
+from vsdyn.signals import SINE_STEP_FRACTION
 from vsdyn.structure import (
     SRM,
     InitialState,
@@ -127,7 +128,12 @@ def _bounds(
             )
 
 
-def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
+def _signal(
+    path: str, dev: str | None, sig: Any, t_end: float | None = None, whole: bool = False
+) -> Iterator[Diagnostic]:
+    """Table order, a sine's window, and (given t_end) a sine too fast to finish in
+    MAX_STEPS: every step is at most SINE_STEP_FRACTION of its period while it runs (over
+    the ``whole`` run for a triggered profile, whose start is not known before)."""
     table = getattr(sig, "table", None)
     if table is not None and any(b[0] < a[0] for a, b in zip(table, table[1:], strict=False)):
         yield Diagnostic(path, dev, "table times must not decrease")
@@ -138,6 +144,18 @@ def _signal(path: str, dev: str | None, sig: Any) -> Iterator[Diagnostic]:
             dev,
             f"stop must be > start = {sine.start:g} (got {sine.stop:g})",
         )
+    elif sine is not None and t_end is not None and sine.amplitude != 0 and sine.frequency > 0:
+        stop = t_end if sine.stop is None or whole else min(sine.stop, t_end)
+        span = stop - (0.0 if whole else max(sine.start, 0.0))
+        steps = span * sine.frequency / SINE_STEP_FRACTION
+        if steps > MAX_STEPS:
+            yield Diagnostic(
+                f"{path}.sine.frequency",
+                dev,
+                f"a sine of {sine.frequency:g} Hz for {span:g} s takes "
+                f"at least {steps:.3g} steps ({1 / SINE_STEP_FRACTION:g} a period), more than "
+                f"{MAX_STEPS}: make the frequency lower or the time shorter",
+            )
 
 
 def _trigger(path: str, dev: str, tr: Any, scheme: Scheme) -> Iterator[Diagnostic]:
@@ -177,9 +195,11 @@ def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagno
         if isinstance(d, Clutch | Brake):
             if d.trigger is not None:
                 yield from _trigger(f"{p}.trigger", d.id, d.trigger, scheme)
-            yield from _signal(f"{p}.engagement", d.id, d.engagement)
+            # a triggered profile's sine bounds the steps of the whole run
+            t_end, whole = scheme.simulation.t_end, d.trigger is not None
+            yield from _signal(f"{p}.engagement", d.id, d.engagement, t_end, whole)
             if d.f_normalized is not None:
-                yield from _signal(f"{p}.f_normalized", d.id, d.f_normalized)
+                yield from _signal(f"{p}.f_normalized", d.id, d.f_normalized, t_end, whole)
         if isinstance(d, TorqueConverter):
             tc = d
             n = len(tc.speed_ratio)
@@ -209,14 +229,14 @@ def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagno
         p = f"loads[{i}]"
         yield from _bounds(p, ld.id, ld)
         if isinstance(ld, TorqueLoad):
-            yield from _signal(f"{p}.torque", ld.id, ld.torque)
+            yield from _signal(f"{p}.torque", ld.id, ld.torque, scheme.simulation.t_end)
         else:
             n = len(ld.speed)
             if n < 1 or len(ld.torque) != n:
                 yield Diagnostic(f"{p}.speed", ld.id, "speed and torque need equal lengths >= 1")
             elif not _increasing(ld.speed):
                 yield Diagnostic(f"{p}.speed", ld.id, "speed must increase")
-            yield from _signal(f"{p}.scale", ld.id, ld.scale)
+            yield from _signal(f"{p}.scale", ld.id, ld.scale, scheme.simulation.t_end)
     s = scheme.simulation
     yield from _bounds("simulation", None, s)
     points = s.output_points()

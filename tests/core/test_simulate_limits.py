@@ -89,13 +89,15 @@ def test_a_step_size_underflow_from_a_mode_too_fast_for_any_step_names_it() -> N
 def test_a_sine_too_fast_for_the_run_is_named_not_the_modes(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    # a moment of 1 N m at 1e7 Hz: each step is at most 1/8 of its period, 8e7 steps to 1 s;
-    # the scheme's own mode (70.7 rad/s) is slow
+    # a moment of 1 N m at 1e6 Hz: each step is at most 1/8 of its period, 8e6 steps to 1 s
+    # (under the 2e7 that validation allows), here past twice a limit of 1e6; the scheme's
+    # own mode (70.7 rad/s) is slow
     monkeypatch.setattr(SIM, "STEP_CHECK", 20_000)
+    monkeypatch.setattr(SIM, "MAX_STEPS", 1_000_000)
     s = _oscillator(1.0, 1.0, 2500.0, 1.0)
-    s["loads"] = [torque("M", "J1", {"sine": {"amplitude": 1.0, "frequency": 1e7}})]
+    s["loads"] = [torque("M", "J1", {"sine": {"amplitude": 1.0, "frequency": 1e6}})]
     with pytest.raises(vsdyn.SimulationError) as exc:
         vsdyn.simulate(s)
     msg = str(exc.value)
-    assert _number(r"needs about ([0-9.e+]+) steps", msg) == pytest.approx(8e7, rel=0.05)
-    assert "a sine of 1e+07 Hz bounds every step" in msg and "mode" not in msg
+    assert _number(r"needs about ([0-9.e+]+) steps", msg) == pytest.approx(8e6, rel=0.05)
+    assert "a sine of 1e+06 Hz bounds every step" in msg and "mode" not in msg

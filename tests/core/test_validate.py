@@ -124,6 +124,27 @@ def test_a_ratio_out_of_range_is_refused_at_its_field(kind: str, ratio: float, w
     assert errors(s) == []
 
 
+def test_a_sine_too_fast_to_finish_is_refused_at_its_frequency() -> None:
+    # a step is at most 1/8 of a sine's period while it runs: 3e7 Hz for 1 s takes 2.4e8
+    # steps, more than the 2e7 a run may take; for 0.05 s (start 0.9, stop 0.95) 1.2e7 do
+    s = scheme(
+        [{"id": "J1", "inertia": 1.0}],
+        [],
+        [torque("T", "J1", {"sine": {"amplitude": 1.0, "frequency": 3e7}})],
+    )
+    (d,) = errors(s)
+    assert d.path == "loads[0].torque.sine.frequency" and "2.4e+08 steps" in d.message
+    s["loads"][0]["torque"]["sine"] |= {"start": 0.9, "stop": 0.95}
+    assert errors(s) == []
+    # a triggered engagement's sine bounds the steps of the whole run (from t = 0)
+    s = two_masses(
+        engagement={"sine": {"amplitude": 0.5, "offset": 0.5, "frequency": 3e7, "stop": 0.05}},
+        trigger={"series": "omega.J1", "above": 5.0},
+    )
+    (d,) = errors(s)
+    assert d.path == "devices[0].engagement.sine.frequency" and "2.4e+08 steps" in d.message
+
+
 def test_spring_and_ratio_rules() -> None:
     s = scheme(
         [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 1.0}, {"id": "C", "inertia": 1.0}],
