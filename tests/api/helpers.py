@@ -43,7 +43,8 @@ PROMPT = 10.0  # s
 
 
 def long_run() -> dict[str, Any]:
-    """A spring-mass oscillator forced by a sine, with a tiny max_step: many seconds of CPU."""
+    """A spring-mass oscillator forced by a sine, with a tiny max_step: many seconds of CPU
+    (1.5e7 steps, under the 2e7 a run may take)."""
     return {
         "format": "vsdyn.scheme/1",
         "name": "Long run",
@@ -68,7 +69,7 @@ def long_run() -> dict[str, Any]:
                 "torque": {"sine": {"amplitude": 5.0, "frequency": 3.0}},
             },
         ],
-        "simulation": {"t_end": 1000.0, "output_interval": 0.01, "max_step": 1e-5},
+        "simulation": {"t_end": 150.0, "output_interval": 0.01, "max_step": 1e-5},
     }
 
 

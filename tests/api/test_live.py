@@ -142,7 +142,7 @@ def test_health_stays_fast_while_saturated(tmp_path: Path, clients: int) -> None
                 {
                     "scheme": {
                         **chatty_run(),
-                        "simulation": {"t_end": 1e3, "output_interval": 1.0, "max_step": 1e-5},
+                        "simulation": {"t_end": 150.0, "output_interval": 1.0, "max_step": 1e-5},
                     }
                 }
             )

@@ -110,7 +110,7 @@ class _Lossy(DeviceBase):
         return [(0.0, self.eta_mf1, self.eta_mf2, self.tau_bf1, self.tau_bf2)]
 
     def rules(self) -> Iterator[tuple[str, str]]:
-        yield from ratio_rules(self.ratio, carrier=self.support() is not None)
+        yield from ratio_rules(self.ratio, carrier=len(self.LINKS) == 3)  # a planetary set
         tab = self.loss_table
         if tab is not None:
             if len(tab) == 0:
