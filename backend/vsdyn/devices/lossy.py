@@ -81,6 +81,7 @@ LOSS_SUFFIX = ".loss"
 class _Lossy(DeviceBase):
     """Ratio, mesh efficiencies and bearing friction of a gear mesh (MSL LossyGear)."""
 
+    PLANETARY: ClassVar[bool] = False  # a planetary set: the carrier's share 1 - u too
     ratio: Num = param("Ratio u: omega_a = u omega_b", ne=0.0)
     eta_mf1: Num = param("Mesh efficiency while link a drives", gt=0.0, le=1.0, default=1.0)
     eta_mf2: Num = param("Mesh efficiency while link b drives", gt=0.0, le=1.0, default=1.0)
@@ -110,7 +111,7 @@ class _Lossy(DeviceBase):
         return [(0.0, self.eta_mf1, self.eta_mf2, self.tau_bf1, self.tau_bf2)]
 
     def rules(self) -> Iterator[tuple[str, str]]:
-        yield from ratio_rules(self.ratio, carrier=len(self.LINKS) == 3)  # a planetary set
+        yield from ratio_rules(self.ratio, carrier=self.PLANETARY)
         tab = self.loss_table
         if tab is not None:
             if len(tab) == 0:
@@ -157,6 +158,7 @@ class LossyDifferential(_Lossy):
     ω_1 - ω_c = u (ω_2 - ω_c) and the efficiency acts on the power of the relative motion."""
 
     kind: Literal["lossy_differential"]
+    PLANETARY: ClassVar[bool] = True
     ratio: Num = param(
         "Internal ratio u: omega_1 - u omega_2 - (1-u) omega_3 = 0 (link 3 = carrier)",
         ne=0.0,
