@@ -151,6 +151,7 @@ def test_figure_input_is_checked_before_any_run() -> None:
         ({"kind": "peak_torque", "device": "E9"}, r"figures\[0\]\.device: no device 'E9'"),
         ({"kind": "final_speed", "mass": "F1"}, r"figures\[0\]\.mass: no mass 'F1'"),
         ({"kind": "shift_duration", "release": "E3", "apply": "F2"}, r"release: 'E3' is a spr"),
+        ({"kind": "shift_duration", "release": "F2", "apply": "F2"}, r"apply: 'F2' is also the"),
         ({"kind": "peak_specific_power", "device": "ROLL"}, "ROLL: the device has no friction_a"),
         ({"kind": "friction_work", "device": "E1"}, "needs a clutch or brake"),
     ]

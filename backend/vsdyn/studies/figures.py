@@ -38,6 +38,11 @@ def check(i: int, fig: AnyFigure, scheme: Scheme, series: list[str], set_fields:
                     f"{where}.{attr}: '{ident}' is {what}; shift_duration needs a clutch, "
                     "brake or one-way clutch"
                 )
+        if fig.release == fig.apply:
+            raise StudyError(
+                f"{where}.apply: '{fig.apply}' is also the device released; shift_duration "
+                "runs from the release of one device to the lock of another"
+            )
     elif isinstance(fig, MassFigure):
         if fig.mass not in masses:
             raise StudyError(f"{where}.mass: no mass '{fig.mass}'")
