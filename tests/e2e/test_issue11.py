@@ -155,6 +155,49 @@ def test_a_failed_run_shows_time_outline_and_problem(
     expect(status).to_have_attribute("data-status", "error", timeout=RUN_TIMEOUT)
 
 
+# a run too stiff to finish: 1e-12 kg·m² on a 1000 N·m/rad shaft has a mode of
+# sqrt(c (J1 + J2) / (J1 J2)) = 3.16e7 rad/s that every step must follow (7e7 steps to 1 s);
+# the server stops it after 250 000 steps and names the mode, the mass and the shaft
+TOO_STIFF = {
+    "format": "vsdyn.scheme/1",
+    "name": "Too stiff",
+    "masses": [
+        {"id": "J1", "inertia": 1e-12, "omega0": 10.0, "x": 0, "y": 0},
+        {"id": "J2", "inertia": 2.0, "omega0": 0.0, "x": 300, "y": 0},
+    ],
+    "devices": [
+        {
+            "id": "E",
+            "kind": "spring_damper",
+            "links": ["J1", "J2"],
+            "stiffness": 1000.0,
+            "x": 150,
+            "y": -140,
+        },
+    ],
+    "loads": [],
+    "simulation": {"t_end": 1.0},
+}
+
+
+def test_a_run_too_stiff_to_finish_names_its_mode_and_outlines_the_parts(
+    page: Page, server: str, shot: Shot, tmp_path: Path
+) -> None:
+    open_app(page, server)
+    close_gallery(page)
+    import_scheme(page, tmp_path, TOO_STIFF, "too stiff")
+    expect(page.get_by_test_id("node-E")).to_be_visible()
+    run_to_end(page, status="error")
+    status = page.get_by_test_id("run-status")
+    expect(status).to_contain_text("natural frequency of 3.16e+07 rad/s")
+    for item in ["J1", "E"]:
+        node = page.get_by_test_id(f"node-{item}")
+        expect(node).to_have_class(HAS_ERROR)
+        expect(node.get_by_test_id("node-error")).to_contain_text("needs about 7e+07 steps")
+    expect(page.get_by_test_id("node-J2")).not_to_have_class(HAS_ERROR)
+    shot("01-too-stiff")
+
+
 def test_gear_table_resets_its_input_and_output_for_a_new_scheme(
     page: Page, server: str, shot: Shot
 ) -> None:
