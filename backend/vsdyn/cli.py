@@ -46,6 +46,17 @@ class _Progress:
             sys.stderr.write("\r" + " " * 60 + "\r")
 
 
+def _digits(arg: str) -> int:
+    """--digits: significant digits of the tables, 1 to 17 (a float has no more)."""
+    try:
+        n = int(arg)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: '{arg}'") from None
+    if not 1 <= n <= 17:
+        raise argparse.ArgumentTypeError(f"must be 1 to 17 (got {n})")
+    return n
+
+
 def _scheme(arg: str) -> Scheme:
     return load_scheme(arg)
 
@@ -246,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     m = sub.add_parser("srm", help="print the structure-distribution matrix and a_ik")
     m.add_argument("scheme", metavar="SCHEME")
     m.add_argument("--json", action="store_true")
-    m.add_argument("--digits", type=int, default=4)
+    m.add_argument("--digits", type=_digits, default=4, help="significant digits, 1 to 17")
     m.set_defaults(func=cmd_srm)
     g = sub.add_parser("gears", help="the gear table of a planetary box from its kinematics")
     g.add_argument("scheme", metavar="SCHEME")

@@ -95,6 +95,10 @@ def gear_table(scheme: Any, input: str, output: str) -> GearTable:
     for role, mass in (("input", input), ("output", output)):
         if mass not in srm.masses:
             raise SchemeError(f"{role} {mass}: no such mass (masses: {', '.join(srm.masses)})")
+    if input == output:
+        raise SchemeError(
+            f"output {output}: the same mass as the input; the box's ratio is input / output"
+        )
     jin, jout = srm.masses.index(input), srm.masses.index(output)
     box = _box(srm, jin)
     if jout not in box:

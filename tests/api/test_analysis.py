@@ -81,6 +81,8 @@ def test_gears(client: TestClient) -> None:
     # J1 and J2 are joined by a clutch alone: no gear train between them
     r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J2"})
     assert r.status_code == 422 and "not joined to J1" in r.json()["detail"]
+    r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J1"})
+    assert r.status_code == 422 and "the same mass as the input" in r.json()["detail"]
     r = client.post("/api/gears", json={"scheme": CLUTCH})
     assert r.status_code == 422
     r = client.post("/api/gears", json={"scheme": CLUTCH, "input": "J1", "output": "J7"})

@@ -44,6 +44,10 @@ def test_srm_prints_tables_and_json() -> None:
     assert "F1 (friction)" in p.stdout and "a_ik" in p.stdout
     data = json.loads(run("srm", "case3", "--json").stdout)
     assert data["devices"] == ["F1", "F2", "D", "E"]
+    # a negative precision was an internal error (ValueError), exit code 1
+    p = run("srm", "case3", "--digits", "-3")
+    assert p.returncode == 2 and "--digits: must be 1 to 17 (got -3)" in p.stderr
+    assert "1.5" in run("srm", "case1", "--digits", "17").stdout  # a_ik = 1/J1 + 1/J2
 
 
 def test_examples_list_and_write(tmp_path: Path) -> None:

@@ -50,6 +50,9 @@ def test_gear_table_errors_name_the_mass() -> None:
         gear_table("mzkt7922", "J99", "J9")
     with pytest.raises(SchemeError, match="J11: not joined"):
         gear_table("mzkt7922", "J4", "J11")
+    # input = output gave a table of ratio 1 in every gear
+    with pytest.raises(SchemeError, match="output J4: the same mass as the input"):
+        gear_table("mzkt7922", "J4", "J4")
 
 
 def test_gear_table_refuses_too_many_combinations() -> None:
