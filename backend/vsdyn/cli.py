@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
@@ -44,6 +45,17 @@ class _Progress:
     def close(self) -> None:
         if self.enabled and self.last:
             sys.stderr.write("\r" + " " * 60 + "\r")
+
+
+def _number(arg: str) -> float:
+    """A finite number (a scheme holds no NaN or infinity)."""
+    try:
+        x = float(arg)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number: '{arg}'") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"must be a finite number (got {arg})")
+    return x
 
 
 def _digits(arg: str) -> int:
@@ -234,11 +246,11 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="run a scheme and write the results")
     s.add_argument("scheme", metavar="SCHEME")
     s.add_argument("-o", "--output", help="out.csv or out.json (default SCHEME.csv)")
-    s.add_argument("--t-end", type=float, dest="t_end")
-    s.add_argument("--output-interval", type=float, dest="output_interval")
-    s.add_argument("--rtol", type=float)
-    s.add_argument("--atol", type=float)
-    s.add_argument("--max-step", type=float, dest="max_step")
+    s.add_argument("--t-end", type=_number, dest="t_end")
+    s.add_argument("--output-interval", type=_number, dest="output_interval")
+    s.add_argument("--rtol", type=_number)
+    s.add_argument("--atol", type=_number)
+    s.add_argument("--max-step", type=_number, dest="max_step")
     s.set_defaults(func=cmd_simulate)
     w = sub.add_parser(
         "sweep", help="run a design study (vsdyn.study/1) and write its table of figures"

@@ -249,7 +249,7 @@ def _parameters(scheme: Scheme, only: set[str] | None = None) -> Iterator[Diagno
             f"t_end / output_interval gives {points} output points, more than "
             f"{MAX_OUTPUT_POINTS}: make output_interval larger",
         )
-    if s.max_step is not None and s.t_end / s.max_step > MAX_STEPS:
+    if s.max_step is not None and s.max_step > 0 and s.t_end / s.max_step > MAX_STEPS:
         yield Diagnostic(
             "simulation.max_step",
             None,

@@ -112,6 +112,13 @@ def test_gears_prints_the_table() -> None:
     assert p.returncode == 2 and "J42" in p.stderr
 
 
+def test_overrides_must_be_finite_numbers() -> None:
+    # --t-end inf was an internal error (no output grid), exit code 1
+    for value in ("inf", "nan", "1e400"):
+        p = run("simulate", "case1", "--t-end", value)
+        assert p.returncode == 2 and "--t-end: must be a finite number" in p.stderr, value
+
+
 def test_simulate_mzkt_by_name(tmp_path: Path) -> None:
     p = run("simulate", "mzkt7922", "-o", str(tmp_path / "m.csv"))
     assert p.returncode == 0 and "F1 unlock" in p.stdout and "F2 lock" in p.stdout
@@ -139,6 +146,8 @@ def test_schema_command_prints_the_json_schema() -> None:
             "rigid devices S1, S2 are redundant",
         ),
         ({"simulation": {"t_end": -1.0}}, "simulation.t_end: t_end must be > 0"),
+        # t_end / max_step divided by zero (ZeroDivisionError, exit 1)
+        ({"simulation": {"t_end": 1.0, "max_step": 0.0}}, "simulation.max_step: max_step must"),
     ],
 )
 def test_validation_rules_through_the_cli(
