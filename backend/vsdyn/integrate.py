@@ -43,6 +43,7 @@ from vsdyn.layout import (
     CANCELLED,
     CROSSING,
     F_J,
+    F_STIFF,
     H_E,
     H_N,
     H_NERR,
@@ -204,6 +205,32 @@ def stability_cap(
     STIFF_CAP / rho (inf where rho is 0)."""
     rho = float(spectral_radius(t, y, mf, mi, sf, si))
     return STIFF_CAP / rho if rho > 0.0 and math.isfinite(rho) else math.inf
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _stiffness(
+    y12: FloatArray, ynew: FloatArray, K: FloatArray, mf: FloatArray, mi: IntArray
+) -> float:
+    """||f(y_new) - f(y_12)|| / ||y_new - y_12|| over the speeds and elastic moments, in the
+    energy norm; 0 where the two states differ by rounding only."""
+    n, ne = mi[H_N], mi[H_E]
+    oJ, oc = mi[F_J], mi[F_STIFF]
+    num = 0.0
+    den = 0.0
+    size = 0.0
+    for q in range(n + ne):
+        if q < n:
+            w2 = mf[oJ + q]
+        else:
+            c = mf[oc + q - n]
+            w2 = 1.0 / c if c > 0.0 else 0.0
+        d = ynew[q] - y12[q]
+        num += w2 * (K[N_STAGES, q] - K[N_STAGES - 1, q]) ** 2
+        den += w2 * d * d
+        size += w2 * ynew[q] * ynew[q]
+    if not den > 1e-24 * size or not math.isfinite(num):
+        return 0.0
+    return math.sqrt(num / den)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -543,6 +570,14 @@ def _advance(
             continue
         counters[0] += 1
         h_next = h * _factor(err)
+        # the stiffness the step met (Hairer's DOP853 test): h |lambda| ~ h ||f(y_new) -
+        # f(y_12)|| / ||y_new - y_12|| (stage 12 is at t + h too), in the energy norm (speeds
+        # by sqrt(J), elastic moments by 1/sqrt(c)). It follows a stiffness that grows with
+        # the state (a converter's with the pump speed), which the structure's cap, taken
+        # where it began, does not: past it the dense output between the steps fails
+        rho = _stiffness(ytmp, ynew, K, mf, mi)
+        if rho * h_next > STIFF_CAP:
+            h_next = STIFF_CAP / rho
         # at a breakpoint the guards see the signals' values just before it (their left
         # limit): what the breakpoint itself switches on is resolved there, not a crossing
         tg1 = min(t1, t_cap)

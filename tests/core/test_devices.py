@@ -69,6 +69,53 @@ def test_torque_converter_overrun_acts_as_a_coupling() -> None:
     assert r.summary["energy"]["converter_loss"] > 0
 
 
+def test_a_converter_drive_matches_a_hand_written_model_at_default_settings() -> None:
+    # pump J 0.5 from 60 rad/s under 600 N m, turbine J 2 from rest against a damper of 2;
+    # the converter's law by hand: M_p = lambda(i) w_p^2, M_t = K(i) M_p, i = w_t / w_p, both
+    # tables linear between their knots (solve_ivp, rtol 1e-13, steps <= 1 ms). Near the
+    # coupling point (i -> 0.98 at 280 rad/s) the converter is stiff (~200 1/s, growing with
+    # the pump speed) and M_p is steep in w_t (93 N m per rad/s): the steps must stay inside
+    # the stability region there, or the grid between them is off (torque.TC was 1.5e-6 of
+    # its peak off at default settings, with the stability bound taken at t = 0)
+    from scipy.integrate import solve_ivp
+
+    jp, jt, m_eng, d = 0.5, 2.0, 600.0, 2.0
+    s = scheme(
+        [{"id": "P", "inertia": jp, "omega0": 60.0}, {"id": "T", "inertia": jt, "omega0": 0.0}],
+        [
+            {"id": "TC", "kind": "torque_converter", "links": ["P", "T"], **TC},
+            {"id": "D", "kind": "damper", "links": ["T"], "damping": d},
+        ],
+        [torque("ENG", "P", m_eng)],
+        t_end=3.0,
+        output_interval=0.01,
+    )
+
+    def law(wp: np.ndarray, wt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        i = wt / wp
+        mp = np.interp(i, TC["speed_ratio"], TC["pump_coefficient"]) * wp * wp
+        return mp, np.interp(i, TC["speed_ratio"], TC["torque_ratio"]) * mp
+
+    def f(t: float, y: np.ndarray) -> list[float]:
+        mp, mt = law(y[0], y[1])
+        return [(m_eng - mp) / jp, (mt - d * y[1]) / jt]
+
+    r = vsdyn.simulate(s)
+    h = solve_ivp(
+        f, (0.0, 3.0), [60.0, 0.0], "DOP853", r.time, rtol=1e-13, atol=1e-13, max_step=1e-3
+    )
+    mp, mt = law(h.y[0], h.y[1])
+    assert (h.y[1] / h.y[0]).max() > 0.97  # the stiff end of the last table segment is reached
+    for name, exact in [
+        ("omega.P", h.y[0]),
+        ("omega.T", h.y[1]),
+        ("torque.TC", mp),
+        ("torque.TC.turbine", mt),
+    ]:
+        np.testing.assert_allclose(r[name], exact, atol=1e-6 * np.abs(exact).max(), err_msg=name)
+    assert r.events == []
+
+
 def _owc(torque2: object) -> vsdyn.Result:
     s = scheme(
         [{"id": "A", "inertia": 1.0, "omega0": 10.0}, {"id": "B", "inertia": 2.0, "omega0": 0.0}],
