@@ -295,22 +295,39 @@ class _Run:
 
     def fastest_mode(self, t: float, y: FloatArray, st: Structure) -> tuple[float, str]:
         """The eigenvalue of the largest modulus of the linearised equations at (t, y) and
-        the mass and elastic device that carry most of its energy (small schemes): its
+        the mass and elastic device that carry most of its energy (ARPACK above 400 states): its
         modulus and a sentence."""
         m = self.m
         n = m.n + m.n_elastic
-        if n > 400:
-            return math.nan, "a mode of the scheme is too fast for the steps to follow"
         f0 = self.rhs(t, y, st)[:n]
-        jac = np.empty((n, n))
-        for q in range(n):
-            yp = y.copy()
-            eps = 1e-7 * max(1.0, abs(float(y[q])))
-            yp[q] += eps
-            jac[:, q] = (self.rhs(t, yp, st)[:n] - f0) / eps
-        if not np.all(np.isfinite(jac)):
-            return math.inf, "the equations are not finite near this state"
-        lam, vec = np.linalg.eig(jac)
+        if n > 400:  # large: the mode of largest modulus by ARPACK on J v = (f(y + e v) - f) / e
+            import scipy.sparse.linalg as sla
+
+            scale = 1e-7 * max(1.0, float(np.abs(y[:n]).max()))
+
+            def jv(v: FloatArray) -> FloatArray:
+                v = np.real(np.asarray(v, dtype=complex)).ravel()
+                norm = float(np.linalg.norm(v)) or 1.0
+                yp = y.copy()
+                yp[:n] += scale / norm * v
+                out: FloatArray = (self.rhs(t, yp, st)[:n] - f0) * (norm / scale)
+                return out
+
+            try:
+                op = sla.LinearOperator((n, n), matvec=jv, dtype=float)
+                lam, vec = sla.eigs(op, k=1, which="LM", tol=1e-3, maxiter=50 * n)
+            except (sla.ArpackNoConvergence, ValueError, ArithmeticError):
+                return math.nan, "a mode of the scheme is too fast for the steps to follow"
+        else:
+            jac = np.empty((n, n))
+            for q in range(n):
+                yp = y.copy()
+                eps = 1e-7 * max(1.0, abs(float(y[q])))
+                yp[q] += eps
+                jac[:, q] = (self.rhs(t, yp, st)[:n] - f0) / eps
+            if not np.all(np.isfinite(jac)):
+                return math.inf, "the equations are not finite near this state"
+            lam, vec = np.linalg.eig(jac)
         k = int(np.argmax(np.abs(lam)))
         ev, v = complex(lam[k]), np.abs(vec[:, k])
         if abs(ev.imag) > 0.1 * abs(ev):

@@ -101,3 +101,33 @@ def test_a_sine_too_fast_for_the_run_is_named_not_the_modes(
     msg = str(exc.value)
     assert _number(r"needs about ([0-9.e+]+) steps", msg) == pytest.approx(8e6, rel=0.05)
     assert "a sine of 1e+06 Hz bounds every step" in msg and "mode" not in msg
+
+
+def test_a_large_scheme_names_its_fastest_mode_too(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a chain of 450 masses (899 states: ARPACK, not a dense Jacobian) on shafts of 1000
+    # N m/rad, one of 1e-12 kg m^2 in the middle at 10 rad/s: its mode between its two shafts
+    # is sqrt(2 c / J) = 4.47e7 rad/s (the other masses, of 1 kg m^2, barely move)
+    monkeypatch.setattr(SIM, "STEP_CHECK", 2000)
+    n, k = 450, 200
+    s = scheme(
+        [
+            {"id": f"J{i}", "inertia": 1e-12 if i == k else 1.0, "omega0": 10.0 if i == k else 0.0}
+            for i in range(n)
+        ],
+        [
+            {
+                "id": f"E{i}",
+                "kind": "spring_damper",
+                "links": [f"J{i}", f"J{i + 1}"],
+                "stiffness": 1e3,
+            }
+            for i in range(n - 1)
+        ],
+    )
+    with pytest.raises(vsdyn.SimulationError) as exc:
+        vsdyn.simulate(s)
+    msg = str(exc.value)
+    wn = math.sqrt(2 * 1e3 / 1e-12)
+    assert _number(r"natural frequency of ([0-9.e+]+) rad/s", msg) == pytest.approx(wn, rel=1e-2)
+    assert f"mass J{k} (inertia 1e-12" in msg
+    assert re.search(rf"elastic device E({k - 1}|{k}) ", msg), msg
