@@ -511,3 +511,66 @@ def test_bad_wheel_contacts_are_named(field: str, value: Any, rule: str) -> None
     errors = [d for d in vsdyn.validate(s) if d.severity == "error"]
     assert errors and all(d.device == "W" for d in errors)
     assert any(rule in d.message and d.path.startswith("devices[0]") for d in errors)
+
+
+def test_a_hot_clutch_engagement_matches_a_hand_written_model() -> None:
+    # all of the law at once, against the equations written out by hand and solve_ivp
+    # (rtol 1e-13, the lock as a terminal event): C = fn_max cgeo = 800 N m per unit mu,
+    # mu over |slip| from a table, mu_T over T from a table, C_th T' = M_F slip - G (T - T_a).
+    # Locked, both masses take (120 - 40) / (J1 + J2) and T relaxes with G / C_th; the clutch
+    # carries J2 a + 40 = 116.19 N m, under its static 800 * 0.35 * 1.1 * mu_T
+    from scipy.integrate import solve_ivp
+
+    mu_tab, mut_tab = [[0.0, 0.35], [30.0, 0.3], [150.0, 0.25]], [[293.15, 1.0], [393.15, 0.9]]
+    c, j1, j2, cth, g, ta = 800.0, 0.3, 6.0, 600.0, 3.0, 293.15
+    s = scheme(
+        [{"id": "J1", "inertia": j1, "omega0": 100.0}, {"id": "J2", "inertia": j2, "omega0": 0.0}],
+        [
+            {
+                "id": "F1",
+                "kind": "clutch",
+                "links": ["J1", "J2"],
+                "fn_max": 4000.0,
+                "cgeo": 0.2,
+                "mu_pos": mu_tab,
+                "peak": 1.1,
+                "heat_capacity": cth,
+                "thermal_conductance": g,
+                "temperature0": ta,
+                "ambient_temperature": ta,
+                "mu_temperature": mut_tab,
+            }
+        ],
+        [torque("T1", "J1", 120.0), torque("T2", "J2", -40.0)],
+        output_interval=1e-3,
+    )
+    r = vsdyn.simulate(s)
+
+    def law(slip: float, temp: float) -> float:
+        mu = np.interp(abs(slip), *zip(*mu_tab, strict=True))
+        return float(c * mu * np.interp(temp, *zip(*mut_tab, strict=True)) * np.sign(slip))
+
+    def f(t: float, y: np.ndarray) -> list[float]:
+        m = law(y[0] - y[1], y[2])
+        return [(120.0 - m) / j1, (m - 40.0) / j2, (m * (y[0] - y[1]) - g * (y[2] - ta)) / cth]
+
+    def lock(t: float, y: np.ndarray) -> float:
+        return float(y[0] - y[1])
+
+    lock.terminal = True  # type: ignore[attr-defined]
+    h = solve_ivp(f, (0, 1), [100.0, 0.0, ta], "DOP853", rtol=1e-13, atol=1e-13, events=lock,
+                  dense_output=True, max_step=1e-3)  # fmt: skip
+    t_lock, y_lock = float(h.t_events[0][0]), h.y_events[0][0]
+    assert [(e.device, e.event) for e in r.events] == [("F1", "lock")]
+    assert r.events[0].time == pytest.approx(t_lock, abs=1e-9)
+    slip = r.time <= t_lock
+    y = h.sol(r.time[slip])
+    np.testing.assert_allclose(r["omega.J1"][slip], y[0], atol=1e-8 * 100.0)
+    np.testing.assert_allclose(r["omega.J2"][slip], y[1], atol=1e-8 * 100.0)
+    np.testing.assert_allclose(r["temperature.F1"][slip], y[2], atol=1e-7)
+    dt = r.time[~slip] - t_lock
+    a = (120.0 - 40.0) / (j1 + j2)
+    np.testing.assert_allclose(r["omega.J2"][~slip], y_lock[1] + a * dt, rtol=1e-9)
+    temp = ta + (y_lock[2] - ta) * np.exp(-g / cth * dt)
+    np.testing.assert_allclose(r["temperature.F1"][~slip], temp, atol=1e-7)
+    np.testing.assert_allclose(r["torque.F1"][~slip], j2 * a + 40.0, rtol=1e-9)
