@@ -335,3 +335,32 @@ def test_simple_gear_shift_approaches_dymola_as_the_ring_loses_its_inertia() -> 
     assert np.max(np.abs(r["omega.load"][m] - exact)) < 1.1e-5
     assert np.max(np.abs(r["omega.engine"][m] - 2.5 * exact)) < 2.5 * 1.1e-5
     assert np.all(r["omega.engine"][r.time < 0.5] == 0.0)
+
+
+def test_coupled_clutches_against_dymola_2020x() -> None:
+    # MSL's w_rel = w_b - w_a of each clutch along J1 -> J2 -> J3 -> J4: the four speeds
+    h, a = _reference("CoupledClutches")
+    t = a[:, 0]
+    w = np.cumsum(a[:, [h.index(c) for c in ("J1.w", *(f"clutch{k}.w_rel" for k in (1, 2, 3)))]], 1)
+    r = _run("coupled_clutches")
+    for k, m in enumerate(("J1", "J2", "J3", "J4")):  # observed 6.6e-6 of the peak at most
+        assert _compare(r, t, w[:, k], r[f"omega.{m}"]) < 2e-5, m
+    # clutch.mode: -1 / 0 / +1 backward, stuck, forward, 2 free (engagement 0). Its changes to
+    # and from 0 are our lock / unlock events: the same six, within 1e-5 s (observed 4.1e-6)
+    want = sorted(
+        (tt, f"clutch{k}", "lock" if new == 0 else "unlock")
+        for k in (1, 2, 3)
+        for tt, old, new in _transitions(t, a[:, h.index(f"clutch{k}.mode")])
+        if 0 in (old, new)
+    )
+    got = [(e.time, e.device, e.event) for e in r.events]
+    assert [(d, x) for _, d, x in got] == [(d, x) for _, d, x in want]
+    np.testing.assert_allclose([x for x, _, _ in got], [x for x, _, _ in want], atol=1e-5)
+    # the gap is Dymola's (its Tolerance 1e-6): while only clutch1 slips (t <= 0.4 s)
+    # w2 = 25 sin(0.4 pi t) / pi, w1 = 10 + (1 - cos(10 pi t)) / pi - w2 (test_reference.py);
+    # Dymola's J1 is 3.9e-5 rad/s off it there, vsdyn 5e-10
+    on = _on_grid(t) & (t <= 0.4)
+    w2 = 25.0 * np.sin(0.4 * np.pi * t[on]) / np.pi
+    w1 = 10.0 + (1.0 - np.cos(10.0 * np.pi * t[on])) / np.pi - w2
+    assert 1e-5 < np.max(np.abs(w[on, 0] - w1)) < 1e-4
+    assert np.max(np.abs(np.interp(t[on], r.time, r["omega.J1"]) - w1)) < 1e-8
