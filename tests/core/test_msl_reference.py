@@ -364,3 +364,24 @@ def test_coupled_clutches_against_dymola_2020x() -> None:
     w1 = 10.0 + (1.0 - np.cos(10.0 * np.pi * t[on])) / np.pi - w2
     assert 1e-5 < np.max(np.abs(w[on, 0] - w1)) < 1e-4
     assert np.max(np.abs(np.interp(t[on], r.time, r["omega.J1"]) - w1)) < 1e-8
+
+
+def test_rolling_wheel_against_dymola_and_the_closed_form() -> None:
+    # J 1 + m r² = 2 driven by 10 N·m from 0.1 s against 0.4 ω|ω|: 2 ω' = 10 - 0.4 ω², so
+    # ω = W tanh(k (t - 0.1)) with W = sqrt(5 / 0.2) = 5 and k = sqrt(5 x 0.2) = 1
+    h, a = _reference("RollingWheel")
+    t = a[:, 0]
+    r = _run("msl_rolling_wheel")
+
+    def exact(x: np.ndarray) -> np.ndarray:
+        return np.where(x > 0.1, 5.0 * np.tanh(np.maximum(x - 0.1, 0.0)), 0.0)
+
+    assert np.max(np.abs(r["omega.wheel"] - exact(r.time))) < 1e-8 * 5.0  # observed 1.6e-9
+    # Dymola (its Tolerance 1e-6) is 7.2e-7 of the peak off the closed form, and as far from us
+    dymola = a[:, h.index("inertia.w")]
+    on = _on_grid(t)
+    theirs = np.max(np.abs(dymola[on] - exact(t[on]))) / 5.0
+    gap = _compare(r, t, dymola, r["omega.wheel"])
+    assert gap < 2e-6
+    assert gap == pytest.approx(theirs, rel=0.01)
+    assert r.events == [] and np.all(r["omega.wheel"][r.time <= 0.1] == 0.0)
