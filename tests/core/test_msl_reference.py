@@ -385,3 +385,68 @@ def test_rolling_wheel_against_dymola_and_the_closed_form() -> None:
     assert gap < 2e-6
     assert gap == pytest.approx(theirs, rel=0.01)
     assert r.events == [] and np.all(r["omega.wheel"][r.time <= 0.1] == 0.0)
+
+
+def _elastic_bearing_exact(t: np.ndarray) -> np.ndarray:
+    """ElasticBearing with MSL's massless gear output, exactly: q = [phi_shaft, phi_housing,
+    phi_load], the output at phi_s / 3 + 2 phi_h / 3 (the gear 3 on its support); x = [q, q',
+    tau, tau'] with the drive 20 t N·m up to 5 s, then 100, solves x' = A x piece by piece."""
+    Mi = np.diag([1.0, 1 / 5.0, 1 / 50.0])
+    g = np.array([1 / 3, 2 / 3, -1.0])  # the spring's stretch phi_out - phi_load per q
+    K = 1e3 * np.outer(g, g) + np.diag([0.0, 1e5, 0.0])
+    A = np.zeros((8, 8))
+    A[0:3, 3:6] = np.eye(3)
+    A[3:6, 0:3] = -Mi @ K
+    A[3:6, 3:6] = -Mi @ np.diag([0.0, 5.0, 0.0])
+    A[3:6, 6] = Mi @ [1.0, 0.0, 0.0]
+    A[6, 7] = 1.0
+    x0 = np.zeros(8)
+    x0[7] = 20.0
+    x5 = scipy.linalg.expm(A * 5.0) @ x0
+    x5[7] = 0.0
+    return np.array(
+        [
+            scipy.linalg.expm(A * x) @ x0 if x <= 5.0 else scipy.linalg.expm(A * (x - 5.0)) @ x5
+            for x in t
+        ]
+    )
+
+
+def test_elastic_bearing_against_dymola_and_the_exact_solution() -> None:
+    h, a = _reference("ElasticBearing")
+    t = a[:, 0]
+    on = np.abs(t / 0.005 - np.round(t / 0.005)) < 1e-6
+    X = _elastic_bearing_exact(t[on][::4])
+    gaps = []
+    for J in (1e-4, 1e-6):  # the output's inertia (MSL: none)
+        s = example_data("msl_elastic_bearing")
+        s["masses"][3]["inertia"] = J
+        r = vsdyn.simulate(s)
+        got = {
+            m: np.interp(t[on][::4], r.time, r[f"omega.{m}"]) for m in ("shaft", "housing", "load")
+        }
+        gaps.append(
+            {
+                m: np.max(np.abs(got[m] - X[:, k])) / np.max(np.abs(X[:, k]))
+                for m, k in (("shaft", 3), ("housing", 4), ("load", 5))
+            }
+        )
+    # the shaft and the load converge on the massless output as its inertia falls (observed
+    # 2.1e-6 -> 1.7e-8 of the peak); the housing (a peak of 6.8e-4 rad/s) is 4e-5 of its peak
+    # off at the default tolerance (2.7e-8 rad/s; 1.2e-9 at 1e-10)
+    assert gaps[0]["shaft"] / gaps[1]["shaft"] > 50.0
+    assert gaps[1]["shaft"] < 1e-7 and gaps[1]["load"] < 1e-7
+    assert gaps[1]["housing"] < 1e-4
+    # Dymola (its Tolerance 1e-6) is 6.9e-9 (shaft), 1.2e-9 (load) and 3.0e-4 (housing: MSL's
+    # springDamper.w_rel, flange_a on the ground) of the peak off the exact solution, and
+    # within that of vsdyn
+    for col, m, k, tol in (
+        ("shaft.w", "shaft", 3, 2e-8),
+        ("load.w", "load", 5, 2e-8),
+        ("springDamper.w_rel", "housing", 4, 1e-3),
+    ):
+        ref = a[on, h.index(col)][::4]
+        theirs = np.max(np.abs(ref - X[:, k])) / np.max(np.abs(X[:, k]))
+        assert theirs < tol, (col, theirs)
+        assert _compare(r, t, a[:, h.index(col)], r[f"omega.{m}"]) < 2.0 * tol
+    assert r.events == []
