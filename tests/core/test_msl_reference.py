@@ -450,3 +450,43 @@ def test_elastic_bearing_against_dymola_and_the_exact_solution() -> None:
         assert theirs < tol, (col, theirs)
         assert _compare(r, t, a[:, h.index(col)], r[f"omega.{m}"]) < 2.0 * tol
     assert r.events == []
+
+
+def _two_inertias(c: float, d: float, t: np.ndarray) -> np.ndarray:
+    """J 1.1 driven by 10 sin(4 pi t), joined to J 2.2 by c, d, from rest, exactly:
+    x = [phi_a, w_a, phi_b, w_b, sin, cos] with x' = A x."""
+    Ja, Jb, w = 1.1, 2.2, 4 * np.pi
+    A = np.zeros((6, 6))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = [-c / Ja, -d / Ja, c / Ja, d / Ja, 10.0 / Ja, 0.0]
+    A[3] = [c / Jb, d / Jb, -c / Jb, -d / Jb, 0.0, 0.0]
+    A[4, 5], A[5, 4] = w, -w
+    return np.array([scipy.linalg.expm(A * x) @ [0, 0, 0, 0, 0, 1.0] for x in t])
+
+
+def test_generation_of_fmus_against_dymola_and_the_exact_solution() -> None:
+    h, a = _reference("GenerationOfFMUs")
+    t = a[:, 0]
+    on = _on_grid(t)
+    tt = t[on][::2]
+    r = _run("msl_generation_of_fmus")
+    X2, X3 = _two_inertias(1e4, 100.0, tt), _two_inertias(1e4, 0.0, tt)
+    exact = {  # the rigid pair is one mass of 3.3: w = 10 (1 - cos 4 pi t) / (4 pi 3.3)
+        "directInertia": (
+            "directInertia.inertia.w",
+            (1 - np.cos(4 * np.pi * tt)) / (0.4 * np.pi * 3.3),
+        ),
+        "inertia2a": ("inertia2a.w", X2[:, 1]),
+        "inertia2b": ("inertia2b.w", X2[:, 3]),
+        "inertia3a": ("inertia3a.w", X3[:, 1]),
+        "inertia3b": ("inertia3b.w", X3[:, 3]),
+    }
+    # vsdyn within 2.8e-9 of the peak (the undamped spring), Dymola (its Tolerance 1e-6) up to
+    # 9.3e-4 there (2.8e-8 for the rigid pair, 3.6e-6 with the damper)
+    for m, (col, e) in exact.items():
+        peak = np.max(np.abs(e))
+        assert np.max(np.abs(np.interp(tt, r.time, r[f"omega.{m}"]) - e)) < 1e-8 * peak, m
+        theirs = np.max(np.abs(a[on, h.index(col)][::2] - e)) / peak
+        assert theirs < 2e-3, (col, theirs)
+        assert _compare(r, t, a[:, h.index(col)], r[f"omega.{m}"]) < 1.1 * theirs + 1e-8
+    assert np.max(np.abs(r["omega.directInertia"] - r["omega.inverseInertia"])) < 1e-12
