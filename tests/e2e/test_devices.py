@@ -5,7 +5,16 @@ from __future__ import annotations
 
 from playwright.sync_api import Page, expect
 
-from tests.e2e.helpers import Shot, close_gallery, drop, open_app, points, run_to_end, select
+from tests.e2e.helpers import (
+    ALL_NODES_INSIDE,
+    Shot,
+    close_gallery,
+    drop,
+    open_app,
+    points,
+    run_to_end,
+    select,
+)
 
 
 def test_msl_friction_law_heat_trigger_and_bearing_friction(
@@ -145,3 +154,30 @@ def test_the_msl_friction_example_and_a_sine_that_starts_and_stops(
     page.get_by_test_id("f-torque-stop").fill("")
     expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
     shot("02-run")
+
+
+def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_and_three_lines(
+    page: Page, server: str, shot: Shot
+) -> None:
+    # each opens from the gallery with every node on the canvas, is valid, and runs to its
+    # end with speeds on the chart and no event (all three are smooth)
+    open_app(page, server)
+    for k, (name, node) in enumerate(
+        (
+            ("msl_elastic_bearing", "idealGear"),
+            ("msl_rolling_wheel", "road"),
+            ("msl_generation_of_fmus", "springDamper"),
+        )
+    ):
+        if k:
+            page.get_by_test_id("btn-examples").click()
+        page.get_by_test_id(f"example-{name}").click()
+        expect(page.get_by_test_id(f"node-{node}")).to_be_visible()
+        page.wait_for_function(ALL_NODES_INSIDE, polling=200)
+        expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+        page.get_by_test_id("tab-results").click()
+        run_to_end(page)
+        expect(page.get_by_test_id("event-item")).to_have_count(0)
+        assert points(page, "speeds") > 50
+        shot(f"{k + 1:02d}-{name}")
+    assert page.context.errors == []  # type: ignore[attr-defined]
