@@ -36,6 +36,7 @@ from vsdyn.layout import (
     I_LGC,
     I_LGF,
     I_MUL,
+    I_RLF,
     I_TCL,
     I_TCO,
     I_TCP,
@@ -343,6 +344,10 @@ def row(
     base += 3 * nf
     for q in range(mi[H_NT]):
         out[r, base + q] = y[n + e + q]
+    base += mi[H_NT]
+    orlf = mi[I_RLF]
+    for q in range(mi[H_NRL]):
+        out[r, base + q] = friction.road_total(q, y, mf, mi, out[r, n + mi[orlf + q]])
 
 
 # --- entry points for Python (the switching logic and tests) -----------------------------

@@ -97,8 +97,9 @@ IntArray = NDArray[np.int64]
     I_KNS,  # tables over a state (speed curves, converters, friction mu): the piece each is
     # held on during a step (-1: none, looked up), set by the stepper (signals.segment)
     I_LGK,  # lossy gears: the side of each kink of a stuck gear's limits (0: not seen yet)
+    I_RLF,  # road loads: their friction device (its moment is the rolling resistance's)
     MODEL_HEADER,
-) = range(79)
+) = range(80)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

@@ -230,6 +230,7 @@ def _structures_of(srm: SRM, J: FloatArray) -> tuple[dict[Any, Factor], dict[Any
 
 def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
     fric = [d for d, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
+    roads = [d for d, k in zip(srm.devices, srm.kinds, strict=True) if k == "road_load"]
     return (
         [f"omega.{m}" for m in srm.masses]
         + [f"torque.{d}" for d in srm.devices]
@@ -239,6 +240,7 @@ def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
         + [f"power.{d}" for d in fric]
         + [f"work.{d}" for d in fric]
         + [f"temperature.{d}" for d in th_ids]
+        + [f"torque.{d}.total" for d in roads]
     )
 
 

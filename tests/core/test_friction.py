@@ -390,6 +390,9 @@ def test_air_drag_coast_down() -> None:
     r = vsdyn.simulate(_road(100.0, cd_a=0.6))
     k = 0.5 * 1.2 * 0.6 * 0.3**3
     np.testing.assert_allclose(r["omega.V"], 100.0 / (1 + k * 100.0 * r.time / 90.0), rtol=1e-9)
+    # the whole road load in the device's sign (positive brakes w > 0): the drag alone
+    np.testing.assert_allclose(r["torque.RL.total"], k * r["omega.V"] ** 2, rtol=1e-12)
+    assert np.all(r["torque.RL"] == 0.0)
     e = r.summary["energy"]
     assert e["work_external"] == pytest.approx(e["kinetic_change"], rel=1e-9)
     assert r.events == []
@@ -411,9 +414,13 @@ def test_rolling_resistance_holds_a_vehicle_on_a_grade_or_it_rolls_back(
         np.testing.assert_allclose(r["omega.V"], 0.0, atol=1e-12)
         np.testing.assert_allclose(r["torque.RL"], -down, rtol=1e-12)
         assert r["lambda.RL"][-1] == 0.0
+        # the whole road load on a held vehicle: the rolling resistance carries the grade
+        np.testing.assert_allclose(r["torque.RL.total"], 0.0, atol=1e-12 * down)
     else:
         np.testing.assert_allclose(r["omega.V"], (-down + roll) / 90.0 * r.time, rtol=1e-9)
         np.testing.assert_allclose(r["torque.RL"][1:], -roll, rtol=1e-12)
+        # J w' = -(the whole road load): down - roll, braking the roll back
+        np.testing.assert_allclose(r["torque.RL.total"][1:], down - roll, rtol=1e-12)
         e = r.summary["energy"]
         assert e["friction_loss"] == pytest.approx(roll * 0.5 * (down - roll) / 90 * 100, rel=1e-9)
         assert abs(e["relative_residual"]) < 1e-12

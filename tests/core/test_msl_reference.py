@@ -385,6 +385,10 @@ def test_rolling_wheel_against_dymola_and_the_closed_form() -> None:
     assert gap < 2e-6
     assert gap == pytest.approx(theirs, rel=0.01)
     assert r.events == [] and np.all(r["omega.wheel"][r.time <= 0.1] == 0.0)
+    # the road load's whole moment is the drag (f = 0): 10 N·m at the equilibrium
+    w = r["omega.wheel"]
+    np.testing.assert_allclose(r["torque.road.total"], 0.4 * w * np.abs(w), rtol=1e-12)
+    assert r["torque.road.total"][-1] == pytest.approx(10.0, rel=1e-3)
 
 
 def _elastic_bearing_exact(t: np.ndarray) -> np.ndarray:

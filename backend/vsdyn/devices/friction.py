@@ -71,6 +71,7 @@ from vsdyn.layout import (
     I_MUN,
     I_MUO,
     I_OWC,
+    I_RLF,
     I_RLM,
     I_THF,
     I_THS,
@@ -501,6 +502,7 @@ def pack_roads(b: Buffers, fd: list[FrictionDevice], index: dict[str, int]) -> N
     """The grade and air drag moments of the road loads into the model buffers."""
     roads: list[Any] = [d for d in fd if isinstance(d, RoadLoad)]
     b.ints(I_RLM, [index[d.links[0]] for d in roads])
+    b.ints(I_RLF, [i for i, d in enumerate(fd) if isinstance(d, RoadLoad)])
     b.floats(F_RLG, [d.grade_moment() for d in roads])
     b.floats(F_RLK, [d.drag() for d in roads])
     b.head[H_NRL] = len(roads)
@@ -518,6 +520,15 @@ def add_roads(y: FloatArray, mf: FloatArray, mi: IntArray, w: FloatArray, oF: in
         w[oF + j] += m
         p += m * v
     return p
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def road_total(q: int, y: FloatArray, mf: FloatArray, mi: IntArray, m_roll: float) -> float:
+    """The whole moment of road load q in its device's sign (positive brakes w > 0): the
+    rolling resistance's moment m_roll less the grade and drag moments on the mass."""
+    v: float = y[mi[mi[I_RLM] + q]]
+    m: float = mf[mi[F_RLG] + q] - mf[mi[F_RLK] + q] * v * abs(v)
+    return m_roll - m
 
 
 def pack_wheels(b: Buffers, fd: list[FrictionDevice], index: dict[str, int]) -> None:
