@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -205,3 +206,23 @@ def test_a_run_past_the_wall_time_limit_fails_alone() -> None:
     )
     assert [f["index"] for f in t.failed] == [0]
     assert "the wall-time limit of 1e-09 s per run was reached" in t.failed[0]["error"]
+
+
+def test_compiling_before_the_first_step_is_not_counted_against_the_wall_time(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # a worker's first run compiles the kernel (numba, ~100 s with a cold cache) inside
+    # simulate, before it steps: stand-in, a 0.6 s pause there, against a limit of 0.5 s
+    import vsdyn.studies.batch as batch_module
+
+    real = batch_module.simulate
+
+    def slow_start(*args: Any, **kwargs: Any) -> vsdyn.Result:
+        time.sleep(0.6)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(batch_module, "simulate", slow_start)
+    t = vsdyn.sweep(
+        study([{"ref": "F2.capacity", "values": [3000.0]}]), workers=1, max_wall_time=0.5
+    )
+    assert t.failed == [] and t.rows[0][1] is not None

@@ -120,15 +120,23 @@ class Batch:
         """The full result of a variant (equal to ``vsdyn.simulate`` of its scheme);
         ``stop.is_set()`` (a threading.Event, a vsdyn.Cancel) stops it."""
         model: Model = compile_model(self.scheme(values), reuse=self.base)
-        deadline = None if self.max_wall_time is None else time.monotonic() + self.max_wall_time
+        limit = self.max_wall_time
+        # the clock starts at the first report of the stepper: a worker's first run also
+        # compiles (numba, ~100 s with a cold cache), and that is not the run's time
+        deadline: list[float] = []
 
         def callback(info: StepInfo) -> bool:
             if stop is not None and stop.is_set():
                 return False
-            return deadline is None or time.monotonic() < deadline
+            if limit is None:
+                return True
+            now = time.monotonic()
+            if not deadline:
+                deadline.append(now + limit)
+            return now < deadline[0]
 
         # nothing to poll: no callback, so the recorder copies no rows for it
-        r = simulate(model, step_callback=None if stop is None and deadline is None else callback)
+        r = simulate(model, step_callback=None if stop is None and limit is None else callback)
         if r.status == "stopped":
             why = (
                 "cancelled"
