@@ -156,6 +156,9 @@ def test_the_msl_friction_example_and_a_sine_that_starts_and_stops(
     shot("02-run")
 
 
+MASSES = {"msl_elastic_bearing": 5, "msl_rolling_wheel": 1, "msl_generation_of_fmus": 6}
+
+
 def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_and_three_lines(
     page: Page, server: str, shot: Shot
 ) -> None:
@@ -179,5 +182,7 @@ def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_and_three_lines(
         run_to_end(page)
         expect(page.get_by_test_id("event-item")).to_have_count(0)
         assert points(page, "speeds") > 50
+        lines = page.locator("[data-testid='chart-speeds'] .scatterlayer path.js-line")
+        expect(lines).to_have_count(MASSES[name])  # one speed per mass, drawn
         shot(f"{k + 1:02d}-{name}")
     assert page.context.errors == []  # type: ignore[attr-defined]
