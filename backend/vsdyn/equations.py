@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from vsdyn.devices import converter, elastic, friction, loads, lossy
+from vsdyn.devices import converter, eddy, elastic, friction, loads, lossy
 from vsdyn.layout import (
     F_AREA,
     F_J,
@@ -25,6 +25,8 @@ from vsdyn.layout import (
     H_NBL,
     H_NCOLS,
     H_NCV,
+    H_NEB,
+    H_NERR,
     H_NF,
     H_NG,
     H_NLG,
@@ -101,6 +103,8 @@ def moments(
     p_ext = loads.add_moments(t, y, mf, mi, w, oF)
     p_diss = elastic.add_moments(y, mf, mi, w, oF, si[W_REL])
     p_conv = converter.add_moments(y, mf, mi, w, oF)
+    if mi[H_NEB]:
+        p_diss += eddy.add_moments(t, y, mf, mi, w, oF)
     if mi[H_NRL]:
         p_ext += friction.add_roads(y, mf, mi, w, oF)
     if mi[H_NF]:
@@ -161,11 +165,13 @@ def rhs(
     ostiff = mi[F_STIFF]
     for q in range(e):
         dy[n + q] = mf[ostiff + q] * w[orel + q]  # (18)
-    nt = mi[H_NT]
+    ow = mi[H_NERR]  # the friction works follow the temperatures
     for i in range(nf):
-        dy[n + e + nt + i] = w[oMf + i] * friction.slip(i, y, mf, mi)
-    if nt:
+        dy[ow + i] = w[oMf + i] * friction.slip(i, y, mf, mi)
+    if mi[H_NT]:
         friction.add_heat(y, mf, mi, w, oMf, dy)
+    if mi[H_NEB]:
+        eddy.add_heat(t, y, mf, mi, dy)
     dy[-3] = p_ext
     dy[-2] = p_diss
     dy[-1] = p_conv
@@ -334,7 +340,7 @@ def row(
         lam = si[olam + i]
         out[r, base + i] = float(lam)
         pw = out[r, n + i] * friction.slip(i, y, mf, mi) if lam == 1 else 0.0
-        wk = y[n + e + mi[H_NT] + i]
+        wk = y[mi[H_NERR] + i]
         area = mf[oarea + i]
         if math.isfinite(area):
             pw /= area
@@ -342,12 +348,16 @@ def row(
         out[r, base + nf + i] = pw
         out[r, base + 2 * nf + i] = wk
     base += 3 * nf
-    for q in range(mi[H_NT]):
+    nth = mi[H_NERR] - n - e  # temperatures: friction devices', then eddy current brakes'
+    for q in range(nth):
         out[r, base + q] = y[n + e + q]
-    base += mi[H_NT]
+    base += nth
     orlf = mi[I_RLF]
     for q in range(mi[H_NRL]):
         out[r, base + q] = friction.road_total(q, y, mf, mi, out[r, n + mi[orlf + q]])
+    base += mi[H_NRL]
+    for q in range(mi[H_NEB]):
+        out[r, base + q] = eddy.braking(q, t, y, mf, mi)
 
 
 # --- entry points for Python (the switching logic and tests) -----------------------------

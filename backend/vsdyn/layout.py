@@ -98,8 +98,13 @@ IntArray = NDArray[np.int64]
     # held on during a step (-1: none, looked up), set by the stepper (signals.segment)
     I_LGK,  # lossy gears: the side of each kink of a stuck gear's limits (0: not seen yet)
     I_RLF,  # road loads: their friction device (its moment is the rolling resistance's)
+    H_NEB,  # eddy current brakes
+    I_EBM,  # eddy current brakes: their mass, excitation signal, temperature state (-1:
+    I_EBS,  # none, the temperature is fixed), and 8 numbers each in mf (devices.eddy)
+    I_EBT,
+    F_EBP,
     MODEL_HEADER,
-) = range(80)
+) = range(85)
 
 # --- structure header (si[0:STRUCT_HEADER]) and workspace layout ---------------------------
 (

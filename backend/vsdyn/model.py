@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse
 
 from vsdyn import signals
-from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, friction, lossy
+from vsdyn.devices import Damper, SpeedCurveLoad, TorqueConverter, TorqueLoad, eddy, friction, lossy
 from vsdyn.devices import elastic as elastic_law
 from vsdyn.layout import (
     F_AREA,
@@ -132,7 +132,9 @@ class Model:
     mf: FloatArray
     mi: IntArray
     A: Any  # the SRM for factorising: dense when small (scipy.sparse costs more there)
-    thermal_ids: list[str] = field(default_factory=list)  # friction devices with a temperature
+    # devices with a temperature: friction devices, then eddy current brakes
+    thermal_ids: list[str] = field(default_factory=list)
+    eddy_ids: list[str] = field(default_factory=list)  # eddy current brakes
     temperature0: FloatArray = field(default_factory=lambda: np.zeros(0))
     half_gap: FloatArray = field(default_factory=lambda: np.zeros(0))  # elastic; -1: no gap
     backlash: list[int] = field(default_factory=list)  # elastic devices with a gap
@@ -228,7 +230,7 @@ def _structures_of(srm: SRM, J: FloatArray) -> tuple[dict[Any, Factor], dict[Any
     return hit
 
 
-def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
+def _names(srm: SRM, tc_ids: list[str], th_ids: list[str], eb_ids: list[str]) -> list[str]:
     fric = [d for d, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
     roads = [d for d, k in zip(srm.devices, srm.kinds, strict=True) if k == "road_load"]
     return (
@@ -241,21 +243,24 @@ def _names(srm: SRM, tc_ids: list[str], th_ids: list[str]) -> list[str]:
         + [f"work.{d}" for d in fric]
         + [f"temperature.{d}" for d in th_ids]
         + [f"torque.{d}.total" for d in roads]
+        + [f"torque.{d}" for d in eb_ids]
     )
 
 
 def series_names(model: Model) -> list[str]:
     """Result series in their order (SCHEME-FORMAT "Results"); the kernel's row layout."""
-    return _names(model.srm, model.tc_ids, model.thermal_ids)
+    return _names(model.srm, model.tc_ids, model.thermal_ids, model.eddy_ids)
 
 
 def names_of(scheme: Scheme) -> list[str]:
     """The series of a valid scheme, from its SRM alone."""
     tcs = [d.id for d in scheme.devices if isinstance(d, TorqueConverter)]
+    ebs = [d for d in scheme.devices if isinstance(d, eddy.EddyCurrentBrake)]
     srm = build_srm(scheme)
     dev: dict[str, Any] = {d.id: d for d in lossy.expand(scheme.devices)}
     th = [k for k, g in zip(srm.devices, srm.groups, strict=True) if g == "friction"]
-    return _names(srm, tcs, [k for k in th if dev[k].thermal()])
+    heated = [k for k in th if dev[k].thermal()] + [d.id for d in ebs if d.thermal()]
+    return _names(srm, tcs, heated, [d.id for d in ebs])
 
 
 # --- packing --------------------------------------------------------------------------------
@@ -312,6 +317,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     ed: list[Any] = [dev[srm.devices[c]] for c in elastic]
     dampers = [d for d in scheme.devices if isinstance(d, Damper)]
     tcs = [d for d in scheme.devices if isinstance(d, TorqueConverter)]
+    ebs = [d for d in scheme.devices if isinstance(d, eddy.EddyCurrentBrake)]
     tl = [ld for ld in scheme.loads if isinstance(ld, TorqueLoad)]
     cl = [ld for ld in scheme.loads if isinstance(ld, SpeedCurveLoad)]
     if same and reuse is not None:
@@ -322,8 +328,9 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
 
     load_sigs = [signals.pack(ld.torque) for ld in tl] + [signals.pack(ld.scale) for ld in cl]
     eng = [signals.pack(d.actuation()) for d in fd]
+    exc = [signals.pack(d.excitation) for d in ebs]
     bps: set[float] = set()
-    for p in load_sigs:
+    for p in load_sigs + exc:
         bps.update(signals.breakpoints(p, t_end))
     for d, p in zip(fd, eng, strict=True):
         if getattr(d, "trigger", None) is None:  # a triggered one's come when it fires
@@ -331,14 +338,15 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     # the step bounds of the sines, each while it runs ([start, stop), both breakpoints); a
     # triggered engagement's runs from its trigger: its bound holds all the time
     triggered = [False] * len(load_sigs) + [getattr(d, "trigger", None) is not None for d in fd]
+    triggered += [False] * len(exc)
     scales: list[tuple[float, float, float]] = []
-    for p, trig in zip(load_sigs + eng, triggered, strict=True):
+    for p, trig in zip(load_sigs + eng + exc, triggered, strict=True):
         sc = signals.time_scale(p)
         if math.isfinite(sc):
             scales.append((-math.inf, math.inf, sc) if trig else (*signals.window(p), sc))
 
     b = Buffers(MODEL_HEADER)
-    sigs = [_signal(b, p) for p in load_sigs + eng]
+    sigs = [_signal(b, p) for p in load_sigs + eng + exc]
     cv_off, cv_len = _tables(b, [[ld.speed, ld.torque] for ld in cl])
     tc_off, tc_len = _tables(b, [[d.speed_ratio, d.pump_coefficient, d.torque_ratio] for d in tcs])
     if same and reuse is not None and reuse._columns is not None:
@@ -379,10 +387,14 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     b.ints(I_FRS, len(tl) + len(cl) + np.arange(len(fd)))
     b.ints(I_OWC, [d.kind == "one_way_clutch" for d in fd])
     thermal = friction.pack(b, fd, len(J) + len(elastic))
+    first_eb = len(tl) + len(cl) + len(fd)  # their signals follow the engagements
+    eb_signals = list(range(first_eb, first_eb + len(ebs)))
+    eb_heated = eddy.pack(b, ebs, index, eb_signals, len(J) + len(elastic) + len(thermal))
     friction.pack_roads(b, fd, index)
     friction.pack_wheels(b, fd, index)
     backlash = elastic_law.pack(b, ed, len(fric))
-    triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, fd, thermal))
+    heated_ids = [fd[i].id for i in thermal] + [ebs[k].id for k in eb_heated]
+    triggers = friction.pack_triggers(b, fd, _trigger_terms(srm, fric, elastic, heated_ids))
     gears = [d for d in scheme.devices if isinstance(d, lossy.LossyGear | lossy.LossyDifferential)]
     lossy.pack(b, gears, [fd_.id for fd_ in fd], srm.devices, index)
     b.ints(I_KNS, [-1] * (len(cl) + len(tcs) + len(fd)))  # tables' held pieces (the stepper's)
@@ -395,7 +407,7 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     h[H_NDM] = len(dampers)
     h[H_NTC] = len(tcs)
     h[H_NCOLS] = len(srm.devices)
-    h[H_NERR] = len(J) + len(elastic) + len(thermal)
+    h[H_NERR] = len(J) + len(elastic) + len(heated_ids)
     mf, mi = b.arrays()
     shared: dict[str, Any] = {"_columns": columns}
     if same and reuse is not None:  # the factors of (17) depend on the SRM and inertias only
@@ -422,8 +434,11 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
         mf=mf,
         mi=mi,
         A=A,
-        thermal_ids=[fd[i].id for i in thermal],
-        temperature0=np.array([fd[i].t_start() for i in thermal], dtype=float),
+        thermal_ids=heated_ids,
+        eddy_ids=[d.id for d in ebs],
+        temperature0=np.array(
+            [fd[i].t_start() for i in thermal] + [ebs[k].t_start() for k in eb_heated], dtype=float
+        ),
         half_gap=np.array([mf[mi[F_GAP] + q] for q in range(len(ed))], dtype=float),
         backlash=backlash,
         triggers=triggers,
@@ -433,16 +448,10 @@ def compile_model(scheme: Scheme, srm: SRM | None = None, reuse: Model | None = 
     )
 
 
-def _trigger_terms(
-    srm: SRM, fric: list[int], elastic: list[int], fd: list[Any], thermal: list[int]
-) -> Any:
+def _trigger_terms(srm: SRM, fric: list[int], elastic: list[int], heated: list[str]) -> Any:
     """A trigger's series name -> (state index, coefficient) pairs (a slip from its SRM
-    column)."""
-    names = (
-        [srm.devices[c] for c in fric],
-        [srm.devices[c] for c in elastic],
-        [fd[i].id for i in thermal],
-    )
+    column); ``heated``: the devices with a temperature, in the order of their states."""
+    names = ([srm.devices[c] for c in fric], [srm.devices[c] for c in elastic], heated)
 
     def terms(name: str) -> list[tuple[int, float]]:
         out: list[tuple[int, float]] = []

@@ -352,9 +352,11 @@ class _Run:
     def _underflow(self, t: float, h: float, y: FloatArray, st: Structure) -> str:
         m = self.m
         q = int(self.counters[3])
-        names = [f"mass {x}" for x in m.srm.masses] + [
-            f"elastic device {m.srm.devices[int(c)]}" for c in m.elastic
-        ]
+        names = (
+            [f"mass {x}" for x in m.srm.masses]
+            + [f"elastic device {m.srm.devices[int(c)]}" for c in m.elastic]
+            + [f"the temperature of {x}" for x in m.thermal_ids]
+        )
         what = names[q] if q < len(names) else "the state"
         near = [
             m.device_name(i)

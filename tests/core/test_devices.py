@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -215,3 +217,87 @@ def test_one_way_clutch_locked_with_no_moment_releases_when_a_overruns() -> None
     assert [(e.device, e.event) for e in r.events] == [("W", "unlock")]
     assert r.events[0].time == pytest.approx(0.5, abs=1e-6)
     assert abs(r["omega.B"][-1]) < 1e-9 and r["omega.A"][-1] == pytest.approx(10.0, rel=1e-9)
+
+
+# --- eddy current brake (MSL EddyCurrentTorque) ----------------------------------------
+
+
+def _eddy(**brake: Any) -> dict[str, Any]:
+    return scheme(
+        [{"id": "J", "inertia": 2.0, "omega0": 30.0}],
+        [{"id": "EB", "kind": "eddy_current_brake", "links": ["J"], **brake}],
+        t_end=0.5,
+        output_interval=0.005,
+    )
+
+
+def test_an_eddy_current_brake_at_a_fixed_temperature_follows_its_closed_form() -> None:
+    # M = 2 tau x / (1 + x²), x = w / w_n: J w' = -M separates, J (ln w + w² / (2 w_n²))
+    # = -2 tau t / w_n + const; at 313.15 K with alpha 0.004 the nominal speed is 8 x 1.08
+    tau, wn = 50.0, 8.0 * (1.0 + 0.004 * 20.0)
+    r = vsdyn.simulate(_eddy(tau_nominal=50.0, w_nominal=8.0, alpha20=0.004, temperature0=313.15))
+    w = r["omega.J"]
+    lhs = 2.0 * (np.log(w / 30.0) + (w**2 - 900.0) / (2.0 * wn**2))
+    np.testing.assert_allclose(lhs, -2.0 * tau * r.time / wn, rtol=0, atol=1e-8 * 100.0)
+    x = w / wn
+    np.testing.assert_allclose(r["torque.EB"], 2.0 * tau * x / (1.0 + x * x), rtol=1e-12)
+    assert "temperature.EB" not in r.series and r.events == []
+    e = r.summary["energy"]
+    assert e["damping_loss"] == pytest.approx(-e["kinetic_change"], rel=1e-9)
+
+
+def test_an_eddy_current_brake_with_no_excitation_before_its_ramp_and_a_cooled_disc() -> None:
+    # excitation 0 until 0.1 s (values below 0 mean 0): the speed holds; then it ramps to 1
+    # at 0.2 s and the disc heats, cooled through G to the ambient: C T' = P - G (T - T_a).
+    # Against the law written out by hand (solve_ivp on each piece of the ramp)
+    from scipy.integrate import solve_ivp
+
+    r = vsdyn.simulate(
+        _eddy(
+            tau_nominal=50.0,
+            w_nominal=8.0,
+            excitation={"table": [[0.0, -1.0], [0.1, 0.0], [0.2, 1.0]]},
+            alpha20=0.004,
+            heat_capacity=5.0,
+            thermal_conductance=2.0,
+            ambient_temperature=300.0,
+        )
+    )
+    before = r.time <= 0.1
+    assert np.all(r["omega.J"][before] == 30.0) and np.all(r["torque.EB"][before] == 0.0)
+
+    def f(t: float, y: np.ndarray) -> list[float]:
+        w, temp = y
+        e = min(1.0, max(0.0, (t - 0.1) * 10.0))
+        x = w / (8.0 * (1.0 + 0.004 * (temp - 293.15)))
+        m = 2.0 * 50.0 * e * x / (1.0 + x * x)
+        return [-m / 2.0, (m * w - 2.0 * (temp - 300.0)) / 5.0]
+
+    y, hand = [30.0, 300.0], np.empty((2, r.time.size))
+    for a, b in ((0.0, 0.1), (0.1, 0.2), (0.2, 0.5)):
+        sol = solve_ivp(f, (a, b), y, method="DOP853", rtol=1e-13, atol=1e-13, dense_output=True)
+        on = (r.time >= a) & (r.time <= b)
+        hand[:, on] = sol.sol(r.time[on])
+        y = list(sol.y[:, -1])
+    np.testing.assert_allclose(r["omega.J"], hand[0], rtol=0, atol=1e-8 * 30.0)
+    np.testing.assert_allclose(r["temperature.EB"], hand[1], rtol=0, atol=1e-8 * 300.0)
+    assert r["temperature.EB"][-1] > 310.0
+    e = r.summary["energy"]
+    assert e["damping_loss"] == pytest.approx(-e["kinetic_change"], rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("brake", "field", "words"),
+    [
+        ({"thermal_conductance": 1.0}, "thermal_conductance", "needs heat_capacity"),
+        ({"alpha20": 0.01, "temperature0": 150.0}, "alpha20", "must stay > 0"),
+        ({"w_nominal": 0.0}, "w_nominal", "> 0"),
+    ],
+)
+def test_eddy_current_brake_rules_name_the_field(
+    brake: dict[str, Any], field: str, words: str
+) -> None:
+    s = _eddy(**{"tau_nominal": 10.0, "w_nominal": 5.0, **brake})
+    errors = [d for d in vsdyn.validate(s) if d.severity == "error"]
+    assert [(d.path, d.device) for d in errors] == [(f"devices[0].{field}", "EB")], errors
+    assert words in errors[0].message

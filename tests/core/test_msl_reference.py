@@ -494,3 +494,51 @@ def test_generation_of_fmus_against_dymola_and_the_exact_solution() -> None:
         assert theirs < 2e-3, (col, theirs)
         assert _compare(r, t, a[:, h.index(col)], r[f"omega.{m}"]) < 1.1 * theirs + 1e-8
     assert np.max(np.abs(r["omega.directInertia"] - r["omega.inverseInertia"])) < 1e-12
+
+
+def _eddy_brake(t_end: float, grid: np.ndarray) -> np.ndarray:
+    """MSL's EddyCurrentTorque on J 1 from 20 rad/s into an adiabatic disc (C 1 J/K), by
+    hand: w' = -2 tau x / (1 + x²), x = w / (w_n (1 + a (T - T_ref))), C T' = -M w."""
+    from scipy.integrate import solve_ivp
+
+    def f(_t: float, y: np.ndarray) -> list[float]:
+        w, temp = y
+        x = w / (10.0 * (1.0 + 0.00392 * (temp - 293.15)))
+        m = 2.0 * 100.0 * x / (1.0 + x * x)
+        return [-m, m * w]
+
+    s = solve_ivp(
+        f, (0.0, t_end), [20.0, 293.15], method="DOP853", rtol=1e-13, atol=1e-13, dense_output=True
+    )
+    return np.asarray(s.sol(grid))
+
+
+def test_eddy_current_brake_against_dymola_and_a_hand_written_model() -> None:
+    h, a = _reference("EddyCurrentBrake")
+    t = a[:, 0]
+    r = _run("msl_eddy_current_brake")
+    w, temp, m = (
+        r["omega.inertia"],
+        r["temperature.eddyCurrentTorque"],
+        r["torque.eddyCurrentTorque"],
+    )
+    hand = _eddy_brake(1.0, r.time)
+    assert np.max(np.abs(w - hand[0])) < 1e-8 * 20.0
+    assert np.max(np.abs(temp - hand[1])) < 1e-8 * 200.0
+    # adiabatic: the disc takes the kinetic energy, C (T - T0) = J (w0² - w²) / 2
+    np.testing.assert_allclose(temp - 293.15, 0.5 * (400.0 - w**2), rtol=0, atol=1e-8 * 200.0)
+    # Kloss' equation at the disc's temperature (torque.<id>: positive brakes w > 0)
+    x = w / (10.0 * (1.0 + 0.00392 * (temp - 293.15)))
+    np.testing.assert_allclose(m, 200.0 * x / (1.0 + x * x), rtol=1e-12)
+    e = r.summary["energy"]
+    assert e["damping_loss"] == pytest.approx(200.0 - 0.5 * w[-1] ** 2, rel=1e-9)
+    assert abs(e["relative_residual"]) < 1e-9
+    # Dymola (its Tolerance 1e-6): the temperature within 8.4e-4 K of the hand model's (of
+    # 200 K), the loss power within 2e-3 W (of 1600); vsdyn is as close to Dymola
+    on = _on_grid(t)
+    ref = _eddy_brake(1.0, t[on])
+    theirs_t = np.max(np.abs(a[on, h.index("heatCapacitor.T")] - ref[1]))
+    ours_t = np.max(np.abs(np.interp(t[on], r.time, temp) - a[on, h.index("heatCapacitor.T")]))
+    assert theirs_t < 2e-3 and ours_t < 1.01 * theirs_t + 1e-6
+    loss = a[:, h.index("eddyCurrentTorque.lossPower")]
+    assert _compare(r, t, loss, m * w) < 1e-5

@@ -156,10 +156,15 @@ def test_the_msl_friction_example_and_a_sine_that_starts_and_stops(
     shot("02-run")
 
 
-MASSES = {"msl_elastic_bearing": 5, "msl_rolling_wheel": 1, "msl_generation_of_fmus": 6}
+MASSES = {
+    "msl_elastic_bearing": 5,
+    "msl_rolling_wheel": 1,
+    "msl_generation_of_fmus": 6,
+    "msl_eddy_current_brake": 1,
+}
 
 
-def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_and_three_lines(
+def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_three_lines_and_an_eddy_brake(
     page: Page, server: str, shot: Shot
 ) -> None:
     # each opens from the gallery with every node on the canvas, is valid, and runs to its
@@ -170,6 +175,7 @@ def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_and_three_lines(
             ("msl_elastic_bearing", "idealGear"),
             ("msl_rolling_wheel", "road"),
             ("msl_generation_of_fmus", "springDamper"),
+            ("msl_eddy_current_brake", "eddyCurrentTorque"),
         )
     ):
         if k:
@@ -185,4 +191,7 @@ def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_and_three_lines(
         lines = page.locator("[data-testid='chart-speeds'] .scatterlayer path.js-line")
         expect(lines).to_have_count(MASSES[name])  # one speed per mass, drawn
         shot(f"{k + 1:02d}-{name}")
+    # the eddy current brake's disc temperature has its chart, its moment is a series
+    assert points(page, "temperatures") > 50
+    assert points(page, "moments") > 50
     assert page.context.errors == []  # type: ignore[attr-defined]

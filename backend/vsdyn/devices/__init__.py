@@ -8,6 +8,7 @@ bounds, help), its SRM column (``coefficients``), its links and its law in the k
   guards of (20)–(22))
 * :mod:`.elastic` — spring-damper (18), elastic backlash (contact events), damper
 * :mod:`.converter` — torque converter
+* :mod:`.eddy` — eddy current brake (MSL EddyCurrentTorque), with the disc's temperature
 * :mod:`.loads` — external moments
 
 Adding a kind: a model here with ``kind``, ``GROUP``, ``LINKS`` (and ``coefficients`` if it
@@ -21,6 +22,7 @@ from typing import Annotated, Any
 from pydantic import Field
 
 from vsdyn.devices.converter import TorqueConverter
+from vsdyn.devices.eddy import EddyCurrentBrake
 from vsdyn.devices.elastic import Damper, ElastoBacklash, SpringDamper
 from vsdyn.devices.friction import (
     BearingFriction,
@@ -50,6 +52,7 @@ DEVICE_TYPES: tuple[Any, ...] = (
     ElastoBacklash,
     Damper,
     TorqueConverter,
+    EddyCurrentBrake,
 )
 LOAD_TYPES: tuple[Any, ...] = (TorqueLoad, SpeedCurveLoad)
 
@@ -82,7 +85,8 @@ Device = Annotated[
     | SpringDamper
     | ElastoBacklash
     | Damper
-    | TorqueConverter,
+    | TorqueConverter
+    | EddyCurrentBrake,
     Field(discriminator="kind"),
 ]
 Load = Annotated[TorqueLoad | SpeedCurveLoad, Field(discriminator="kind")]
@@ -101,6 +105,7 @@ __all__ = [
     "Damper",
     "Device",
     "Differential",
+    "EddyCurrentBrake",
     "ElastoBacklash",
     "Gear",
     "GearLoss",

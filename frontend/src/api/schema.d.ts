@@ -673,6 +673,80 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /** EddyCurrentBrake */
+        EddyCurrentBrake: {
+            /**
+             * Alpha20
+             * @description Temperature coefficient of the disc's resistance (copper 3.92e-3)
+             * @default 0
+             */
+            alpha20?: number;
+            /**
+             * Ambient Temperature
+             * @description Ambient temperature
+             * @default 293.15
+             */
+            ambient_temperature?: number;
+            /**
+             * Excitation
+             * @description Factor on tau_nominal over time (MSL's tau_nominal input; values below 0 mean 0)
+             * @default 1
+             */
+            excitation?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
+            /**
+             * Heat Capacity
+             * @description Heat capacity of the disc; enables the temperature temperature.<id>
+             */
+            heat_capacity?: number | null;
+            /**
+             * Id
+             * @description Unique id
+             */
+            id: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "eddy_current_brake";
+            /** Label */
+            label?: string | null;
+            /**
+             * Links
+             * @description Mass ids in the order that fixes the signs (METHOD §2)
+             */
+            links: string[];
+            /**
+             * T Ref
+             * @description Reference temperature of w_nominal
+             * @default 293.15
+             */
+            t_ref?: number;
+            /**
+             * Tau Nominal
+             * @description Largest braking moment (Kloss' equation)
+             */
+            tau_nominal: number;
+            /**
+             * Temperature0
+             * @description Temperature at t = 0 (without heat_capacity: all the time); default the ambient
+             */
+            temperature0?: number | null;
+            /**
+             * Thermal Conductance
+             * @description Thermal conductance to the ambient: heat flow G (T - T_ambient)
+             * @default 0
+             */
+            thermal_conductance?: number;
+            /**
+             * W Nominal
+             * @description Speed of the largest moment at the reference temperature
+             */
+            w_nominal: number;
+            /** X */
+            x?: number | null;
+            /** Y */
+            y?: number | null;
+        };
         /**
          * ElastoBacklash
          * @description MSL ElastoBacklash between two masses: backlash b in series with a spring c and a
@@ -1271,7 +1345,7 @@ export interface components {
             /** Description */
             description?: string | null;
             /** Devices */
-            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["LossyGear"] | components["schemas"]["LossyDifferential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["WheelContact"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"])[];
+            devices?: (components["schemas"]["Shaft"] | components["schemas"]["Gear"] | components["schemas"]["Differential"] | components["schemas"]["LossyGear"] | components["schemas"]["LossyDifferential"] | components["schemas"]["Clutch"] | components["schemas"]["Brake"] | components["schemas"]["OneWayClutch"] | components["schemas"]["BearingFriction"] | components["schemas"]["RoadLoad"] | components["schemas"]["WheelContact"] | components["schemas"]["SpringDamper"] | components["schemas"]["ElastoBacklash"] | components["schemas"]["Damper"] | components["schemas"]["TorqueConverter"] | components["schemas"]["EddyCurrentBrake"])[];
             /**
              * Format
              * @default vsdyn.scheme/1

@@ -149,6 +149,7 @@ export function buildEquations(scheme: Scheme, srm: SRMResponse, opts: BuildOpti
     }
     for (const d of scheme.devices ?? []) {
       if (d.kind === "damper" && d.links[0] === m) own.push([-1, `d_{${devSub(d.id)}}\\,${W(m)}`]);
+      if (d.kind === "eddy_current_brake" && d.links[0] === m) own.push([-1, `M_{E\\,${devSub(d.id)}}(${W(m)}, T)`]);
       if (d.kind === "torque_converter") {
         if (d.links[0] === m) own.push([-1, `M_{P\\,${devSub(d.id)}}`]);
         if (d.links[1] === m) own.push([1, `M_{T\\,${devSub(d.id)}}`]);

@@ -137,7 +137,7 @@ const PANEL_META: Record<PanelId, { title: string; yTitle: string; y2Title?: str
   clutches: { title: "Friction elements: moment and state λ", yTitle: "M, N·m", y2Title: "λ: low locked, high slipping" },
   friction: { title: "Friction power and work", yTitle: "power, W", y2Title: "work, J" },
   specific: { title: "Specific friction power and work (per unit area)", yTitle: "power, W/m²", y2Title: "work, J/m²" },
-  temperatures: { title: "Temperatures of friction elements", yTitle: "T, K" },
+  temperatures: { title: "Temperatures of friction elements and brake discs", yTitle: "T, K" },
 };
 
 const SYMBOL: Record<string, string> = { omega: "ω", torque: "M", lambda: "λ", power: "P", work: "W", temperature: "T" };

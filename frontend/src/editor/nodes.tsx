@@ -74,6 +74,7 @@ function deviceParams(d: DeviceData["item"]): string {
     case "spring_damper": return `c ${fmt(d.stiffness)}`;
     case "elasto_backlash": return `c ${fmt(d.c)}, b ${fmt(d.b)}`;
     case "damper": return `d ${fmt(d.damping)}`;
+    case "eddy_current_brake": return `${fmt(d.tau_nominal)} N·m at ${fmt(d.w_nominal)} rad/s`;
     default: return "";
   }
 }

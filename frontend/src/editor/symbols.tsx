@@ -148,6 +148,16 @@ const symbols: Record<DeviceKind, () => ReactElement> = {
       <Ground x={40} y={38} w={30} />
     </g>
   ),
+  eddy_current_brake: () => (
+    <g>
+      <line x1={2} y1={16} x2={22} y2={16} {...S} />
+      <line x1={22} y1={2} x2={22} y2={30} {...S} strokeWidth={4} />
+      <path d="M30 6 C 36 2, 42 10, 36 16 C 30 22, 36 30, 42 26" {...S} strokeWidth={1.5} />
+      <path d="M44 6 C 50 2, 56 10, 50 16 C 44 22, 50 30, 56 26" {...S} strokeWidth={1.5} />
+      <line x1={22} y1={30} x2={22} y2={38} {...S} />
+      <Ground x={8} y={38} w={30} />
+    </g>
+  ),
   torque_converter: () => (
     <g>
       <line x1={2} y1={24} x2={20} y2={24} {...S} />

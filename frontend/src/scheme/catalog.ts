@@ -176,6 +176,21 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
     fields: kindFields("damper", [{ key: "damping", label: "Damping d", type: "number" }]),
     help: "Free damper on a mass",
   },
+  eddy_current_brake: {
+    title: "Eddy current brake", links: ["a"], group: "other",
+    fields: kindFields("eddy_current_brake", [
+      { key: "tau_nominal", label: "Largest moment τ_nom", type: "number" },
+      { key: "w_nominal", label: "Speed of τ_nom ω_nom", type: "number" },
+      { key: "excitation", label: "Excitation (factor on τ_nom)", type: "signal" },
+      { key: "alpha20", label: "Resistance coefficient α₂₀", type: "number" },
+      { key: "t_ref", label: "Reference temperature", type: "number" },
+      { key: "heat_capacity", label: "Heat capacity", type: "number" },
+      { key: "thermal_conductance", label: "Conductance to ambient", type: "number" },
+      { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
+      { key: "temperature0", label: "Initial temperature", type: "number" },
+    ]),
+    help: "Moment to ground by Kloss' equation, largest at ω_nom; the disc's heat moves ω_nom (MSL EddyCurrentTorque)",
+  },
   torque_converter: {
     title: "Torque converter", links: ["pump", "turbine"], group: "other",
     fields: kindFields("torque_converter", [
@@ -224,7 +239,7 @@ export function triggerSeries(scheme: Scheme): string[] {
     const g = DEVICE_KINDS[d.kind]?.group;
     if (g === "friction") out.push(`slip.${d.id}`);
     if (g === "elastic") out.push(`torque.${d.id}`);
-    if ((d.kind === "clutch" || d.kind === "brake") && d.heat_capacity != null) out.push(`temperature.${d.id}`);
+    if ((d.kind === "clutch" || d.kind === "brake" || d.kind === "eddy_current_brake") && d.heat_capacity != null) out.push(`temperature.${d.id}`);
   }
   return out;
 }
@@ -261,7 +276,7 @@ export function allIds(scheme: Scheme): Set<string> {
 
 const DEVICE_PREFIX: Record<DeviceKind, string> = {
   shaft: "S", gear: "P", differential: "D", lossy_gear: "LG", lossy_differential: "LD", clutch: "F", brake: "F", one_way_clutch: "O", bearing_friction: "BF", road_load: "R", wheel_contact: "WR", elasto_backlash: "BL",
-  spring_damper: "E", damper: "K", torque_converter: "TC",
+  spring_damper: "E", damper: "K", torque_converter: "TC", eddy_current_brake: "EB",
 };
 
 export function newMass(scheme: Scheme, x = 0, y = 0): Mass {
@@ -288,6 +303,7 @@ export function newDevice(scheme: Scheme, kind: DeviceKind, x = 0, y = 0): Devic
     case "road_load": return { ...base, kind, vehicle_mass: 1000, wheel_radius: 0.3, rolling_resistance: 0.015, cd_a: 0.6 };
     case "elasto_backlash": return { ...base, kind, c: 1000, d: 1, b: 0.1 };
     case "damper": return { ...base, kind, damping: 0.1 };
+    case "eddy_current_brake": return { ...base, kind, tau_nominal: 100, w_nominal: 10, excitation: 1 };
     case "torque_converter":
       return { ...base, kind, speed_ratio: [0, 0.5, 0.85, 1], pump_coefficient: [0.003, 0.003, 0.0025, 0], torque_ratio: [2.2, 1.6, 1, 1] };
   }
