@@ -138,3 +138,45 @@ class Placed(Model):
 class DeviceBase(Placed):
     id: Id
     links: list[str] = param("Mass ids in the order that fixes the signs (METHOD §2)")
+
+
+AMBIENT = 293.15  # K, the default ambient temperature
+
+
+class ThermalMass(Model):
+    """The optional heat model of a device that turns work into heat (a clutch's plates, a
+    brake disc): C dT/dt = P - G (T - T_ambient), T a state of the run when C is given."""
+
+    heat_capacity: Num | None = param(
+        "Heat capacity of its thermal mass; enables the temperature temperature.<id>",
+        "J/K",
+        gt=0.0,
+        default=None,
+    )
+    thermal_conductance: Num = param(
+        "Thermal conductance to the ambient: heat flow G (T - T_ambient)",
+        "W/K",
+        ge=0.0,
+        default=0.0,
+    )
+    ambient_temperature: Num = param("Ambient temperature", "K", ge=0.0, default=AMBIENT)
+    temperature0: Num | None = param(
+        "Initial temperature (default: the ambient)", "K", ge=0.0, default=None
+    )
+
+    def thermal(self) -> bool:
+        return self.heat_capacity is not None
+
+    def t_start(self) -> float:
+        return self.ambient_temperature if self.temperature0 is None else self.temperature0
+
+    def heat_rules(self, more: dict[str, bool]) -> Iterator[tuple[str, str]]:
+        """Heat fields given without a heat capacity (``more``: the device's own)."""
+        if self.heat_capacity is None:  # (values, not presence: saved files hold defaults)
+            given = {
+                "thermal_conductance": self.thermal_conductance != 0.0,
+                "ambient_temperature": self.ambient_temperature != AMBIENT,
+                **more,
+            }
+            for f in (f for f, g in given.items() if g):
+                yield f, f"{f} needs heat_capacity (the device has no thermal mass)"

@@ -17,14 +17,15 @@ from numba import njit
 
 from vsdyn.devices.loads import signal
 from vsdyn.layout import F_EBP, H_NEB, I_EBM, I_EBS, I_EBT, Buffers, FloatArray, IntArray
-from vsdyn.params import DeviceBase, Num, Signal, param
+from vsdyn.params import AMBIENT, DeviceBase, Num, Signal, ThermalMass, param
 
-AMBIENT = 293.15
 # per brake in mf: tau_nominal, w_nominal, alpha20, T_ref, C, G, T_ambient, T (fixed or start)
 STRIDE = 8
 
 
-class EddyCurrentBrake(DeviceBase):
+class EddyCurrentBrake(DeviceBase, ThermalMass):
+    """Without a heat capacity the disc keeps ``temperature0`` (default the ambient)."""
+
     kind: Literal["eddy_current_brake"]
     tau_nominal: Num = param("Largest braking moment (Kloss' equation)", "N·m", gt=0.0)
     w_nominal: Num = param(
@@ -41,42 +42,11 @@ class EddyCurrentBrake(DeviceBase):
         default=0.0,
     )
     t_ref: Num = param("Reference temperature of w_nominal", "K", gt=0.0, default=AMBIENT)
-    heat_capacity: Num | None = param(
-        "Heat capacity of the disc; enables the temperature temperature.<id>",
-        "J/K",
-        gt=0.0,
-        default=None,
-    )
-    thermal_conductance: Num = param(
-        "Thermal conductance to the ambient: heat flow G (T - T_ambient)",
-        "W/K",
-        ge=0.0,
-        default=0.0,
-    )
-    ambient_temperature: Num = param("Ambient temperature", "K", gt=0.0, default=AMBIENT)
-    temperature0: Num | None = param(
-        "Temperature at t = 0 (without heat_capacity: all the time); default the ambient",
-        "K",
-        gt=0.0,
-        default=None,
-    )
     GROUP: ClassVar[str] = "other"
     LINKS: ClassVar[tuple[str, ...]] = ("a",)
 
-    def thermal(self) -> bool:
-        return self.heat_capacity is not None
-
-    def t_start(self) -> float:
-        return self.ambient_temperature if self.temperature0 is None else self.temperature0
-
     def rules(self) -> Iterator[tuple[str, str]]:
-        if self.heat_capacity is None:
-            for f, given in (
-                ("thermal_conductance", self.thermal_conductance != 0.0),
-                ("ambient_temperature", self.ambient_temperature != AMBIENT),
-            ):
-                if given:
-                    yield f, f"{f} needs heat_capacity (the disc has no thermal mass)"
+        yield from self.heat_rules({})
         # the disc only heats above the lower of its start and the ambient: there the
         # resistance factor 1 + alpha20 (T - T_ref) must stay positive
         low = min(self.t_start(), self.ambient_temperature) if self.thermal() else self.t_start()

@@ -104,7 +104,7 @@ from vsdyn.layout import (
     FloatArray,
     IntArray,
 )
-from vsdyn.params import DeviceBase, Model, Num, Signal, param
+from vsdyn.params import DeviceBase, Model, Num, Signal, ThermalMass, param
 from vsdyn.signals import interp, interp_on, margin, segment
 
 # a locked moment may exceed the static capacity by this fraction before it slips
@@ -122,7 +122,6 @@ RATE_EPS = 64.0 * 2.220446049250313e-16
 Table = list[tuple[Num, Num]]
 # MSL's default friction coefficient of Clutch and Brake (mu_pos = [0, 0.5])
 MSL_MU = 0.5
-AMBIENT = 293.15  # K, the default ambient temperature
 
 
 def table_value(tab: Table | None, x: float, default: float = 1.0) -> float:
@@ -169,23 +168,7 @@ class _Law(DeviceBase):
         return iter(())
 
 
-class _Thermal(_Law):
-    heat_capacity: Num | None = param(
-        "Heat capacity of the friction plates; enables the temperature temperature.<id>",
-        "J/K",
-        gt=0.0,
-        default=None,
-    )
-    thermal_conductance: Num = param(
-        "Thermal conductance to the ambient: heat flow G (T - T_ambient)",
-        "W/K",
-        ge=0.0,
-        default=0.0,
-    )
-    ambient_temperature: Num = param("Ambient temperature", "K", ge=0.0, default=AMBIENT)
-    temperature0: Num | None = param(
-        "Initial temperature (default: the ambient)", "K", ge=0.0, default=None
-    )
+class _Thermal(_Law, ThermalMass):
     mu_temperature: Table | None = param(
         "Factor on the friction coefficient over temperature: rows [T (K), factor]",
         default=None,
@@ -194,19 +177,14 @@ class _Thermal(_Law):
     def thermal(self) -> bool:
         return self.heat_capacity is not None
 
-    def t_start(self) -> float:
-        return self.ambient_temperature if self.temperature0 is None else self.temperature0
-
     def thermal_rules(self) -> Iterator[tuple[str, str]]:
-        if self.heat_capacity is None:  # (values, not presence: saved files hold defaults)
-            given = {
-                "thermal_conductance": self.thermal_conductance != 0.0,
-                "ambient_temperature": self.ambient_temperature != AMBIENT,
+        # the initial temperature too: a friction device without heat keeps none
+        yield from self.heat_rules(
+            {
                 "temperature0": self.temperature0 is not None,
                 "mu_temperature": self.mu_temperature is not None,
             }
-            for f in (f for f, g in given.items() if g):
-                yield f, f"{f} needs heat_capacity (the device has no thermal mass)"
+        )
         yield from _table_rules("mu_temperature", self.mu_temperature, "temperature")
 
 

@@ -403,7 +403,7 @@ export interface components {
             friction_area?: number | null;
             /**
              * Heat Capacity
-             * @description Heat capacity of the friction plates; enables the temperature temperature.<id>
+             * @description Heat capacity of its thermal mass; enables the temperature temperature.<id>
              */
             heat_capacity?: number | null;
             /**
@@ -511,7 +511,7 @@ export interface components {
             friction_area?: number | null;
             /**
              * Heat Capacity
-             * @description Heat capacity of the friction plates; enables the temperature temperature.<id>
+             * @description Heat capacity of its thermal mass; enables the temperature temperature.<id>
              */
             heat_capacity?: number | null;
             /**
@@ -673,7 +673,10 @@ export interface components {
             /** Y */
             y?: number | null;
         };
-        /** EddyCurrentBrake */
+        /**
+         * EddyCurrentBrake
+         * @description Without a heat capacity the disc keeps ``temperature0`` (default the ambient).
+         */
         EddyCurrentBrake: {
             /**
              * Alpha20
@@ -695,7 +698,7 @@ export interface components {
             excitation?: number | components["schemas"]["TableSignal"] | components["schemas"]["StepSignal"] | components["schemas"]["SineSignal"];
             /**
              * Heat Capacity
-             * @description Heat capacity of the disc; enables the temperature temperature.<id>
+             * @description Heat capacity of its thermal mass; enables the temperature temperature.<id>
              */
             heat_capacity?: number | null;
             /**
@@ -728,7 +731,7 @@ export interface components {
             tau_nominal: number;
             /**
              * Temperature0
-             * @description Temperature at t = 0 (without heat_capacity: all the time); default the ambient
+             * @description Initial temperature (default: the ambient)
              */
             temperature0?: number | null;
             /**
@@ -2310,6 +2313,8 @@ export interface operations {
                      *       ],
                      *       "devices": [
                      *         {
+                     *           "thermal_conductance": 0,
+                     *           "ambient_temperature": 293.15,
                      *           "x": 125,
                      *           "y": -150,
                      *           "id": "F1",
@@ -2317,8 +2322,6 @@ export interface operations {
                      *             "J1",
                      *             "J2"
                      *           ],
-                     *           "thermal_conductance": 0,
-                     *           "ambient_temperature": 293.15,
                      *           "capacity": 250,
                      *           "engagement": {
                      *             "table": [
@@ -2343,14 +2346,14 @@ export interface operations {
                      *           "kind": "clutch"
                      *         },
                      *         {
+                     *           "thermal_conductance": 0,
+                     *           "ambient_temperature": 293.15,
                      *           "x": 380,
                      *           "y": -150,
                      *           "id": "F2",
                      *           "links": [
                      *             "J2"
                      *           ],
-                     *           "thermal_conductance": 0,
-                     *           "ambient_temperature": 293.15,
                      *           "capacity": 400,
                      *           "engagement": {
                      *             "table": [

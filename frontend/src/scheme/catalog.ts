@@ -65,6 +65,14 @@ export function fieldsFrom(model: SchemaNode | undefined, ui: UiField[]): FieldS
 
 const kindFields = (kind: string, ui: UiField[]) => fieldsFrom(modelOfKind(SCHEMAS, kind), ui);
 
+// the heat model of a device that turns work into heat (clutch plates, a brake disc)
+const HEAT_UI: UiField[] = [
+  { key: "heat_capacity", label: "Heat capacity", type: "number" },
+  { key: "thermal_conductance", label: "Conductance to ambient", type: "number" },
+  { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
+  { key: "temperature0", label: "Initial temperature", type: "number" },
+];
+
 const FRICTION_UI: UiField[] = [
   { key: "capacity", label: "Capacity", type: "number" },
   { key: "engagement", label: "Engagement", type: "signal" },
@@ -75,11 +83,7 @@ const FRICTION_UI: UiField[] = [
   { key: "cgeo", label: "Geometry cgeo", type: "number" },
   { key: "mu_pos", label: "μ over slip |Δω|", type: "table" },
   { key: "peak", label: "Peak (static μ₀/μ(0))", type: "number" },
-  // heat
-  { key: "heat_capacity", label: "Heat capacity", type: "number" },
-  { key: "thermal_conductance", label: "Conductance to ambient", type: "number" },
-  { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
-  { key: "temperature0", label: "Initial temperature", type: "number" },
+  ...HEAT_UI,
   { key: "mu_temperature", label: "μ factor over T", type: "table" },
   // a shift schedule: the engagement profile starts when a condition holds
   { key: "trigger", label: "Start on", type: "trigger" },
@@ -184,10 +188,7 @@ export const DEVICE_KINDS: Record<DeviceKind, KindSpec> = {
       { key: "excitation", label: "Excitation (factor on τ_nom)", type: "signal" },
       { key: "alpha20", label: "Resistance coefficient α₂₀", type: "number" },
       { key: "t_ref", label: "Reference temperature", type: "number" },
-      { key: "heat_capacity", label: "Heat capacity", type: "number" },
-      { key: "thermal_conductance", label: "Conductance to ambient", type: "number" },
-      { key: "ambient_temperature", label: "Ambient temperature", type: "number" },
-      { key: "temperature0", label: "Initial temperature", type: "number" },
+      ...HEAT_UI,
     ]),
     help: "Moment to ground by Kloss' equation, largest at ω_nom; the disc's heat moves ω_nom (MSL EddyCurrentTorque)",
   },
