@@ -43,6 +43,25 @@ def test_simulate_stores_run_when_scheme_id_given(client: TestClient) -> None:
     assert stored["scheme_id"] == sid
 
 
+def test_compiling_before_the_first_step_is_not_counted_against_the_wall_time(
+    make_client,
+    monkeypatch,  # type: ignore[no-untyped-def]
+) -> None:
+    # the first run after a start may compile the kernel (numba, ~100 s with a cold cache)
+    # inside vsdyn.simulate, before it steps: stand-in, a 0.6 s pause there against a limit
+    # of 0.5 s (the request's checks do count: in threads here, a few ms)
+    real = vsdyn.simulate
+
+    def slow_start(*args, **kwargs):  # type: ignore[no-untyped-def]
+        time.sleep(0.6)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(vsdyn, "simulate", slow_start)
+    c = make_client(max_wall_time=0.5, check_workers="thread")
+    r = c.post("/api/simulate", json=clutch())
+    assert r.status_code == 200 and r.json()["status"] == "finished", r.json()
+
+
 def test_wall_time_limit_stops_the_run(make_client) -> None:  # type: ignore[no-untyped-def]
     c = make_client(max_wall_time=0.3)
     t0 = time.monotonic()

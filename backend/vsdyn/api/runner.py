@@ -373,7 +373,9 @@ class Runner:
         SimulationError as they come. ``spent``: seconds already used by the checks of this
         request, counted against the wall-time limit."""
         limit = self.settings.max_wall_time
-        deadline = time.monotonic() + limit - spent
+        # the clock starts at the stepper's first report: the first run after a start may
+        # also compile the kernel (numba, ~100 s with a cold cache), which is not the run's
+        deadline: list[float] = []
         why: list[str] = []
 
         def callback(info: StepInfo) -> bool | None:
@@ -383,7 +385,10 @@ class Runner:
             if stop is not None and stop.is_set():
                 why.append("cancelled by the client")
                 return False
-            if time.monotonic() > deadline:
+            now = time.monotonic()
+            if not deadline:
+                deadline.append(now + limit - spent)
+            if now > deadline[0]:
                 why.append(
                     f"stopped at t = {info.t:.6g} s: the wall-time limit of {limit:g} s per run "
                     "was reached (VSDYN_MAX_WALL_TIME)"
