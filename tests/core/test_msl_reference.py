@@ -1,5 +1,6 @@
-"""The shipped MSL examples against the Modelica Association's published Dymola 2020x
-reference results (tests/data/msl, provenance in its README).
+"""The shipped MSL examples, and two of MSL's regression tests (ModelicaTest), against the
+Modelica Association's published Dymola 2020x reference results (tests/data/msl, provenance
+in its README).
 
 Dymola ran at its Tolerance 1e-6, and the tests allow for that. Where a closed form exists,
 the same tests show that the gap between the two is Dymola's.
@@ -542,3 +543,204 @@ def test_eddy_current_brake_against_dymola_and_a_hand_written_model() -> None:
     assert theirs_t < 2e-3 and ours_t < 1.01 * theirs_t + 1e-6
     loss = a[:, h.index("eddyCurrentTorque.lossPower")]
     assert _compare(r, t, loss, m * w) < 1e-5
+
+
+# ModelicaTest.Rotational (MSL's regression tests, same source and Dymola version): lines of
+# J 1 that each test one friction element or one braking source, run side by side
+
+_SINE = {"sine": {"amplitude": 10.0, "frequency": 1.0}}
+_AT_HALF = {"step": {"time": 0.5, "before": 0.0, "after": 1.0}}  # f_normalized 100 * fn_max 1
+
+TEST_FRICTION: dict[str, Any] = {
+    "format": "vsdyn.scheme/1",
+    "name": "ModelicaTest.Rotational.TestFriction",
+    "masses": [
+        {"id": m, "inertia": 1.0, "omega0": 0.0}
+        for m in ("inertia", "inertia1", "inertia2", "inertia3", "inertia4", "inertia5")
+    ],
+    "devices": [
+        # MSL's defaults: tau_pos [0, 1], peak 1; the brake and the clutch cgeo 1 x fn 100 x
+        # mu 0.5 = 50 N m from 0.5 s
+        {
+            "id": "bearingFriction",
+            "kind": "bearing_friction",
+            "links": ["inertia"],
+            "tau_pos": [[0.0, 1.0]],
+        },
+        {
+            "id": "brake",
+            "kind": "brake",
+            "links": ["inertia1"],
+            "capacity": 50.0,
+            "engagement": _AT_HALF,
+        },
+        {
+            "id": "clutch",
+            "kind": "clutch",
+            "links": ["inertia2", "inertia3"],
+            "capacity": 50.0,
+            "engagement": _AT_HALF,
+        },
+        # MSL's OneWayClutch (flange_b inertia4, flange_a inertia5) as a freewheel beside a
+        # clutch: the same motion here, where inertia4 never falls behind inertia5
+        {"id": "freewheel", "kind": "one_way_clutch", "links": ["inertia4", "inertia5"]},
+        {
+            "id": "oneWayClutch",
+            "kind": "clutch",
+            "links": ["inertia4", "inertia5"],
+            "capacity": 50.0,
+            "engagement": _AT_HALF,
+        },
+    ],
+    "loads": [
+        {"id": f"torque{k}", "kind": "torque", "mass": m, "torque": _SINE}
+        for k, m in enumerate(("inertia", "inertia1", "inertia2", "inertia4"))
+    ],
+    "simulation": {"t_end": 1.1, "output_interval": 0.00022},
+}
+
+
+def test_modelica_test_friction_against_dymola_and_the_closed_form() -> None:
+    r = vsdyn.simulate(TEST_FRICTION)
+    tt = r.time
+    w = 10.0 / (2.0 * np.pi)  # the sine's speed amplitude: ∫ 10 sin 2πt dt = w (1 - cos 2πt)
+
+    def cos(x: Any) -> Any:
+        return np.cos(2.0 * np.pi * x)
+
+    # the bearing sticks until 10 sin 2πt = 1, slides forward against 1 N m until it stops,
+    # where the sine (-8.7 N m) turns it at once: backward sliding, with no lock
+    t0 = np.arcsin(0.1) / (2.0 * np.pi)
+    t1 = brentq(lambda x: w * (cos(t0) - cos(x)) - (x - t0), 0.5, 1.0)
+    bearing = np.where(
+        tt < t0,
+        0.0,
+        np.where(tt < t1, w * (cos(t0) - cos(tt)) - (tt - t0), w * (cos(t1) - cos(tt)) + tt - t1),
+    )
+    # the brake's 50 N m from 0.5 s stops inertia1 and holds it; the clutch's 50 N m brings
+    # inertia3 up and inertia2 down until they lock, then the pair shares the sine
+    tb = brentq(lambda x: w * (1.0 - cos(x)) - 50.0 * (x - 0.5), 0.5001, 0.7)
+    tc = brentq(lambda x: w * (1.0 - cos(x)) - 100.0 * (x - 0.5), 0.5001, 0.7)
+    free = w * (1.0 - cos(tt))
+    braked = np.where(tt < 0.5, free, np.maximum(free - 50.0 * (tt - 0.5), 0.0) * (tt < tb))
+    driven = np.where(tt < 0.5, free, np.where(tt < tc, free - 50.0 * (tt - 0.5), free / 2))
+    dragged = np.where(tt < 0.5, 0.0, np.where(tt < tc, 50.0 * (tt - 0.5), free / 2))
+    exact = {
+        "inertia": bearing,
+        "inertia1": braked,
+        "inertia2": driven,
+        "inertia3": dragged,
+        "inertia4": driven,
+        "inertia5": dragged,
+    }
+    for m, want in exact.items():
+        assert np.max(np.abs(r[f"omega.{m}"] - want)) < 1e-8 * 3.2, m  # peak 3.18 rad/s
+    got = [(e.device, e.event) for e in r.events]
+    assert got == [
+        ("bearingFriction", "unlock"),
+        ("clutch", "lock"),
+        ("freewheel", "lock"),
+        ("oneWayClutch", "lock"),
+        ("brake", "lock"),
+        ("freewheel", "unlock"),  # the sine drives forward again at 1 s; the clutch holds
+    ]
+    np.testing.assert_allclose([e.time for e in r.events][:5], [t0, tc, tc, tc, tb], atol=1e-9)
+    # a locked freewheel lets go when its moment passes OWC_TOL (abs(m) + 51 N m) = 1.8e-7
+    # N m, 5.8e-9 s after the moment 5 sin 2πt changes sign
+    assert 1.0 <= r.events[5].time < 1.0 + 1e-8
+    # Dymola: every speed within 1.5e-5 of its peak (observed 9.8e-6, the bearing); its
+    # modes change at the same instants, 1.9e-6 s late at most
+    h, a = _reference("TestFriction")
+    t = a[:, 0]
+    on = np.abs(t / 0.00022 - np.round(t / 0.00022)) < 1e-6
+    pairs = {
+        "inertia.w": r["omega.inertia"],
+        "inertia1.w": r["omega.inertia1"],
+        "inertia2.w": r["omega.inertia2"],
+        "clutch.w_rel": r["omega.inertia3"] - r["omega.inertia2"],
+        "inertia5.w": r["omega.inertia5"],
+        "oneWayClutch.w_rel": r["omega.inertia4"] - r["omega.inertia5"],
+    }
+    for name, mine in pairs.items():
+        ref = a[:, h.index(name)]
+        assert np.max(np.abs(np.interp(t[on], tt, mine) - ref[on])) < 1.5e-5 * 3.2, name
+    modes = {
+        dev: [x for x, _, _ in _transitions(t, a[:, h.index(f"{dev}.mode")])]
+        for dev in ("bearingFriction", "brake", "clutch")
+    }
+    np.testing.assert_allclose(modes["bearingFriction"], [t0, t1], atol=2.5e-6)
+    np.testing.assert_allclose(modes["brake"], [0.5, tb], atol=2.5e-6)
+    np.testing.assert_allclose(modes["clutch"], [0.5, tc], atol=2.5e-6)
+
+
+TEST_BRAKING: dict[str, Any] = {
+    "format": "vsdyn.scheme/1",
+    "name": "ModelicaTest.Rotational.TestBraking",
+    "masses": [
+        {"id": f"inertia{k}", "inertia": 1.0, "omega0": 20.0 if k == 5 else 100.0}
+        for k in range(1, 6)
+    ],
+    "devices": [
+        # LinearSpeedDependentTorque -100 w / 100: a damper of 1 N m s
+        {"id": "linear", "kind": "damper", "links": ["inertia1"], "damping": 1.0},
+        # QuadraticSpeedDependentTorque -100 (w / 100)²: air drag rho/2 cd_a r³ = 0.01
+        {
+            "id": "quadratic",
+            "kind": "road_load",
+            "links": ["inertia2"],
+            "vehicle_mass": 1.0,
+            "wheel_radius": 1.0,
+            "cd_a": 0.02,
+            "air_density": 1.0,
+        },
+        # SignTorque -100 sign(w) (MSL smooths the sign below w0 = 1): a brake of 100 N m
+        {"id": "sign", "kind": "brake", "links": ["inertia4"], "capacity": 100.0},
+        {
+            "id": "eddy",
+            "kind": "eddy_current_brake",
+            "links": ["inertia5"],
+            "tau_nominal": 100.0,
+            "w_nominal": 10.0,
+            "alpha20": 0.00392,
+            "t_ref": 293.15,
+            "heat_capacity": 1.0,
+            "temperature0": 293.15,
+        },
+    ],
+    "loads": [{"id": "constant", "kind": "torque", "mass": "inertia3", "torque": -100.0}],
+    "simulation": {"t_end": 2.0, "output_interval": 0.0004},
+}
+
+
+def test_modelica_test_braking_against_dymola_and_the_closed_forms() -> None:
+    r = vsdyn.simulate(TEST_BRAKING)
+    tt = r.time
+    exact = {
+        "inertia1": 100.0 * np.exp(-tt),  # w' = -w
+        "inertia2": 100.0 / (1.0 + tt),  # w' = -w² / 100
+        "inertia3": 100.0 - 100.0 * tt,  # the constant moment turns it backward
+        "inertia4": np.maximum(100.0 - 100.0 * tt, 0.0),  # stops at 1 s and is held
+        "inertia5": _eddy_brake(2.0, tt)[0],
+    }
+    for m, want in exact.items():
+        assert np.max(np.abs(r[f"omega.{m}"] - want)) < 1e-9 * 100.0, m
+    assert [(e.device, e.event) for e in r.events] == [("sign", "lock")]
+    assert r.events[0].time == pytest.approx(1.0, abs=1e-12)
+    # Dymola is up to 5.1e-6 of the peak off these (the eddy line; the linear and quadratic
+    # 8.6e-7 and 1.0e-6), and vsdyn as far from Dymola: the gap is Dymola's. But the sign
+    # line near its stop, where MSL's smoothed sign leaves it 9.6e-3 rad/s at 1 s
+    h, a = _reference("TestBraking")
+    t = a[:, 0]
+    on = np.abs(t / 0.0004 - np.round(t / 0.0004)) < 1e-6
+    for k in range(1, 6):
+        ref = a[on, h.index(f"inertia{k}.w")]
+        want = np.interp(t[on], tt, exact[f"inertia{k}"])
+        away = np.abs(t[on] - 1.0) > 2e-3 if k == 4 else np.ones(on.sum(), dtype=bool)
+        theirs = np.max(np.abs(ref - want)[away])
+        ours = np.max(np.abs(np.interp(t[on], tt, r[f"omega.inertia{k}"]) - ref)[away])
+        assert theirs < 6e-6 * np.max(np.abs(ref)), k
+        assert ours < 1.01 * theirs + 1e-8 * np.max(np.abs(ref)), k
+    near = np.abs(t - 1.0) <= 2e-3
+    assert (
+        np.max(np.abs(a[near, h.index("inertia4.w")] - np.maximum(100 - 100 * t[near], 0))) < 1.2e-2
+    )
