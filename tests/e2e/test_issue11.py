@@ -74,6 +74,27 @@ def test_an_invalid_unapplied_field_is_a_problem_and_disables_run(
     expect(run).to_be_enabled(timeout=10_000)
 
 
+def test_a_notice_goes_by_itself_and_a_failure_stays(
+    page: Page, server: str, tmp_path: Path
+) -> None:
+    # the notice of an opened example lies over the canvas's top row: it goes after 8 s
+    open_app(page, server)
+    open_example(page, "case3")
+    open_example(page, "case1")
+    notice = page.get_by_role("status")
+    expect(notice).to_contain_text("Opened")
+    expect(notice).to_have_count(0, timeout=12_000)
+    # a failure stays until it is clicked away
+    bad = tmp_path / "broken.vsdyn.json"
+    bad.write_text("{not json")
+    page.get_by_test_id("file-import").set_input_files(bad)
+    expect(notice).to_contain_text("Cannot import broken.vsdyn.json")
+    page.wait_for_timeout(9_000)  # past the 8 s of a plain notice
+    expect(notice).to_contain_text("Cannot import")
+    notice.click()
+    expect(notice).to_have_count(0)
+
+
 def test_new_and_examples_are_undoable_and_keep_the_previous_scheme(
     page: Page, server: str, shot: Shot
 ) -> None:

@@ -47,6 +47,7 @@ function download(name: string, text: string, type: string): void {
 }
 /** How long a moving slider's edit of the scheme may wait (App's slide), ms. */
 const EDIT_WAIT_MS = 250;
+const NOTICE_MS = 8000; // how long a notice of what just happened stays
 const sameJson = (a: unknown, b: unknown) => a === b || JSON.stringify(a) === JSON.stringify(b);
 const fileName = (s: Scheme) => (s.name || "scheme").replace(/[^\w.-]+/g, "_");
 
@@ -61,7 +62,15 @@ export function App(): ReactElement {
   const [tab, setTab] = useState<Tab>("results");
   const [dialog, setDialog] = useState<"examples" | "open" | "share" | null>(saved || location.hash.includes("s=") ? null : "examples");
   const [present, setPresent] = useState(false);
-  const [notice, setNotice] = useState<string | null>(null);
+  // a notice tells what just happened and goes by itself after NOTICE_MS, not to cover the
+  // canvas's top row; one that reports a failure (sticky) stays until it is clicked
+  const [notice, setNoticeState] = useState<{ text: string; sticky: boolean } | null>(null);
+  const setNotice = useCallback((text: string | null, sticky = false) => setNoticeState(text === null ? null : { text, sticky }), []);
+  useEffect(() => {
+    if (!notice || notice.sticky) return;
+    const timer = setTimeout(() => setNoticeState((n) => (n === notice ? null : n)), NOTICE_MS);
+    return () => clearTimeout(timer);
+  }, [notice]);
   const [run, setRun] = useState<RunView>({ status: "idle", message: "", fraction: 0, t: 0, revision: 0, runId: null, seq: 0 });
   const [pastRuns, setPastRuns] = useState<PastRun[]>([]);
   const [overlayKey, setOverlayKey] = useState("");
@@ -143,7 +152,7 @@ export function App(): ReactElement {
       const shared = readFragment(location.hash);
       if (!shared) return;
       history.replaceState(null, "", location.pathname + location.search);
-      if ("error" in shared) { setNotice(`Cannot open the link: ${shared.error}`); return; }
+      if ("error" in shared) { setNotice(`Cannot open the link: ${shared.error}`, true); return; }
       openScheme(shared.scheme, null, null, `the shared scheme "${shared.scheme.name || "Untitled"}"`);
       setDialog(null);
       if (shared.present) setPresent(true);
@@ -371,7 +380,7 @@ export function App(): ReactElement {
     if (!key) { setOverlay(null); return; }
     if (key.startsWith("s:")) { const p = pastRuns[Number(key.slice(2))]; setOverlay(p ?? null); return; }
     const id = Number(key.slice(2));
-    api.run(id).then((r) => setOverlay({ label: `saved run ${id}`, data: { time: r.time, series: r.series, events: r.events } }), (e: unknown) => setNotice(String(e)));
+    api.run(id).then((r) => setOverlay({ label: `saved run ${id}`, data: { time: r.time, series: r.series, events: r.events } }), (e: unknown) => setNotice(String(e), true));
   }, [pastRuns]);
 
   // acc.current changes with run.seq and grows with run.revision
@@ -389,17 +398,17 @@ export function App(): ReactElement {
       setServerId(rec.id); setServerVersion(rec.version);
       setNotice(`Saved on the server as #${rec.id} "${rec.name}", version ${rec.version}`);
     } catch (e) {
-      if (e instanceof ApiError && e.status === 409) setNotice("Not saved: the scheme was changed on the server since you opened it. Open it again, or use Save as new.");
-      else if (e instanceof ApiError && e.status === 404) { setServerId(null); setServerVersion(null); setNotice("Not saved: the scheme is gone from the server; Save again to store it as new."); }
-      else setNotice(`Not saved: ${e instanceof Error ? e.message : String(e)}`);
+      if (e instanceof ApiError && e.status === 409) setNotice("Not saved: the scheme was changed on the server since you opened it. Open it again, or use Save as new.", true);
+      else if (e instanceof ApiError && e.status === 404) { setServerId(null); setServerVersion(null); setNotice("Not saved: the scheme is gone from the server; Save again to store it as new.", true); }
+      else setNotice(`Not saved: ${e instanceof Error ? e.message : String(e)}`, true);
     }
   }, [scheme, serverId, serverVersion]);
-  const saveAsNew = useCallback(() => { setServerId(null); setServerVersion(null); void api.createScheme(scheme.name || "Untitled", scheme).then((r) => { setServerId(r.id); setServerVersion(r.version); setNotice(`Saved as #${r.id}`); }, (e: unknown) => setNotice(String(e))); }, [scheme]);
+  const saveAsNew = useCallback(() => { setServerId(null); setServerVersion(null); void api.createScheme(scheme.name || "Untitled", scheme).then((r) => { setServerId(r.id); setServerVersion(r.version); setNotice(`Saved as #${r.id}`); }, (e: unknown) => setNotice(String(e), true)); }, [scheme, setNotice]);
 
   const fileInput = useRef<HTMLInputElement>(null);
   const importFile = useCallback(async (f: File) => {
     try { openScheme(parseSchemeFile(await f.text()), null, null, f.name); }
-    catch (e) { setNotice(`Cannot import ${f.name}: ${(e as Error).message}`); }
+    catch (e) { setNotice(`Cannot import ${f.name}: ${(e as Error).message}`, true); }
   }, [openScheme]);
 
   // --- keyboard ----------------------------------------------------------------------------
@@ -457,7 +466,7 @@ export function App(): ReactElement {
         <span className={`run-status st-${run.status}`} data-testid="run-status" data-status={run.status} data-seq={run.seq} aria-live="polite">{run.status === "idle" ? "" : run.status === "running" ? `${run.message} t = ${run.t.toFixed(3)} s` : `${run.status}${run.message && run.message !== run.status ? `: ${run.message}` : ""}`}</span>
         {whyNot && <span className="why-not" data-testid="why-not">{whyNot}</span>}
       </header>
-      {notice && <div className="notice" role="status" onClick={() => setNotice(null)}>{notice} <span className="muted">(click to close)</span></div>}
+      {notice && <div className="notice" role="status" data-sticky={notice.sticky} onClick={() => setNotice(null)}>{notice.text} <span className="muted">(click to close)</span></div>}
       <main className="main">
         <PaletteView onAdd={addFromPalette} />
         <ReactFlowProvider>
