@@ -47,21 +47,42 @@ class Recorder:
         self.sent_rows = 0
         self.sent_events = 0
 
-    def notify(self, t: float) -> bool:
-        """Hand the new rows and events to the callback; False if it asks to stop."""
+    def notify(self, t: float, final: bool = False) -> bool:
+        """Hand the new rows and events to the callback; False if it asks to stop.
+
+        Events at t itself wait (another resolve at t may add one before them), but the last
+        call's (``final``); a waiting event goes first in the next call, with only the rows
+        up to its time: a call's rows never come after its events."""
         if self.callback is None:
             return True
+        sent = len(self.events)
+        while not final and sent > self.sent_events and self.events[sent - 1].time >= t:
+            sent -= 1
+        while self.sent_events < sent:
+            first = self.events[self.sent_events]
+            n = self.sent_events
+            while n < sent and self.events[n].time == first.time:
+                n += 1
+            upto = self.sent_rows
+            while upto < self.next_out and self.grid[upto] <= first.time:
+                upto += 1
+            if not self._send(self.callback, t, upto, n):
+                return False
+        return self._send(self.callback, t, self.next_out, self.sent_events)
+
+    def _send(self, callback: StepCallback, t: float, rows: int, events: int) -> bool:
+        """The rows before index ``rows`` and the events before ``events`` not yet sent."""
         info = StepInfo(
             t=t,
             t_end=self.t_end,
             series_names=self.names,
-            time=self.grid[self.sent_rows : self.next_out].copy(),
-            rows=self.out[self.sent_rows : self.next_out, : self.width].copy(),
-            events=self.events[self.sent_events :],
+            time=self.grid[self.sent_rows : rows].copy(),
+            rows=self.out[self.sent_rows : rows, : self.width].copy(),
+            events=self.events[self.sent_events : events],
         )
-        self.sent_rows = self.next_out
-        self.sent_events = len(self.events)
-        return self.callback(info) is not False
+        self.sent_rows = rows
+        self.sent_events = events
+        return callback(info) is not False
 
     def series(self) -> tuple[FloatArray, dict[str, FloatArray]]:
         rows = self.out[: self.next_out]

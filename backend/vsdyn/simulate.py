@@ -249,7 +249,7 @@ class _Run:
         if status == "finished":
             if rec.next_out < len(rec.grid):  # the last grid point is t_end itself
                 self.write_row(self.t_end, y, st)
-            rec.notify(t)
+            rec.notify(t, final=True)
         return self.finish(y_start, t, y, status, message, wall)
 
     def _merge_breakpoints(self, t: float) -> None:

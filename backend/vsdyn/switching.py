@@ -131,7 +131,7 @@ class Switching:
             m.mi[o + k] = new
             if (old == elastic.FREE) != (new == elastic.FREE):
                 name = m.srm.devices[int(m.elastic[q])]
-                self.events.append(Event(t, name, "contact" if new else "free"))
+                self._event(Event(t, name, "contact" if new else "free"))
 
     def fire(self, t: float, crossed: list[int]) -> None:
         """Shift triggers whose condition holds at t: their device's profile runs from t
@@ -141,7 +141,7 @@ class Switching:
         for k in crossed:
             i = m.triggers[k]
             m.mf[o + i] = t
-            self.events.append(Event(t, m.device_name(i), "trigger"))
+            self._event(Event(t, m.device_name(i), "trigger"))
             rest = float(m.scheme.simulation.t_end) - t
             bps = breakpoints(m.actuation[i], rest, engagement=True)
             self.new_breakpoints += [t + b for b in bps]
@@ -159,6 +159,18 @@ class Switching:
         o = int(self.m.mi[I_LGD])
         for q in crossed:
             self.m.mi[o + q] = -self.m.mi[o + q]
+
+    def _event(self, ev: Event) -> None:
+        """Events of one instant in the order of their devices' names (a device's own in
+        the order they came): the same at every tolerance, however many resolves there
+        found them."""
+        i = len(self.events)
+        while i > 0:
+            p = self.events[i - 1]
+            if p.time != ev.time or p.device <= ev.device:
+                break
+            i -= 1
+        self.events.insert(i, ev)
 
     def sides(self, t: float, y: FloatArray, st: Structure) -> None:
         """Each rolling lossy gear drives from the side its moment says (MSL's tau_eta);
@@ -238,7 +250,7 @@ class Switching:
         for i in range(m.n_fric):
             if lam[i] != st.lam[i]:
                 kind = "lock" if lam[i] == 0 else "unlock"
-                self.events.append(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
+                self._event(Event(t, m.device_name(i), kind))  # type: ignore[arg-type]
         return y2, new
 
     def _plain(
@@ -729,7 +741,7 @@ class Switching:
             for i in release:
                 lam[i] = 1
                 s[i] = self._direction(i, float(moments[i]))
-                self.events.append(Event(t, m.device_name(i), "unlock"))
+                self._event(Event(t, m.device_name(i), "unlock"))
             st = m.structure(tuple(lam), tuple(s))
             return self.resolve(t, y, st, try_lock, frozenset(release))
         st = m.structure(tuple(lam), tuple(s))

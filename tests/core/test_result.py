@@ -42,6 +42,51 @@ def test_callback_chunks_concatenate_to_the_result() -> None:
     assert [e for c in chunks for e in c.events] == r.events
 
 
+def test_events_of_one_instant_reach_the_callback_as_the_result_has_them() -> None:
+    # SIX_AT_REST releases four devices at 0.68383 s in two resolves at that instant; the
+    # result lists an instant's events in the order of the devices' names, and so does the
+    # stream: an event at the solver's time waits for the next call (another resolve may
+    # add one before it), and a call's rows never come after its events
+    from tests.core.test_switching import SIX_AT_REST, scheme
+
+    s = scheme(**SIX_AT_REST, t_end=0.9, output_interval=0.001)  # type: ignore[arg-type]
+    chunks: list[StepInfo] = []
+    r = vsdyn.simulate(s, step_callback=lambda info: chunks.append(info) is None)
+    assert [e for c in chunks for e in c.events] == r.events == vsdyn.simulate(s).events
+    group = [e.device for e in r.events if abs(e.time - 0.6838307) < 1e-7]
+    assert group == sorted(group) and len(group) == 4
+    np.testing.assert_array_equal(np.concatenate([c.time for c in chunks]), r.time)
+    for c in chunks:
+        if c.events and len(c.time):
+            assert c.time[-1] <= min(e.time for e in c.events)
+        assert all(e.time <= c.t for e in c.events)
+
+
+def test_the_recorder_holds_an_instants_events_until_the_solver_moves_on() -> None:
+    # the switching logic puts a later event of an instant before an earlier one of a
+    # device with a later name (Switching._event); so the recorder hands an event at the
+    # solver's own time over only at the next call, after every resolve there
+    from vsdyn.recorder import Recorder
+    from vsdyn.result import Event
+    from vsdyn.scheme import Simulation
+
+    events: list[Event] = []
+    chunks: list[StepInfo] = []
+    rec = Recorder(Simulation(t_end=2.0, output_interval=0.5), ["x"], events, chunks.append)
+    rec.out[:, 0] = 1.0
+    rec.next_out = 3  # rows at 0, 0.5 and 1
+    events.append(Event(1.0, "F", "unlock"))
+    rec.notify(1.0)
+    events.insert(0, Event(1.0, "B", "lock"))  # a second resolve at 1.0
+    rec.next_out = 4
+    rec.notify(1.5)
+    rec.next_out = 5
+    rec.notify(2.0, final=True)
+    assert [e for c in chunks for e in c.events] == events
+    assert [list(c.time) for c in chunks] == [[0.0, 0.5, 1.0], [], [1.5], [2.0]]
+    assert [len(c.events) for c in chunks] == [0, 2, 0, 0]
+
+
 def test_callback_can_stop_the_run() -> None:
     seen: list[float] = []
 
