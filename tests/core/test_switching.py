@@ -344,18 +344,18 @@ def test_a_freewheel_held_by_a_locked_clutch_locks_when_it_could_carry_the_momen
 
 
 @pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
-def test_a_brake_held_at_zero_slip_by_the_locked_set_locks_again_where_it_could_hold(
+def test_a_brake_at_its_capacity_in_a_locked_set_holds_while_another_split_fits(
     tol: float,
 ) -> None:
     # A and B (at rest) joined by a gear w_A = u w_B (u = 1/2), brakes BA (C_A = 10 N·m) on
     # A and BB (C_B = 2) on B, a load T(t) = 12 t, then 12 (2 - t) on A. At rest
     # M_BA + M_BB / u = T, split by least squares weighted by the capacities:
     # M_BA = T C_A / (C_A + C_B / u^2) = 10 T / 18, M_BB = (T / 18) C_B / u = 4 T / 18.
-    # BB reaches C_B at T = 9 (t = 0.75) and slips with its speed held at zero by BA and the
-    # gear, carrying C_B while BA carries T - C_B / u (BA would slip at 14; T stays <= 12).
-    # On the way down its share 4 T / 18 is within C_B again at T = 9: it locks at 1.25 s.
-    # Before its guard was the moment it would carry, it stayed slipping (at zero slip, a
-    # split the wrong way) until the load's table ended at 2 s.
+    # That split puts BB past C_B from T = 9 (t = 0.75), but the set holds up to
+    # T = C_A + C_B / u = 14: BB carries C_B and BA T - C_B / u (the split within the limits
+    # nearest to the least-squares one) until the load falls to 9 again at 1.25 s. No
+    # device slips. Before, BB was released at 0.75 s (slipping at zero slip, its speed held
+    # by BA and the gear) and locked again at 1.25 s
     s = scheme(
         [{"id": "A", "inertia": 1.0}, {"id": "B", "inertia": 2.0}],
         [
@@ -368,16 +368,13 @@ def test_a_brake_held_at_zero_slip_by_the_locked_set_locks_again_where_it_could_
         output_interval=0.01,
     )
     r = vsdyn.simulate(s, rtol=tol, atol=tol)
-    ev = [(e.time, e.device, e.event) for e in r.events]
-    assert [(d, k) for _, d, k in ev] == [("BB", "unlock"), ("BB", "lock")]
-    assert ev[0][0] == pytest.approx(0.75, abs=1e-9)
-    assert ev[1][0] == pytest.approx(1.25, abs=1e-9)
+    assert r.events == []
     t = r.time
     load = np.where(t <= 1.0, 12.0 * t, 12.0 * (2.0 - t))
-    held = (t > 0.75 + 1e-9) & (t < 1.25 - 1e-9)
-    shared = ~held & (t < 2.0 - 1e-9)
-    np.testing.assert_allclose(np.abs(r["torque.BB"][held]), 2.0, atol=1e-9)
-    np.testing.assert_allclose(np.abs(r["torque.BA"][held]), load[held] - 4.0, atol=1e-9)
+    limit = (t > 0.75) & (t < 1.25)
+    np.testing.assert_allclose(np.abs(r["torque.BB"][limit]), 2.0, atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BA"][limit]), load[limit] - 4.0, atol=1e-9)
+    shared = ~limit
     np.testing.assert_allclose(np.abs(r["torque.BB"][shared]), 4.0 * load[shared] / 18.0, atol=1e-9)
     np.testing.assert_allclose(
         np.abs(r["torque.BA"][shared]), 10.0 * load[shared] / 18.0, atol=1e-9
@@ -2762,15 +2759,21 @@ def test_freewheels_released_at_rest_on_a_locked_set_let_the_run_go_on() -> None
 
 
 def test_a_brake_slipping_at_zero_slip_keeps_its_direction_where_its_capacity_passes_zero() -> None:
-    # from 1.3187 s brake B0 slips at zero slip, at its limit: J0 rests, held by freewheel
-    # D1 and the locked set, and B0 carries all it can of the moment that reaches J0. Its
-    # engagement passes through zero at the knot 1.389 s. There its direction was taken
-    # again from the sign of its slip, ~1e-16 rad/s of rounding: at rtol 1e-9 it turned,
-    # its friction pulled D1, which let go, and the events from there on differed from
-    # those at 1e-6 and 1e-12. A slip within the rounding band gives no direction
+    # brake B0's engagement falls to zero at the knot 1.389 s while J0 rests, held by
+    # freewheel D1 and the locked set. Its least-squares share is past its capacity from
+    # 1.3187 s; it was released there and slipped at zero slip, and where its capacity
+    # passed zero its direction was taken again from the sign of its slip, ~1e-16 rad/s of
+    # rounding: at rtol 1e-9 it turned, its friction pulled D1, which let go, and the events
+    # from there on differed from those at 1e-6 and 1e-12. Now the set holds while a split
+    # within every limit does: B0 carries a share within its capacity down to zero and is
+    # released at 1.389 s, at every tolerance (a limit just inside a falling capacity was
+    # crossed by rounding at 1e-6 s before: the limits are kept a few ulps inside)
     s = scheme(**THROUGH_ZERO_AT_REST, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
     for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
-        assert not [e for e in r.events if abs(e.time - 1.389) < 1e-6]
+        b0 = [(e.time, e.event) for e in r.events if e.device == "B0"]
+        assert [k for _, k in b0] == ["unlock", "lock"]
+        # (observed 1.9e-9 s before the knot: where no split within the limits is left)
+        assert b0[0][0] == pytest.approx(1.389, abs=1e-8)
         held = (r.time > 1.3188) & (r.time < 1.41)
         np.testing.assert_array_equal(r["lambda.D1"][held], 0.0)
 
@@ -3069,6 +3072,101 @@ def test_devices_held_at_zero_slip_that_would_fit_if_locked_are_not_left_slippin
     s = scheme(**HELD_WOULD_FIT, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
     for r in _same_at_every_tolerance(s):
         assert abs(r.summary["energy"]["relative_residual"]) < 1e-8
+
+
+# --- statically indeterminate sets that hold while some split fits -----------------------
+
+
+def _brake(i: str, mass: str, cap: float) -> dict[str, Any]:
+    return {"id": i, "kind": "brake", "links": [mass], "capacity": cap, "static_factor": 1.2}
+
+
+def _clutch(i: str, a: str, b: str, cap: float) -> dict[str, Any]:
+    d = _brake(i, a, cap)
+    d.update(kind="clutch", links=[a, b])
+    return d
+
+
+# a loop: a brake on each of A and B and a clutch between them (one redundancy); static
+# capacities 1.2, 1.8 and 1.2 N·m, kinetic 1, 1.5 and 1; a load of 2t N·m on A
+HELD_BY_ANY_SPLIT = {
+    "masses": [{"id": "A", "inertia": 1.0, "omega0": 0.0}, {"id": "B", "inertia": 1.0}],
+    "devices": [_brake("BA", "A", 1.0), _brake("BB", "B", 1.5), _clutch("C", "A", "B", 1.0)],
+    "loads": [torque("T", "A", {"table": [[0, 0], [2, 4]]})],
+}
+
+# three masses, a brake on each and a clutch between each pair (three redundancies):
+# static capacities 1.2 (BA and the clutches) and 1.8 (BB, BC); a load of 2t N·m on A
+THREE_WAYS_TO_GROUND = {
+    "masses": [{"id": m, "inertia": 1.0, "omega0": 0.0} for m in ("A", "B", "C")],
+    "devices": [
+        _brake("BA", "A", 1.0),
+        _brake("BB", "B", 1.5),
+        _brake("BC", "C", 1.5),
+        _clutch("CAB", "A", "B", 1.0),
+        _clutch("CAC", "A", "C", 1.0),
+        _clutch("CBC", "B", "C", 1.0),
+    ],
+    "loads": [torque("T", "A", {"table": [[0, 0], [2, 4]]})],
+}
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_loop_of_brakes_and_a_clutch_holds_while_a_split_within_the_limits_exists(
+    tol: float,
+) -> None:
+    # at rest A needs M_BA + M_C = T = 2t and B M_BB = M_C. A split within the static
+    # limits exists while T <= 1.2 + min(1.2, 1.8) = 2.4: nothing moves before t = 1.2 s.
+    # The least-squares split (weights 1.2, 1.8, 1.2) M_C = M_BB = 0.375 T puts BA past
+    # its 1.2 N·m from T = 1.92; there the split is BA 1.2, C = BB = T - 1.2. Before, BA
+    # was released at 0.96 s and the kinetic 1 N·m it kept left C and BB 1.2 at T = 2.2:
+    # A moved from 1.1 s. From 1.2 s BA and C slip (kinetic 1 each): w_A' = 2t - 2, so
+    # w_A = t^2 - 2t + 0.96, and BB holds B against C's 1 N·m
+    s = scheme(**HELD_BY_ANY_SPLIT, t_end=2.0, output_interval=0.01)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    _friction_laws_hold(r, s["devices"])
+    assert [(e.device, e.event) for e in r.events] == [("BA", "unlock"), ("C", "unlock")]
+    np.testing.assert_allclose([e.time for e in r.events], 1.2, atol=1e-9)
+    t = r.time
+    load = 2.0 * t
+    np.testing.assert_allclose(
+        r["omega.A"], np.where(t < 1.2, 0.0, t * t - 2 * t + 0.96), atol=1e-8
+    )
+    np.testing.assert_allclose(r["omega.B"], 0.0, atol=1e-9)
+    ls, fit = t <= 0.96, (t > 0.96) & (t < 1.2)
+    np.testing.assert_allclose(np.abs(r["torque.C"][ls]), 0.375 * load[ls], atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BA"][ls]), 0.625 * load[ls], atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BA"][fit]), 1.2, atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.C"][fit]), load[fit] - 1.2, atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BB"][fit]), load[fit] - 1.2, atol=1e-9)
+    after = t > 1.2
+    np.testing.assert_array_equal(r["lambda.BB"][after], 0.0)
+    np.testing.assert_allclose(np.abs(r["torque.BB"][after]), 1.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_three_brakes_and_three_clutches_hold_up_to_the_minimum_cut(tol: float) -> None:
+    # the most that the locked set can hold on A is the least capacity of a cut between A
+    # and the ground (max-flow min-cut): {A}: BA + CAB + CAC = 3.6 N·m, {A, B, C}: 4.8,
+    # {A, B} and {A, C}: 5.4. So nothing moves until T = 2t = 3.6 at 1.8 s. Then A slips
+    # against BA, CAB and CAC (kinetic 1 N·m each): w_A' = 2t - 3, w_A = t^2 - 3t + 2.16;
+    # B and C, each pulled by 1 N·m, stay held by their brakes (1.8 N·m)
+    s = scheme(**THREE_WAYS_TO_GROUND, t_end=2.0, output_interval=0.01)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    _friction_laws_hold(r, s["devices"])
+    got = sorted((e.device, e.event) for e in r.events)
+    assert got == [("BA", "unlock"), ("CAB", "unlock"), ("CAC", "unlock")]
+    np.testing.assert_allclose([e.time for e in r.events], 1.8, atol=1e-9)
+    t = r.time
+    np.testing.assert_allclose(
+        r["omega.A"], np.where(t < 1.8, 0.0, t * t - 3 * t + 2.16), atol=1e-8
+    )
+    np.testing.assert_allclose(r["omega.B"], 0.0, atol=1e-9)
+    np.testing.assert_allclose(r["omega.C"], 0.0, atol=1e-9)
+    # at rest, what A needs is what its three devices carry
+    rest = t < 1.8
+    carried = r["torque.BA"] + r["torque.CAB"] + r["torque.CAC"]
+    np.testing.assert_allclose(carried[rest], 2.0 * t[rest], atol=1e-9)
 
 
 _HARD = sorted(

@@ -16,8 +16,11 @@ lock/slip machine that uses the guards below lives once, in :mod:`vsdyn.switchin
 * Locked (λ = 0): a rigid constraint whose moment comes from (17). A locked set may be
   statically indeterminate (two brakes joined by a shaft, a one-way clutch beside a
   friction clutch): its moments are split by least squares weighted by the static
-  capacities, min sum M_k^2 / C_k, which respects every capacity whenever a single
-  redundancy allows it (for parallel devices it is the split in proportion to capacity).
+  capacities, min sum M_k^2 / C_k (for parallel devices the split in proportion to
+  capacity). Where that puts a friction device past its static capacity while another
+  split respects every capacity (a loop of a brake on each of two masses and a clutch
+  between them), the split is the one within the limits nearest to it (the same objective,
+  see :func:`_feasible_split`): the set holds while any split holds.
 * Guards, positive while the state holds: s * slip (22) when slipping; static capacity
   - |M| (21) when locked; -M for a locked one-way clutch (it may only push); each with a
   band of CAPACITY_TOL (OWC_TOL for a one-way clutch, whose split share is rounded more),
@@ -115,6 +118,9 @@ OWC_WEIGHT = 1e6
 # ... so its moment in the split is rounded to about eps * OWC_WEIGHT of the moments there:
 # a locked one may pull by that band (where it locks, its share is zero)
 OWC_TOL = CAPACITY_TOL + 16.0 * 2.220446049250313e-16 * OWC_WEIGHT
+# a statically indeterminate set of up to this many dependent devices whose least-squares
+# split puts a device past its capacity is searched for a split within every limit
+FEASIBLE_ND = 3
 # a slip rate within rounding of the masses' rates (relative to the largest of them, or 1)
 RATE_EPS = 64.0 * 2.220446049250313e-16
 
@@ -893,6 +899,8 @@ def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatAr
                 for d in range(nd):
                     acc += sf[oC + a * nd + d] * w[oMD + d]
                 w[oMB + c] = w[oM + c] - acc
+        if nd <= FEASIBLE_ND and mi[H_NLG] == 0:
+            _feasible_split(mi, sf, si, w, big, floor)
     opos, olam = si[S_POS], si[S_LAM]
     for i in range(mi[H_NF]):
         if si[olam + i] == 1:
@@ -900,6 +908,205 @@ def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatAr
         else:
             p = si[opos + i]
             w[oML + i] = w[oMB + p] if p >= 0 else w[oMD + (-2 - p)]
+
+
+@njit(cache=True, error_model="numpy")
+def _feasible_split(
+    mi: IntArray, sf: FloatArray, si: IntArray, w: FloatArray, big: float, floor: float
+) -> None:
+    """The least-squares split (by :func:`split`, in w) of a statically indeterminate set,
+    replaced by the split within every limit that is nearest to it where it puts a friction
+    device past its static capacity C (beyond CAPACITY_TOL) and such a split exists.
+
+    Over the dependent moments x = M_D (the basis's M_B = mu - C x): min sum M^2 / c over
+    the split's rows, as :func:`split`, subject to |M| <= C of each friction device and
+    M <= 0 of each one-way clutch. The objective is strictly convex, so its minimum is the
+    stationary point, on the face of some <= nd active limits, that keeps every limit: the
+    faces are tried in turn (nd <= FEASIBLE_ND). With no such split the least-squares split
+    stays, and its devices past their limits are released. Only a friction device past its
+    capacity starts the search: a one-way clutch that would pull is released, as before."""
+    nd, ni = si[S_ND], si[S_NI]
+    oM, oMB, oMD, oms, oC = si[W_M], si[W_MB], si[W_MD], si[W_MS], si[S_C]
+    odep, oinv, oinvf, owc = si[S_DEP], si[S_INV], si[S_INVF], mi[I_OWC]
+    past = False  # (no allocation on the common path, where the split fits)
+    for d in range(nd):
+        f = si[odep + d]
+        if mi[owc + f] == 0 and abs(w[oMD + d]) > w[oms + f] * (1.0 + CAPACITY_TOL):
+            past = True
+    for a in range(ni):
+        fa = si[oinvf + a]
+        if fa >= 0 and mi[owc + fa] == 0:
+            past = past or abs(w[oMB + si[oinv + a]]) > w[oms + fa] * (1.0 + CAPACITY_TOL)
+    if not past:
+        return
+    mc = 2 * (nd + ni)
+    G = np.zeros((mc, nd))
+    h = np.zeros(mc)
+    nc = 0
+    scale = 0.0
+    for d in range(nd):
+        f = si[odep + d]
+        if mi[owc + f] == 1:
+            G[nc, d] = 1.0
+            nc += 1
+        else:
+            cap = w[oms + f]
+            G[nc, d] = 1.0
+            G[nc + 1, d] = -1.0
+            h[nc] = cap
+            h[nc + 1] = cap
+            nc += 2
+            scale = max(scale, cap)
+    for a in range(ni):
+        fa = si[oinvf + a]
+        if fa < 0:
+            continue
+        mu = w[oM + si[oinv + a]]
+        scale = max(scale, abs(mu))
+        if mi[owc + fa] == 1:  # mu - C_a x <= 0
+            for d in range(nd):
+                G[nc, d] = -sf[oC + a * nd + d]
+            h[nc] = -mu
+            nc += 1
+        else:
+            cap = w[oms + fa]
+            for d in range(nd):
+                G[nc, d] = -sf[oC + a * nd + d]
+                G[nc + 1, d] = sf[oC + a * nd + d]
+            h[nc] = cap - mu
+            h[nc + 1] = cap + mu
+            nc += 2
+            scale = max(scale, cap)
+    # the limits kept a few ulps of the moments inside the capacities: a device at its limit
+    # in the split has a guard of at least that, above the split's rounding
+    inset = 64.0 * 2.220446049250313e-16 * scale
+    for c in range(nc):
+        h[c] -= inset
+    # 1/2 x^T H x - q^T x, the split's objective over x (its constant dropped)
+    H = np.zeros((nd, nd))
+    q = np.zeros(nd)
+    for d in range(nd):
+        H[d, d] = 2.0 / max(_weight(si[odep + d], mi, w, oms, big), floor)
+    for a in range(ni):
+        fa = si[oinvf + a]
+        if fa < 0:
+            continue
+        wa = max(_weight(fa, mi, w, oms, big), floor)
+        mu = w[oM + si[oinv + a]]
+        for d1 in range(nd):
+            c1 = sf[oC + a * nd + d1]
+            q[d1] += 2.0 * c1 * mu / wa
+            for d2 in range(nd):
+                H[d1, d2] += 2.0 * c1 * sf[oC + a * nd + d2] / wa
+    slack = 1e-10 * max(scale, 1e-300)
+    best = np.inf
+    xbest = np.zeros(nd)
+    pick = np.zeros(nd, dtype=np.int64)
+    n = nd + nd
+    K = np.zeros((n, n))
+    r = np.zeros(n)
+    for size in range(1, min(nd, nc) + 1):
+        for j in range(size):
+            pick[j] = j
+        while True:
+            x = _face_stationary(H, q, G, h, pick, size, K, r)
+            if x.size:
+                ok = True
+                for c in range(nc):
+                    v = -h[c]
+                    for d in range(nd):
+                        v += G[c, d] * x[d]
+                    if v > slack:
+                        ok = False
+                        break
+                if ok:
+                    val = 0.0
+                    for d1 in range(nd):
+                        val -= q[d1] * x[d1]
+                        for d2 in range(nd):
+                            val += 0.5 * x[d1] * H[d1, d2] * x[d2]
+                    if val < best:
+                        best = val
+                        xbest[:] = x
+            # the next combination of `size` of the nc limits
+            j = size - 1
+            while j >= 0 and pick[j] == nc - size + j:
+                j -= 1
+            if j < 0:
+                break
+            pick[j] += 1
+            for i in range(j + 1, size):
+                pick[i] = pick[i - 1] + 1
+    if best == np.inf:
+        return
+    for d in range(nd):
+        w[oMD + d] = xbest[d]
+    for a in range(ni):
+        c = si[oinv + a]
+        acc = 0.0
+        for d in range(nd):
+            acc += sf[oC + a * nd + d] * xbest[d]
+        w[oMB + c] = w[oM + c] - acc
+
+
+@njit(cache=True, error_model="numpy")
+def _face_stationary(
+    H: FloatArray,
+    q: FloatArray,
+    G: FloatArray,
+    h: FloatArray,
+    pick: IntArray,
+    size: int,
+    K: FloatArray,
+    r: FloatArray,
+) -> FloatArray:
+    """The stationary point of 1/2 x^T H x - q^T x on G_A x = h_A, A = pick[:size] (its
+    KKT system by Gaussian elimination with partial pivoting); empty where the limits'
+    rows are dependent."""
+    nd = q.size
+    n = nd + size
+    for i in range(n):
+        r[i] = 0.0
+        for j in range(n):
+            K[i, j] = 0.0
+    for i in range(nd):
+        r[i] = q[i]
+        for j in range(nd):
+            K[i, j] = H[i, j]
+    for s in range(size):
+        c = pick[s]
+        r[nd + s] = h[c]
+        for j in range(nd):
+            K[nd + s, j] = G[c, j]
+            K[j, nd + s] = G[c, j]
+    top = 0.0
+    for i in range(n):
+        for j in range(n):
+            top = max(top, abs(K[i, j]))
+    for col in range(n):
+        p = col
+        for i in range(col + 1, n):
+            if abs(K[i, col]) > abs(K[p, col]):
+                p = i
+        if abs(K[p, col]) <= 1e-13 * top:
+            return np.zeros(0)
+        if p != col:
+            for j in range(n):
+                K[col, j], K[p, j] = K[p, j], K[col, j]
+            r[col], r[p] = r[p], r[col]
+        for i in range(col + 1, n):
+            fac = K[i, col] / K[col, col]
+            if fac != 0.0:
+                for j in range(col, n):
+                    K[i, j] -= fac * K[col, j]
+                r[i] -= fac * r[col]
+    x = np.zeros(n)
+    for i in range(n - 1, -1, -1):
+        v = r[i]
+        for j in range(i + 1, n):
+            v -= K[i, j] * x[j]
+        x[i] = v / K[i, i]
+    return x[:nd].copy()
 
 
 @njit(cache=True, error_model="numpy", inline="always")
