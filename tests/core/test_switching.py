@@ -3169,6 +3169,70 @@ def test_three_brakes_and_three_clutches_hold_up_to_the_minimum_cut(tol: float) 
     np.testing.assert_allclose(carried[rest], 2.0 * t[rest], atol=1e-9)
 
 
+def _random_locked_set(rng: random.Random) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
+    """2-4 masses at rest, brakes and clutches (static factors up to 1.3) engaged on them,
+    constant moments: the scheme, the SRM's columns G and the static capacities."""
+    n = rng.randint(2, 4)
+    masses = [{"id": f"J{i}", "inertia": rng.uniform(0.5, 3.0), "omega0": 0.0} for i in range(n)]
+    devices, cols, caps = [], [], []
+    pairs = [(i, -1) for i in range(n) if rng.random() < 0.7]
+    pairs += [(i, j) for i in range(n) for j in range(i + 1, n) if rng.random() < 0.6]
+    for i, j in pairs:
+        cap, factor = rng.uniform(0.5, 3.0), rng.choice([1.0, rng.uniform(1.0, 1.3)])
+        col = np.zeros(n)
+        col[i] = 1.0
+        if j < 0:
+            d = _brake(f"B{i}", f"J{i}", cap)
+        else:
+            d = _clutch(f"C{i}{j}", f"J{i}", f"J{j}", cap)
+            col[j] = -1.0
+        d["static_factor"] = factor
+        devices.append(d)
+        cols.append(col)
+        caps.append(cap * factor)
+    moments = [rng.uniform(-4.0, 4.0) for _ in range(n)]
+    loads = [torque(f"T{i}", f"J{i}", m) for i, m in enumerate(moments)]
+    s = scheme(masses, devices, loads, t_end=0.05, output_interval=0.01)
+    return s, np.array(cols).T.reshape(n, len(cols)), np.array(caps)
+
+
+def test_random_locked_sets_hold_exactly_where_a_split_within_the_limits_exists() -> None:
+    # an independent check: at rest under constant moments T the locked set holds iff some
+    # split M has G M = T and |M_k| <= C_k (static), which scipy's linprog decides (the
+    # largest common margin s, |M_k| <= C_k (1 - s), is > 0). 300 random sets of up to
+    # three redundancies (more fall back to the least-squares split), none within 1e-3 of
+    # the edge. On the code before, 7 of the 77 with redundancies that hold moved
+    from scipy.optimize import linprog
+
+    rng = random.Random(11)
+    seen = {(r, h): 0 for r in (0, 1) for h in (False, True)}
+    tried = 0
+    while tried < 300:
+        s, G, C = _random_locked_set(rng)
+        k = len(C)
+        if k == 0 or k - np.linalg.matrix_rank(G) > 3:
+            continue
+        T = np.array([ld["torque"] for ld in s["loads"]])
+        a_ub = np.vstack([np.c_[np.eye(k), C], np.c_[-np.eye(k), C]])
+        lp = linprog(
+            np.r_[np.zeros(k), -1.0],
+            A_ub=a_ub,
+            b_ub=np.r_[C, C],
+            A_eq=np.c_[G, np.zeros(len(T))],
+            b_eq=T,
+            bounds=[(None, None)] * k + [(None, 1.0)],
+        )
+        margin = -lp.fun if lp.status == 0 else -np.inf
+        if abs(margin) < 1e-3:
+            continue
+        tried += 1
+        r = vsdyn.simulate(s)
+        held = all(np.max(np.abs(r[f"omega.{m['id']}"])) < 1e-9 for m in s["masses"])
+        assert held == (margin > 0), (tried, margin)
+        seen[(int(k > np.linalg.matrix_rank(G)), held)] += 1
+    assert min(seen.values()) >= 5 and seen[(1, True)] >= 50, seen
+
+
 _HARD = sorted(
     k for k, v in dict(globals()).items() if k.isupper() and isinstance(v, dict) and "masses" in v
 )

@@ -921,8 +921,9 @@ def _feasible_split(
     Over the dependent moments x = M_D (the basis's M_B = mu - C x): min sum M^2 / c over
     the split's rows, as :func:`split`, subject to |M| <= C of each friction device and
     M <= 0 of each one-way clutch. The objective is strictly convex, so its minimum is the
-    stationary point, on the face of some <= nd active limits, that keeps every limit: the
-    faces are tried in turn (nd <= FEASIBLE_ND). With no such split the least-squares split
+    stationary point, on the face of some <= nd active limits, that keeps every limit and
+    whose multipliers are >= 0 (KKT): the faces are tried in turn, fewest limits first, to
+    the first such point (nd <= FEASIBLE_ND). With no such split the least-squares split
     stays, and its devices past their limits are released. Only a friction device past its
     capacity starts the search: a one-way clutch that would pull is released, as before."""
     nd, ni = si[S_ND], si[S_NI]
@@ -1005,7 +1006,10 @@ def _feasible_split(
     n = nd + nd
     K = np.zeros((n, n))
     r = np.zeros(n)
+    done = False
     for size in range(1, min(nd, nc) + 1):
+        if done:
+            break
         for j in range(size):
             pick[j] = j
         while True:
@@ -1027,7 +1031,14 @@ def _feasible_split(
                             val += 0.5 * x[d1] * H[d1, d2] * x[d2]
                     if val < best:
                         best = val
-                        xbest[:] = x
+                        xbest[:] = x[:nd]
+                    # its multipliers >= 0 too (H x + G_A^T nu = q): the minimum itself
+                    kkt = True
+                    for j in range(size):
+                        kkt = kkt and x[nd + j] >= 0.0
+                    if kkt:
+                        done = True
+                        break
             # the next combination of `size` of the nc limits
             j = size - 1
             while j >= 0 and pick[j] == nc - size + j:
@@ -1060,9 +1071,10 @@ def _face_stationary(
     K: FloatArray,
     r: FloatArray,
 ) -> FloatArray:
-    """The stationary point of 1/2 x^T H x - q^T x on G_A x = h_A, A = pick[:size] (its
-    KKT system by Gaussian elimination with partial pivoting); empty where the limits'
-    rows are dependent."""
+    """The stationary point x of 1/2 x^T H x - q^T x on G_A x = h_A, A = pick[:size], and
+    its multipliers nu (H x + G_A^T nu = q), as one array (x, nu): its KKT system by
+    Gaussian elimination with partial pivoting; empty where the limits' rows are
+    dependent."""
     nd = q.size
     n = nd + size
     for i in range(n):
@@ -1106,7 +1118,7 @@ def _face_stationary(
         for j in range(i + 1, n):
             v -= K[i, j] * x[j]
         x[i] = v / K[i, i]
-    return x[:nd].copy()
+    return x
 
 
 @njit(cache=True, error_model="numpy", inline="always")
