@@ -386,16 +386,23 @@ def _locate(
 ) -> float:
     """Earliest time in [ta, tb] where guard i falls to <= 0, on the dense output:
     bracketing regula falsi (Illinois); returns the right end, where the guard is <= 0.
-    Guards from nd on are the tables' pieces'."""
+    Where three tries have not halved the bracket, a bisection (a guard may jump to below
+    zero: a locked set whose last split within the limits is gone). Guards from nd on are
+    the tables' pieces'."""
     a, b = ta, tb
     side = 0
-    for _ in range(200):
+    width = b - a
+    for k in range(200):
         if b - a <= xtol:
             break
         c = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
         if not (a < c < b):
             c = 0.5 * (a + b)
         c = min(max(c, a + 0.01 * (b - a)), b - 0.01 * (b - a))
+        if k % 3 == 2:
+            if b - a > 0.5 * width:
+                c = 0.5 * (a + b)
+            width = b - a
         _dense((c - t0) / h, y_old, Fd, yt)
         if i < nd or mi[H_NLG]:  # a lossy gear's kinks are in the moments guards() leaves
             guards(c, yt, mf, mi, sf, si, w, g)

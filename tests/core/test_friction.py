@@ -581,3 +581,40 @@ def test_a_hot_clutch_engagement_matches_a_hand_written_model() -> None:
     temp = ta + (y_lock[2] - ta) * np.exp(-g / cth * dt)
     np.testing.assert_allclose(r["temperature.F1"][~slip], temp, atol=1e-7)
     np.testing.assert_allclose(r["torque.F1"][~slip], j2 * a + 40.0, rtol=1e-9)
+
+
+def test_the_dual_method_finds_the_minimum_the_faces_find() -> None:
+    # the split's QP, min 1/2 x^T H x - q^T x s.t. G x <= h, solved two ways: over the faces
+    # of its active limits (nd <= 3 in the kernel) and by Goldfarb and Idnani's dual method
+    # (beyond): on 400 random problems of 1-5 variables and 2-10 limits whose unconstrained
+    # minimum is outside, the same minimum (or both find none within the limits). Each
+    # minimum also keeps the KKT conditions
+    from vsdyn.devices.friction import _qp_dual, _qp_faces
+
+    rng = np.random.default_rng(5)
+    found = empty = 0
+    for _ in range(400):
+        nd = int(rng.integers(1, 6))
+        nc = int(rng.integers(2, 11))
+        a = rng.normal(size=(nd, nd))
+        H = a @ a.T + 0.1 * np.eye(nd)
+        q = rng.normal(size=nd) * 3.0
+        G = rng.normal(size=(nc, nd))
+        h = rng.uniform(-0.5, 2.0, size=nc)
+        if np.all(G @ np.linalg.solve(H, q) <= h):
+            continue  # the kernel asks only where the unconstrained minimum is outside
+        x1 = _qp_faces(H, q, G, h, nc, 1e-12)
+        x2 = _qp_dual(H, q, G, h, nc, 1e-12)
+        assert x1.size == x2.size
+        if x1.size == 0:
+            empty += 1
+            continue
+        found += 1
+        np.testing.assert_allclose(x2, x1[:nd], atol=1e-8)
+        assert np.all(G @ x2 <= h + 1e-9)
+        # stationarity with multipliers >= 0 on the active limits: H x - q = -G_A^T nu
+        active = np.flatnonzero(G @ x2 >= h - 1e-9)
+        nu, *_ = np.linalg.lstsq(-G[active].T, H @ x2 - q, rcond=None)
+        assert np.all(nu >= -1e-8)
+        np.testing.assert_allclose(-G[active].T @ nu, H @ x2 - q, atol=1e-8)
+    assert found > 100 and empty > 20, (found, empty)

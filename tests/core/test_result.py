@@ -43,10 +43,10 @@ def test_callback_chunks_concatenate_to_the_result() -> None:
 
 
 def test_events_of_one_instant_reach_the_callback_as_the_result_has_them() -> None:
-    # SIX_AT_REST releases four devices at 0.68383 s in two resolves at that instant; the
-    # result lists an instant's events in the order of the devices' names, and so does the
-    # stream: an event at the solver's time waits for the next call (another resolve may
-    # add one before it), and a call's rows never come after its events
+    # SIX_AT_REST releases six devices at one instant, 0.68383 s; the result lists an
+    # instant's events in the order of the devices' names, and so does the stream: an event
+    # at the solver's time waits for the next call (another resolve may add one before it),
+    # and a call's rows never come after its events
     from tests.core.test_switching import SIX_AT_REST, scheme
 
     s = scheme(**SIX_AT_REST, t_end=0.9, output_interval=0.001)  # type: ignore[arg-type]
@@ -54,7 +54,7 @@ def test_events_of_one_instant_reach_the_callback_as_the_result_has_them() -> No
     r = vsdyn.simulate(s, step_callback=lambda info: chunks.append(info) is None)
     assert [e for c in chunks for e in c.events] == r.events == vsdyn.simulate(s).events
     group = [e.device for e in r.events if abs(e.time - 0.6838307) < 1e-7]
-    assert group == sorted(group) and len(group) == 4
+    assert group == sorted(group) and len(group) == 6
     np.testing.assert_array_equal(np.concatenate([c.time for c in chunks]), r.time)
     for c in chunks:
         if c.events and len(c.time):

@@ -2765,15 +2765,16 @@ def test_a_brake_slipping_at_zero_slip_keeps_its_direction_where_its_capacity_pa
     # passed zero its direction was taken again from the sign of its slip, ~1e-16 rad/s of
     # rounding: at rtol 1e-9 it turned, its friction pulled D1, which let go, and the events
     # from there on differed from those at 1e-6 and 1e-12. Now the set holds while a split
-    # within every limit does: B0 carries a share within its capacity down to zero and is
-    # released at 1.389 s, at every tolerance (a limit just inside a falling capacity was
-    # crossed by rounding at 1e-6 s before: the limits are kept a few ulps inside)
+    # within every limit does: B0 carries a share within its capacity down to the knot, lets
+    # go just before it (where its capacity falls below the share the set needs) and locks
+    # again as its capacity rises from zero, at every tolerance the same (a limit just inside
+    # a falling capacity was crossed by rounding at 1e-6 before: the limits are kept a few
+    # ulps inside)
     s = scheme(**THROUGH_ZERO_AT_REST, t_end=2.0, output_interval=0.002)  # type: ignore[arg-type]
     for r in _same_at_every_tolerance(s, (1e-6, 1e-9, 1e-12), atol=1e-6):
-        b0 = [(e.time, e.event) for e in r.events if e.device == "B0"]
+        b0 = [(e.time, e.event) for e in r.events if e.device == "B0" and e.time > 1.0]
         assert [k for _, k in b0] == ["unlock", "lock"]
-        # (observed 1.9e-9 s before the knot: where no split within the limits is left)
-        assert b0[0][0] == pytest.approx(1.389, abs=1e-8)
+        assert 1.389 - 1e-8 < b0[0][0] <= 1.389 <= b0[1][0] < 1.389 + 1e-8
         held = (r.time > 1.3188) & (r.time < 1.41)
         np.testing.assert_array_equal(r["lambda.D1"][held], 0.0)
 
@@ -3199,9 +3200,9 @@ def _random_locked_set(rng: random.Random) -> tuple[dict[str, Any], np.ndarray, 
 def test_random_locked_sets_hold_exactly_where_a_split_within_the_limits_exists() -> None:
     # an independent check: at rest under constant moments T the locked set holds iff some
     # split M has G M = T and |M_k| <= C_k (static), which scipy's linprog decides (the
-    # largest common margin s, |M_k| <= C_k (1 - s), is > 0). 300 random sets of up to
-    # three redundancies (more fall back to the least-squares split), none within 1e-3 of
-    # the edge. On the code before, 7 of the 77 with redundancies that hold moved
+    # largest common margin s, |M_k| <= C_k (1 - s), is > 0). 300 random sets (up to six
+    # redundancies), none within 1e-3 of the edge. On the code before, 7 of the 91 with
+    # redundancies that hold moved
     from scipy.optimize import linprog
 
     rng = random.Random(11)
@@ -3210,7 +3211,7 @@ def test_random_locked_sets_hold_exactly_where_a_split_within_the_limits_exists(
     while tried < 300:
         s, G, C = _random_locked_set(rng)
         k = len(C)
-        if k == 0 or k - np.linalg.matrix_rank(G) > 3:
+        if k == 0:
             continue
         T = np.array([ld["torque"] for ld in s["loads"]])
         a_ub = np.vstack([np.c_[np.eye(k), C], np.c_[-np.eye(k), C]])
@@ -3230,7 +3231,44 @@ def test_random_locked_sets_hold_exactly_where_a_split_within_the_limits_exists(
         held = all(np.max(np.abs(r[f"omega.{m['id']}"])) < 1e-9 for m in s["masses"])
         assert held == (margin > 0), (tried, margin)
         seen[(int(k > np.linalg.matrix_rank(G)), held)] += 1
-    assert min(seen.values()) >= 5 and seen[(1, True)] >= 50, seen
+    assert min(seen.values()) >= 5 and seen[(1, True)] >= 80, seen
+
+
+def test_random_locked_sets_under_ramps_break_away_where_the_last_split_within_limits_goes() -> (
+    None
+):
+    # the same kind of sets under moments T t rising from 0: the first device lets go at
+    # t* = the largest t with a split G M = T t, |M_k| <= C_k (scipy's linprog), to 1e-6 s
+    # (150 sets of up to five redundancies with 0.05 < t* < 1.5 s; observed 2.2e-12 s). On
+    # the code before, 87 of them let a device go early, by up to 0.50 s (the least-squares
+    # split past a limit). Where two limits are reached at t*, the guard jumps below zero
+    # there: without its bisection the root search (Illinois) put that up to 1.4e-5 s late
+    from scipy.optimize import linprog
+
+    rng = random.Random(12)
+    worst, tried = 0.0, 0
+    while tried < 150:
+        s, G, C = _random_locked_set(rng)
+        k = len(C)
+        if k == 0:
+            continue
+        T = np.array([ld["torque"] for ld in s["loads"]])
+        lp = linprog(
+            np.r_[np.zeros(k), -1.0],
+            A_eq=np.c_[G, -T],
+            b_eq=np.zeros(len(T)),
+            bounds=[(-c, c) for c in C] + [(0.0, None)],
+        )
+        if lp.status != 0 or not 0.05 < -lp.fun < 1.5:
+            continue
+        tried += 1
+        for ld in s["loads"]:
+            ld["torque"] = {"table": [[0.0, 0.0], [2.0, 2.0 * ld["torque"]]]}
+        s["simulation"].update(t_end=2.0, output_interval=0.01)
+        r = vsdyn.simulate(s)
+        first = min(e.time for e in r.events if e.event == "unlock")
+        worst = max(worst, abs(first + lp.fun))
+    assert worst < 1e-6, worst
 
 
 _HARD = sorted(

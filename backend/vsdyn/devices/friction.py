@@ -118,8 +118,9 @@ OWC_WEIGHT = 1e6
 # ... so its moment in the split is rounded to about eps * OWC_WEIGHT of the moments there:
 # a locked one may pull by that band (where it locks, its share is zero)
 OWC_TOL = CAPACITY_TOL + 16.0 * 2.220446049250313e-16 * OWC_WEIGHT
-# a statically indeterminate set of up to this many dependent devices whose least-squares
-# split puts a device past its capacity is searched for a split within every limit
+# where the least-squares split of a statically indeterminate set puts a device past its
+# capacity, a split within every limit is searched for: over the faces of the active limits
+# up to this many dependent devices, by Goldfarb and Idnani's dual method beyond
 FEASIBLE_ND = 3
 # a slip rate within rounding of the masses' rates (relative to the largest of them, or 1)
 RATE_EPS = 64.0 * 2.220446049250313e-16
@@ -899,7 +900,7 @@ def split(mf: FloatArray, mi: IntArray, sf: FloatArray, si: IntArray, w: FloatAr
                 for d in range(nd):
                     acc += sf[oC + a * nd + d] * w[oMD + d]
                 w[oMB + c] = w[oM + c] - acc
-        if nd <= FEASIBLE_ND and mi[H_NLG] == 0:
+        if mi[H_NLG] == 0:
             _feasible_split(mi, sf, si, w, big, floor)
     opos, olam = si[S_POS], si[S_LAM]
     for i in range(mi[H_NF]):
@@ -923,28 +924,42 @@ def _feasible_split(
     M <= 0 of each one-way clutch. The objective is strictly convex, so its minimum is the
     stationary point, on the face of some <= nd active limits, that keeps every limit and
     whose multipliers are >= 0 (KKT): the faces are tried in turn, fewest limits first, to
-    the first such point (nd <= FEASIBLE_ND). With no such split the least-squares split
-    stays, and its devices past their limits are released. Only a friction device past its
-    capacity starts the search: a one-way clutch that would pull is released, as before."""
+    the first such point (nd <= FEASIBLE_ND; beyond, :func:`_qp_dual`). With no such
+    split the least-squares split stays, and its devices past their limits are released.
+    Only a friction device past its capacity starts the search: a one-way clutch that would
+    pull is released, as before."""
     nd, ni = si[S_ND], si[S_NI]
     oM, oMB, oMD, oms, oC = si[W_M], si[W_MB], si[W_MD], si[W_MS], si[S_C]
     odep, oinv, oinvf, owc = si[S_DEP], si[S_INV], si[S_INVF], mi[I_OWC]
-    past = False  # (no allocation on the common path, where the split fits)
+    # the limits are kept a few ulps of the moments inside the capacities, so that a device
+    # at its limit in the split has a guard of at least that, above the split's rounding;
+    # the search starts where the least-squares split is past one (no allocation before)
+    scale = 0.0
+    for d in range(nd):
+        if mi[owc + si[odep + d]] == 0:
+            scale = max(scale, w[oms + si[odep + d]])
+    for a in range(ni):
+        fa = si[oinvf + a]
+        if fa >= 0:
+            scale = max(scale, abs(w[oM + si[oinv + a]]))
+            if mi[owc + fa] == 0:
+                scale = max(scale, w[oms + fa])
+    inset = 64.0 * 2.220446049250313e-16 * scale
+    past = False
     for d in range(nd):
         f = si[odep + d]
-        if mi[owc + f] == 0 and abs(w[oMD + d]) > w[oms + f] * (1.0 + CAPACITY_TOL):
+        if mi[owc + f] == 0 and abs(w[oMD + d]) > w[oms + f] - inset:
             past = True
     for a in range(ni):
         fa = si[oinvf + a]
         if fa >= 0 and mi[owc + fa] == 0:
-            past = past or abs(w[oMB + si[oinv + a]]) > w[oms + fa] * (1.0 + CAPACITY_TOL)
+            past = past or abs(w[oMB + si[oinv + a]]) > w[oms + fa] - inset
     if not past:
         return
     mc = 2 * (nd + ni)
     G = np.zeros((mc, nd))
     h = np.zeros(mc)
     nc = 0
-    scale = 0.0
     for d in range(nd):
         f = si[odep + d]
         if mi[owc + f] == 1:
@@ -957,13 +972,11 @@ def _feasible_split(
             h[nc] = cap
             h[nc + 1] = cap
             nc += 2
-            scale = max(scale, cap)
     for a in range(ni):
         fa = si[oinvf + a]
         if fa < 0:
             continue
         mu = w[oM + si[oinv + a]]
-        scale = max(scale, abs(mu))
         if mi[owc + fa] == 1:  # mu - C_a x <= 0
             for d in range(nd):
                 G[nc, d] = -sf[oC + a * nd + d]
@@ -977,10 +990,6 @@ def _feasible_split(
             h[nc] = cap - mu
             h[nc + 1] = cap + mu
             nc += 2
-            scale = max(scale, cap)
-    # the limits kept a few ulps of the moments inside the capacities: a device at its limit
-    # in the split has a guard of at least that, above the split's rounding
-    inset = 64.0 * 2.220446049250313e-16 * scale
     for c in range(nc):
         h[c] -= inset
     # 1/2 x^T H x - q^T x, the split's objective over x (its constant dropped)
@@ -999,7 +1008,46 @@ def _feasible_split(
             q[d1] += 2.0 * c1 * mu / wa
             for d2 in range(nd):
                 H[d1, d2] += 2.0 * c1 * sf[oC + a * nd + d2] / wa
-    slack = 1e-10 * max(scale, 1e-300)
+    slack = 0.5 * inset  # a split within it keeps its guards above zero
+    xbest = _qp(H, q, G, h, nc, slack)
+    if xbest.size == 0:
+        # just past the last split within the limits (where the set breaks away): one
+        # within limits wider by 1e-12 of the moments, so that the guards pass zero there
+        # continuously, and a row at that instant shows no jump of the moments
+        for c in range(nc):
+            h[c] += 1e-12 * scale
+        xbest = _qp(H, q, G, h, nc, slack)
+    if xbest.size == 0:
+        return
+    for d in range(nd):
+        w[oMD + d] = xbest[d]
+    for a in range(ni):
+        c = si[oinv + a]
+        acc = 0.0
+        for d in range(nd):
+            acc += sf[oC + a * nd + d] * xbest[d]
+        w[oMB + c] = w[oM + c] - acc
+
+
+@njit(cache=True, error_model="numpy")
+def _qp(
+    H: FloatArray, q: FloatArray, G: FloatArray, h: FloatArray, nc: int, slack: float
+) -> FloatArray:
+    """The split's QP (see :func:`_qp_faces`) by the faces or by the dual method."""
+    if q.size <= FEASIBLE_ND:
+        return _qp_faces(H, q, G, h, nc, slack)
+    return _qp_dual(H, q, G, h, nc, slack)
+
+
+@njit(cache=True, error_model="numpy")
+def _qp_faces(
+    H: FloatArray, q: FloatArray, G: FloatArray, h: FloatArray, nc: int, slack: float
+) -> FloatArray:
+    """min 1/2 x^T H x - q^T x subject to G x <= h (the first nc rows), H positive definite,
+    the unconstrained minimum outside: the stationary points of the faces of 1 ... nd
+    active limits in turn, to the first that keeps every limit (within slack) and whose
+    multipliers are >= 0. Empty where none keeps them (no x within the limits)."""
+    nd = q.size
     best = np.inf
     xbest = np.zeros(nd)
     pick = np.zeros(nd, dtype=np.int64)
@@ -1048,16 +1096,77 @@ def _feasible_split(
             pick[j] += 1
             for i in range(j + 1, size):
                 pick[i] = pick[i - 1] + 1
-    if best == np.inf:
-        return
-    for d in range(nd):
-        w[oMD + d] = xbest[d]
-    for a in range(ni):
-        c = si[oinv + a]
-        acc = 0.0
-        for d in range(nd):
-            acc += sf[oC + a * nd + d] * xbest[d]
-        w[oMB + c] = w[oM + c] - acc
+    return xbest if best < np.inf else np.zeros(0)
+
+
+@njit(cache=True, error_model="numpy")
+def _qp_dual(
+    H: FloatArray, q: FloatArray, G: FloatArray, h: FloatArray, nc: int, slack: float
+) -> FloatArray:
+    """:func:`_qp_faces`' problem by the dual active-set method of Goldfarb and Idnani
+    (1983), for more dependent devices than the faces can be tried for: from the
+    unconstrained minimum, add the most violated limit, stepping along the primal and dual
+    directions and dropping a limit whose multiplier reaches zero on the way. Empty where
+    the limits contradict each other (or after too many steps)."""
+    nd = q.size
+    Hi = np.linalg.inv(H)
+    x = Hi @ q
+    act = np.zeros(nd, dtype=np.int64)  # active limits
+    u = np.zeros(nd + 1)  # their multipliers, then the one of the limit being added
+    na = 0
+    for _ in range(16 * (nc + nd) + 16):
+        p = -1
+        worst = slack
+        for c in range(nc):
+            v = -h[c]
+            for d in range(nd):
+                v += G[c, d] * x[d]
+            if v > worst:
+                worst, p = v, c
+        if p < 0:
+            return x
+        u[na] = 0.0
+        for _inner in range(4 * nd + 8):
+            # in the form n^T x >= b of the paper: n = -G_p, b = -h_p
+            npv = -G[p]
+            Hn = Hi @ npv
+            r = np.zeros(na)
+            z = Hn.copy()
+            if na:
+                N = np.empty((nd, na))
+                for j in range(na):
+                    N[:, j] = -G[act[j]]
+                HN = Hi @ N
+                r = np.linalg.solve(N.T @ HN, N.T @ Hn)
+                z = Hn - HN @ r
+            t1 = np.inf
+            drop = -1
+            for j in range(na):
+                if r[j] > 0.0 and u[j] / r[j] < t1:
+                    t1, drop = u[j] / r[j], j
+            zn = z @ npv
+            s_p = npv @ x + h[p]  # n^T x - b, < 0 while violated
+            t2 = -s_p / zn if na < nd and zn > 1e-14 * (npv @ Hn) else np.inf
+            t = min(t1, t2)
+            if t == np.inf:
+                return np.zeros(0)  # no x keeps every limit
+            if t2 < np.inf:
+                x = x + t * z
+            for j in range(na):
+                u[j] -= t * r[j]
+            u[na] += t
+            if t == t2:  # the limit is active now
+                act[na] = p
+                na += 1
+                break
+            # a multiplier reached zero first: that limit leaves, then again
+            for j in range(drop, na):
+                act[j] = act[j + 1] if j + 1 < na else act[j]
+                u[j] = u[j + 1]
+            na -= 1
+        else:
+            return np.zeros(0)
+    return np.zeros(0)
 
 
 @njit(cache=True, error_model="numpy")
