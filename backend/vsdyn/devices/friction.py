@@ -1029,6 +1029,23 @@ def _feasible_split(
         w[oMB + c] = w[oM + c] - acc
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _worst_limit(
+    G: FloatArray, h: FloatArray, nc: int, x: FloatArray, nd: int, slack: float
+) -> int:
+    """The limit of G x <= h (the first nc rows; x's first nd entries) that x passes most,
+    by more than slack, or -1."""
+    p = -1
+    worst = slack
+    for c in range(nc):
+        v = -h[c]
+        for d in range(nd):
+            v += G[c, d] * x[d]
+        if v > worst:
+            worst, p = v, c
+    return p
+
+
 @njit(cache=True, error_model="numpy")
 def _qp(
     H: FloatArray, q: FloatArray, G: FloatArray, h: FloatArray, nc: int, slack: float
@@ -1063,15 +1080,7 @@ def _qp_faces(
         while True:
             x = _face_stationary(H, q, G, h, pick, size, K, r)
             if x.size:
-                ok = True
-                for c in range(nc):
-                    v = -h[c]
-                    for d in range(nd):
-                        v += G[c, d] * x[d]
-                    if v > slack:
-                        ok = False
-                        break
-                if ok:
+                if _worst_limit(G, h, nc, x, nd, slack) < 0:
                     val = 0.0
                     for d1 in range(nd):
                         val -= q[d1] * x[d1]
@@ -1115,14 +1124,7 @@ def _qp_dual(
     u = np.zeros(nd + 1)  # their multipliers, then the one of the limit being added
     na = 0
     for _ in range(16 * (nc + nd) + 16):
-        p = -1
-        worst = slack
-        for c in range(nc):
-            v = -h[c]
-            for d in range(nd):
-                v += G[c, d] * x[d]
-            if v > worst:
-                worst, p = v, c
+        p = _worst_limit(G, h, nc, x, nd, slack)
         if p < 0:
             return x
         u[na] = 0.0
