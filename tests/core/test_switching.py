@@ -3091,7 +3091,7 @@ def _clutch(i: str, a: str, b: str, cap: float) -> dict[str, Any]:
 # a loop: a brake on each of A and B and a clutch between them (one redundancy); static
 # capacities 1.2, 1.8 and 1.2 N·m, kinetic 1, 1.5 and 1; a load of 2t N·m on A
 HELD_BY_ANY_SPLIT = {
-    "masses": [{"id": "A", "inertia": 1.0, "omega0": 0.0}, {"id": "B", "inertia": 1.0}],
+    "masses": [{"id": m, "inertia": 1.0, "omega0": 0.0} for m in ("A", "B")],
     "devices": [_brake("BA", "A", 1.0), _brake("BB", "B", 1.5), _clutch("C", "A", "B", 1.0)],
     "loads": [torque("T", "A", {"table": [[0, 0], [2, 4]]})],
 }
@@ -3143,6 +3143,19 @@ def test_a_loop_of_brakes_and_a_clutch_holds_while_a_split_within_the_limits_exi
     after = t > 1.2
     np.testing.assert_array_equal(r["lambda.BB"][after], 0.0)
     np.testing.assert_allclose(np.abs(r["torque.BB"][after]), 1.0, atol=1e-9)
+
+
+def test_the_brake_loop_example_is_that_loop() -> None:
+    # the shipped example (for the classroom) is the scheme of the test above, laid out
+    from vsdyn.examples import example_data
+
+    ex = example_data("brake_loop")
+
+    def bare(items: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        return [{k: v for k, v in d.items() if k not in ("x", "y", "label")} for d in items]
+
+    for part in ("masses", "devices", "loads"):
+        assert bare(ex[part]) == bare(HELD_BY_ANY_SPLIT[part]), part  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])

@@ -195,3 +195,23 @@ def test_the_msl_examples_of_a_mounted_gear_a_rolling_wheel_three_lines_and_an_e
     assert points(page, "temperatures") > 50
     assert points(page, "moments") > 50
     assert page.context.errors == []  # type: ignore[attr-defined]
+
+
+def test_the_brake_loop_example_holds_until_its_least_cut(
+    page: Page, server: str, shot: Shot
+) -> None:
+    # the classroom example of a statically indeterminate set: it opens from the gallery,
+    # runs, and lets go only at 1.2 s (BA and C; BB holds), not where its least-squares
+    # split passes BA's limit (0.96 s)
+    open_app(page, server)
+    page.get_by_test_id("example-brake_loop").click()
+    expect(page.get_by_test_id("node-C")).to_be_visible()
+    page.wait_for_function(ALL_NODES_INSIDE, polling=200)
+    expect(page.get_by_test_id("why-not")).to_have_count(0, timeout=10_000)
+    page.get_by_test_id("tab-results").click()
+    run_to_end(page)
+    events = page.get_by_test_id("event-item")
+    expect(events).to_have_text(["BA unlock @ 1.2000 s", "C unlock @ 1.2000 s"])
+    assert points(page, "speeds") > 50
+    shot("brake-loop")
+    assert page.context.errors == []  # type: ignore[attr-defined]
