@@ -3145,6 +3145,54 @@ def test_a_loop_of_brakes_and_a_clutch_holds_while_a_split_within_the_limits_exi
     np.testing.assert_allclose(np.abs(r["torque.BB"][after]), 1.0, atol=1e-9)
 
 
+# the loop above, with BA's kinetic capacity 0.1 N·m (static 0.12) engaged by a ramp from
+# 0.55 s to 0.7 s, while C and BB already hold A and B at rest
+ENGAGED_IN_THE_LOOP = {
+    **HELD_BY_ANY_SPLIT,
+    "devices": [
+        {
+            **_brake("BA", "A", 0.1),
+            "engagement": {"table": [[0, 0], [0.55, 0], [0.7, 1], [2, 1]]},
+        },
+        _brake("BB", "B", 1.5),
+        _clutch("C", "A", "B", 1.0),
+    ],
+}
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+def test_a_brake_engaging_in_a_loop_at_rest_locks_at_once_and_shares_to_its_limit(
+    tol: float,
+) -> None:
+    # BA engages with e = (t - 0.55) / 0.15 while its slip is held at zero by C and BB.
+    # Locked, a split within the limits exists while 2t <= 1.2 + 0.12 e (C's 1.2 and BA's
+    # static 0.12 e: the least cut {BA, C}), i.e. until t* = 0.76 / 1.2 = 0.63333 s; the
+    # least-squares share of BA, T 0.12 e / (0.12 e + 0.72), is past 0.12 e all along
+    # (T >= 1.1), so BA carries its static limit and C = BB = 2t - 0.12 e. Before, BA
+    # stayed slipping at zero slip (it locked only where that share fitted) with its
+    # kinetic 0.1 e, and A moved from 2t = 1.2 + 0.1 e, t = 0.625 s. From t*, BA and C slip:
+    # w_A' = 2t - 1 - 0.1 e = 4t/3 - 0.63333, w_A = 2 (t^2 - t*^2) / 3 - 0.63333 (t - t*)
+    s = scheme(**ENGAGED_IN_THE_LOOP, t_end=0.7, output_interval=0.001)  # type: ignore[arg-type]
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    _friction_laws_hold(r, s["devices"])
+    t_star = 0.76 / 1.2
+    ev = [(e.device, e.event) for e in r.events]
+    assert ev == [("BA", "lock"), ("BA", "unlock"), ("C", "unlock")], ev
+    np.testing.assert_allclose(r.events[0].time, 0.55, atol=1e-9)
+    np.testing.assert_allclose([e.time for e in r.events[1:]], t_star, atol=1e-9)
+    t = r.time
+    c0 = 0.76 / 1.2
+    want = np.where(t < t_star, 0.0, 2 * (t * t - t_star**2) / 3 - c0 * (t - t_star))
+    np.testing.assert_allclose(r["omega.A"], want, atol=1e-8)
+    np.testing.assert_allclose(r["omega.B"], 0.0, atol=1e-9)
+    e = np.clip((t - 0.55) / 0.15, 0.0, 1.0)
+    fit = (t > 0.551) & (t < t_star - 1e-3)
+    np.testing.assert_array_equal(r["lambda.BA"][fit], 0.0)
+    np.testing.assert_allclose(np.abs(r["torque.BA"][fit]), 0.12 * e[fit], atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.C"][fit]), (2 * t - 0.12 * e)[fit], atol=1e-9)
+    np.testing.assert_allclose(np.abs(r["torque.BB"][fit]), (2 * t - 0.12 * e)[fit], atol=1e-9)
+
+
 def test_the_brake_loop_example_is_that_loop() -> None:
     # the shipped example (for the classroom) is the scheme of the test above, laid out
     from vsdyn.examples import example_data
@@ -3281,6 +3329,65 @@ def test_random_locked_sets_under_ramps_break_away_where_the_last_split_within_l
         r = vsdyn.simulate(s)
         first = min(e.time for e in r.events if e.event == "unlock")
         worst = max(worst, abs(first + lp.fun))
+    assert worst < 1e-6, worst
+
+
+def test_random_locked_sets_with_a_device_engaging_break_away_where_the_last_split_goes() -> None:
+    # the same kind of sets at rest under moments T t rising from 0, one device engaged by a
+    # ramp from t0 while the others already hold: its slip is held at zero by them, it locks
+    # as its capacity rises, and the set lets go first at t* = the first t after t0 with no
+    # split G M = T t, |M_k| <= C_k e_k(t) (scipy's linprog, the largest common margin; brentq
+    # to 1e-12 s). 150 sets with t* > t0 + 0.02 s, to 1e-6 s (observed 2.4e-12 s). On the
+    # code before, the engaging device locked only where its least-squares share fitted, and
+    # 3 of them let go early, by up to 0.76 s
+    from scipy.optimize import linprog
+
+    def margin(
+        t: float, G: np.ndarray, T: np.ndarray, C: np.ndarray, ramp: tuple[int, float, float]
+    ) -> float:
+        q, t0, t1 = ramp
+        c = C.copy()
+        c[q] *= min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+        k = len(c)
+        on = np.where(c > 0, c.max(), 0.0)
+        lp = linprog(
+            np.r_[np.zeros(k), -1.0],
+            A_ub=np.vstack([np.c_[np.eye(k), on], np.c_[-np.eye(k), on]]),
+            b_ub=np.r_[c, c],
+            A_eq=np.c_[G, np.zeros(len(T))],
+            b_eq=T * t,
+            bounds=[(None, None)] * k + [(None, 1.0)],
+        )
+        return float(-lp.fun) if lp.status == 0 else -1.0
+
+    rng = random.Random(5)
+    worst, tried = 0.0, 0
+    while tried < 150:
+        s, G, C = _random_locked_set(rng)
+        if len(C) < 2:
+            continue
+        q = rng.randrange(len(C))
+        t0 = rng.uniform(0.05, 0.4)
+        t1 = t0 + rng.uniform(0.1, 0.6)
+        T = np.array([ld["torque"] for ld in s["loads"]])
+        args = (G, T, C, (q, t0, t1))
+        if margin(t0, *args) <= 1e-3:
+            continue
+        ts = np.linspace(t0, 2.0, 40)
+        past = [i for i, t in enumerate(ts) if margin(t, *args) <= 0.0]
+        if not past:
+            continue
+        t_star = brentq(margin, ts[past[0] - 1], ts[past[0]], args=args, xtol=1e-12)
+        if t_star < t0 + 0.02:
+            continue
+        tried += 1
+        s["devices"][q]["engagement"] = {"table": [[0, 0], [t0, 0], [t1, 1], [2.5, 1]]}
+        for ld in s["loads"]:
+            ld["torque"] = {"table": [[0.0, 0.0], [2.5, 2.5 * ld["torque"]]]}
+        s["simulation"].update(t_end=2.0, output_interval=0.01)
+        r = vsdyn.simulate(s)
+        first = min(e.time for e in r.events if e.event == "unlock")
+        worst = max(worst, abs(first - t_star))
     assert worst < 1e-6, worst
 
 

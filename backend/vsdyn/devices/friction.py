@@ -1185,23 +1185,35 @@ def _face_stationary(
     """The stationary point x of 1/2 x^T H x - q^T x on G_A x = h_A, A = pick[:size], and
     its multipliers nu (H x + G_A^T nu = q), as one array (x, nu): its KKT system by
     Gaussian elimination with partial pivoting; empty where the limits' rows are
-    dependent."""
+    dependent. The system is scaled first (x = D u, D = diag(H)^-1/2, each limit's row to
+    a largest entry of 1): a capacity just risen from zero has a weight 1e12 times below
+    the others, and unscaled its pivots looked like dependent rows."""
     nd = q.size
     n = nd + size
+    d = np.empty(nd)
+    for i in range(nd):
+        d[i] = 1.0 / math.sqrt(H[i, i]) if H[i, i] > 0.0 else 1.0
+    e = np.empty(size)
     for i in range(n):
         r[i] = 0.0
         for j in range(n):
             K[i, j] = 0.0
     for i in range(nd):
-        r[i] = q[i]
+        r[i] = q[i] * d[i]
         for j in range(nd):
-            K[i, j] = H[i, j]
+            K[i, j] = H[i, j] * d[i] * d[j]
     for s in range(size):
         c = pick[s]
-        r[nd + s] = h[c]
+        big = 0.0
         for j in range(nd):
-            K[nd + s, j] = G[c, j]
-            K[j, nd + s] = G[c, j]
+            big = max(big, abs(G[c, j] * d[j]))
+        if big == 0.0:
+            return np.zeros(0)
+        e[s] = 1.0 / big
+        r[nd + s] = h[c] * e[s]
+        for j in range(nd):
+            K[nd + s, j] = G[c, j] * d[j] * e[s]
+            K[j, nd + s] = K[nd + s, j]
     top = 0.0
     for i in range(n):
         for j in range(n):
@@ -1229,6 +1241,10 @@ def _face_stationary(
         for j in range(i + 1, n):
             v -= K[i, j] * x[j]
         x[i] = v / K[i, i]
+    for i in range(nd):
+        x[i] *= d[i]
+    for s in range(size):
+        x[nd + s] *= e[s]
     return x
 
 
@@ -1256,6 +1272,11 @@ def _spd_solve(w: FloatArray, oQ: int, ob: int, n: int) -> None:
         for p in range(i + 1, n):
             v -= w[oQ + p * n + i] * w[ob + p]
         w[ob + i] = v / w[oQ + i * n + i]
+
+
+# a slipping device held at zero slip locks once its capacity is above this fraction of the
+# largest capacity on the locked set (the split's limits sit 64 ulps of its moments inside)
+LOCK_FLOOR = 1024.0 * 2.220446049250313e-16
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -1294,8 +1315,16 @@ def guard_values(
                 g[i] = 1.0  # speed the locked set holds: it rolls so until the set lets go
             elif si[ohld + i] >= 0 and mi[mi[I_OWC] + i] == 1:  # free, its slip held at zero:
                 g[i] = held_moment(si[ohld + i], mi, sf, si, w)  # its moment if it locked
-            elif si[ohld + i] >= 0 and w[oms + i] > 0.0:  # slipping so: the same, to C_i
-                g[i] = held_margin(i, si[ohld + i], mi, sf, si, w)
+            elif si[ohld + i] >= 0 and w[oms + i] > 0.0:  # slipping so, engaged:
+                # it locks at once where the split seeks one within every limit (no lossy
+                # gear): the locked set holds with its kinetic moment s C_k <= C_static, so
+                # that split fits it locked. Once its capacity is above the split's rounding
+                # (a capacity rising from zero: its limit in the split is kept a few ulps of
+                # the set's moments inside it). With lossy gears, its least-squares share
+                if mi[H_NLG]:
+                    g[i] = held_margin(i, si[ohld + i], mi, sf, si, w)
+                else:
+                    g[i] = LOCK_FLOOR * top - w[oms + i]
             elif w[oms + i] > 0.0:
                 g[i] = sf[os_ + i] * slip(i, y, mf, mi)
                 if g[i] <= 0.0:
