@@ -487,6 +487,174 @@ def _dip(
     return p
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _guard_at(
+    i: int,
+    x: float,
+    t: float,
+    h: float,
+    y_old: FloatArray,
+    Fd: FloatArray,
+    yt: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    g: FloatArray,
+    nd: int,
+) -> float:
+    """Every guard at the fraction x of the step, on the dense output, to g; returns g[i]."""
+    _dense(x, y_old, Fd, yt)
+    if nd:
+        guards(t + x * h, yt, mf, mi, sf, si, w, g)
+    if g.size > nd:
+        knot_guards(yt, mf, mi, sf, si, w, g, nd)
+    return float(g[i])
+
+
+@njit(cache=True, error_model="numpy")
+def _graze(
+    t: float,
+    h: float,
+    y_old: FloatArray,
+    Fd: FloatArray,
+    yt: FloatArray,
+    mf: FloatArray,
+    mi: IntArray,
+    sf: FloatArray,
+    si: IntArray,
+    w: FloatArray,
+    g0: FloatArray,
+    gs: FloatArray,
+    ts: FloatArray,
+    ng: int,
+    nd: int,
+    first: int,
+) -> int:
+    """A guard that grazes zero between its samples: a sample at a local minimum (above
+    zero; at either end of the step, the end's interval) where the parabola through it and
+    its neighbours has its vertex, whose value is within twice their third and fourth
+    differences of zero (a brake whose load peaks just over its capacity: 1e-5 over it, the
+    dip lasts 0.2 % of the load's period, and neither the samples nor the quartic through
+    them see it). The guard's least there is sought on the dense output (parabolic steps,
+    golden ones where they fail); where it is <= 0, that point replaces the sample after it
+    and the crossing is in the interval before it, which is returned; -1 if none. Not the
+    tables' pieces' guards (a knot grazed is no event). ``g0``: the samples as taken (at
+    uniform fractions of the step); only intervals before ``first`` (a crossing found
+    already) are looked at."""
+    ns = GUARD_SAMPLES + 2
+    dx = 1.0 / (ns - 1.0)
+    g = np.empty(ng)
+    for i in range(nd):
+        lo, hi = g0[0, i], g0[0, i]
+        for m in range(1, ns):
+            lo = min(lo, g0[m, i])
+            hi = max(hi, g0[m, i])
+        if lo <= 0.0 or not hi - lo > 1e3 * 2.220446049250313e-16 * hi:
+            continue  # a crossing (the samples see it), constant, or rounding only
+        d4 = g0[0, i] - 4.0 * g0[1, i] + 6.0 * g0[2, i] - 4.0 * g0[3, i] + g0[4, i]
+        d3a = g0[3, i] - 3.0 * g0[2, i] + 3.0 * g0[1, i] - g0[0, i]
+        d3b = g0[4, i] - 3.0 * g0[3, i] + 3.0 * g0[2, i] - g0[1, i]
+        err = abs(d4) + abs(d3a) + abs(d3b)
+        for p in range(ns):
+            if first >= 0 and p + 1 > first:
+                break
+            gm = g0[p, i]
+            if p == 0:
+                if not g0[1, i] > gm:
+                    continue
+                c, ia, ib = 1, 0, 1
+            elif p == ns - 1:
+                if not g0[p - 1, i] > gm:
+                    continue
+                c, ia, ib = p - 1, p - 1, p
+            else:
+                if not (g0[p - 1, i] > gm and g0[p + 1, i] > gm):
+                    continue
+                c, ia, ib = p, p - 1, p + 1
+            gl, gc, gr = g0[c - 1, i], g0[c, i], g0[c + 1, i]
+            d2 = gl - 2.0 * gc + gr
+            if not d2 > 0.0:
+                continue  # concave: its least is a sample
+            # the parabola's vertex, in samples: inside the interval, give or take a quarter
+            # (the least just past a step's end may be found just before it, and the next
+            # step's samples may put it before its start)
+            v = c + 0.5 * (gl - gr) / d2
+            if not ia - 0.25 <= v <= ib + 0.25 or gc - (gr - gl) ** 2 / (8.0 * d2) > 2.0 * err:
+                continue  # its least is a sample, or clear of zero
+            xl, xr = ia * dx, ib * dx
+            fl, fr = g0[ia, i], g0[ib, i]
+            hit = -1.0
+            bracket = ib - ia == 2
+            xm, fm = p * dx, gm
+            if not bracket:
+                # the least is inside the end's interval or at its lower end: probe from the
+                # parabola's vertex, then towards the lower end, for a point below both ends
+                xm = v * dx
+                xm = min(max(xm, xl + 0.05 * (xr - xl)), xr - 0.05 * (xr - xl))
+                for _k in range(40):
+                    fm = _guard_at(i, xm, t, h, y_old, Fd, yt, mf, mi, sf, si, w, g, nd)
+                    if fm <= 0.0:
+                        hit = xm
+                        break
+                    if fm < fl and fm < fr:
+                        bracket = True
+                        break
+                    if fl <= fr:
+                        xr, fr = xm, fm
+                        xm = xl + 0.381966 * (xr - xl)
+                    else:
+                        xl, fl = xm, fm
+                        xm = xr - 0.381966 * (xr - xl)
+                    if xr - xl <= 1e-12:
+                        break
+            # minimise on [xl, xr] from xm (fl > fm < fr): parabolic steps through the three
+            # points, a golden one where a step would not stay inside or move enough
+            for _k in range(60 if bracket and hit < 0.0 else 0):
+                if xr - xl <= 1e-12:
+                    break
+                num = (xm - xl) ** 2 * (fm - fr) - (xm - xr) ** 2 * (fm - fl)
+                den = (xm - xl) * (fm - fr) - (xm - xr) * (fm - fl)
+                u = xm - 0.5 * num / den if den != 0.0 else -1.0
+                if xl < u < xr:
+                    # the parabola's least, clear of zero by 100 times its gap below fm: the
+                    # interval is small enough by now for the parabola to hold
+                    c2 = ((fr - fm) / (xr - xm) - (fm - fl) / (xm - xl)) / (xr - xl)
+                    pv = fl + (fm - fl) / (xm - xl) * (u - xl) + c2 * (u - xl) * (u - xm)
+                    if pv > 0.0 and fm - pv <= 1e-2 * pv:
+                        break
+                lim = 1e-3 * (xr - xl)
+                if not (xl + lim < u < xr - lim) or abs(u - xm) < lim:
+                    u = (
+                        xm + 0.381966 * (xr - xm)
+                        if xr - xm > xm - xl
+                        else xm - 0.381966 * (xm - xl)
+                    )
+                fu = _guard_at(i, u, t, h, y_old, Fd, yt, mf, mi, sf, si, w, g, nd)
+                if fu <= 0.0:
+                    hit = u
+                    break
+                if fu < fm:
+                    if u > xm:
+                        xl, fl = xm, fm
+                    else:
+                        xr, fr = xm, fm
+                    xm, fm = u, fu
+                elif u > xm:
+                    xr, fr = u, fu
+                else:
+                    xl, fl = u, fu
+            if hit < 0.0:
+                continue
+            q = min(max(int(hit / dx), ia), ib - 1)  # the sample before it (above zero)
+            ts[q + 1] = t + hit * h
+            for k in range(ng):
+                gs[q + 1, k] = g[k]
+            return q
+    return -1
+
+
 @njit(cache=True, error_model="numpy")
 def _advance(
     t: float,
@@ -521,6 +689,7 @@ def _advance(
     g0 = np.empty(ng)
     g1 = np.empty(ng)
     gs = np.empty((GUARD_SAMPLES + 2, ng))
+    g_taken = np.empty((GUARD_SAMPLES + 2, ng))
     ts = np.empty(GUARD_SAMPLES + 2)
     ynew = np.empty(size)
     y_old = np.empty(size)
@@ -641,9 +810,16 @@ def _advance(
                     break
             # a guard that dips below zero between samples, up to the first crossing: the
             # sample after the dip moves to its bottom
+            for p in range(GUARD_SAMPLES + 2):
+                for i in range(ng):
+                    g_taken[p, i] = gs[p, i]
             dip = _dip(t, h, y_old, Fd, ytmp, mf, mi, sf, si, w, gs, ts, ng, nf, first)
             if dip >= 0:
                 first = dip
+            # ... and one that grazes zero between the samples, below the quartic's reach
+            graze = _graze(t, h, y_old, Fd, ytmp, mf, mi, sf, si, w, g_taken, gs, ts, ng, nf, first)
+            if graze >= 0:
+                first = graze
             # a locked device's margin whose samples (up to the first crossing) have a local
             # minimum above zero but below their fourth difference is not resolved by them:
             # next to it the margin may fall below zero and come back unseen (while another

@@ -20,10 +20,13 @@ from tests.core.conftest import scheme, torque
 from vsdyn import signals
 
 
-def _pulsating_brake_events(cap: float, amp: float, t_end: float) -> list[tuple[float, str]]:
+def _pulsating_brake_events(
+    cap: float, amp: float, t_end: float, skip: float = 1e-4
+) -> list[tuple[float, str]]:
     """J = 1 at rest, brake `cap`, moment amp sin(2 pi t). Locked: it breaks away when
     amp |sin| = cap (21), slipping in the direction of the moment s; then
-    w(t) = amp/(2 pi) (cos 2 pi t_u - cos 2 pi t) - cap s (t - t_u) until w = 0 (22)."""
+    w(t) = amp/(2 pi) (cos 2 pi t_u - cos 2 pi t) - cap s (t - t_u) until w = 0 (22),
+    looked for from t_u + skip on."""
     w = 2 * math.pi
     t1 = math.asin(cap / amp) / w
     out: list[tuple[float, str]] = []
@@ -42,7 +45,7 @@ def _pulsating_brake_events(cap: float, amp: float, t_end: float) -> list[tuple[
         def omega(x: float, tu: float = tu, s: float = s) -> float:
             return amp / w * (math.cos(w * tu) - math.cos(w * x)) - cap * s * (x - tu)
 
-        grid = np.linspace(tu + 1e-4, tu + 2.0, 20001)  # past the rounding of w ~ (t-tu)^2
+        grid = np.linspace(tu + skip, tu + 2.0, 200001)  # past the rounding of w ~ (t-tu)^2
         vals = np.array([omega(x) for x in grid])
         z = int(np.flatnonzero(np.sign(vals) == -s)[0])
         tl = brentq(omega, grid[z - 1], grid[z], xtol=1e-15)
@@ -90,6 +93,74 @@ def test_a_locked_brake_breaks_away_under_a_load_that_barely_passes_its_capacity
     got = [(e.time, e.event) for e in r.events]
     assert [g[1] for g in got] == [w[1] for w in want]
     np.testing.assert_allclose([g[0] for g in got], [w[0] for w in want], atol=1e-7, rtol=0)
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+@pytest.mark.parametrize("excess", [1e-5, 1e-6, 1e-7])
+def test_a_locked_brake_breaks_away_under_a_load_that_grazes_its_capacity(
+    excess: float, tol: float
+) -> None:
+    # the same with the peak 1e-5, 1e-6 and 1e-7 over the capacity: the moment is over it
+    # for (pi - 2 asin(1 / (1 + excess))) / (2 pi) = 1.4, 0.45 and 0.14 ms per half period,
+    # and the slip lasts 1.5 times that. Neither the samples of a step (31 ms apart) nor the
+    # quartic through them see it: the parabola through the samples around their least puts
+    # it within their differences of zero, and the guard's least is sought on the dense
+    # output. Before, none of the 12 events was found at 1e-5 and below (default settings)
+    amp = 10.0 * (1.0 + excess)
+    s = scheme(
+        [{"id": "J", "inertia": 1.0}],
+        [{"id": "B", "kind": "brake", "links": ["J"], "capacity": 10.0}],
+        [torque("M", "J", {"sine": {"amplitude": amp, "frequency": 1.0}})],
+        t_end=3.0,
+    )
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    want = _pulsating_brake_events(10.0, amp, 3.0, skip=1e-5)
+    assert len(want) == 12
+    got = [(e.time, e.event) for e in r.events]
+    assert [g[1] for g in got] == [w[1] for w in want]
+    # (a lock ends a slip of ~1e-10 rad/s at 1e-7, below atol = 1e-6: 2e-9 s off there)
+    np.testing.assert_allclose([g[0] for g in got], [w[0] for w in want], atol=1e-8, rtol=0)
+    assert float(np.max(np.abs(r["omega.J"]))) < 1e-6  # the slips are that short
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
+@pytest.mark.parametrize("excess", [1e-3, 1e-5, 1e-6])
+def test_a_freewheel_beside_a_locked_clutch_lets_go_for_every_pull_however_short(
+    excess: float, tol: float
+) -> None:
+    # In (J 1) held by brake B, Out (J 1.5) by clutch C; the freewheel W beside C (free
+    # while Out runs ahead) carries the moment T = 5 (1 + excess) sin(4 pi t) - 5 on Out
+    # while it pushes (T < 0, weight 1e6 in the split) and lets go while it pulls: for
+    # (pi - 2 asin(1 / (1 + excess))) / (4 pi) = 11, 1.1 and 0.36 ms around t = 1/8 and
+    # 5/8. It locks again where T turns back to pushing (exactly: its guard is its share),
+    # and lets go where T passes its share's rounding band (OWC_TOL of the set's capacities,
+    # 1.1 uN·m here, against peaks of 5 mN·m to 5 uN·m: up to 5 % of the window late).
+    # Nothing moves. Before, the windows at 1e-5 and 1e-6 were missed at default settings,
+    # as for the brake above
+    a, b = 5.0 * (1.0 + excess), 5.0
+    s = scheme(
+        [{"id": "In", "inertia": 1.0}, {"id": "Out", "inertia": 1.5}],
+        [
+            {"id": "W", "kind": "one_way_clutch", "links": ["Out", "In"]},
+            {"id": "C", "kind": "clutch", "links": ["In", "Out"], "capacity": 100.0},
+            {"id": "B", "kind": "brake", "links": ["In"], "capacity": 300.0},
+        ],
+        [torque("T", "Out", {"sine": {"amplitude": a, "frequency": 2.0, "offset": -b}})],
+        t_end=1.0,
+    )
+    r = vsdyn.simulate(s, rtol=tol, atol=tol)
+    th = math.asin(b / a)
+    windows = [
+        ((th + 2 * math.pi * n) / (4 * math.pi), (math.pi - th + 2 * math.pi * n) / (4 * math.pi))
+        for n in (0, 1)
+    ]
+    got = [(e.time, e.device, e.event) for e in r.events]
+    assert [(d, k) for _, d, k in got] == [("W", "unlock"), ("W", "lock")] * 2, got
+    for (t_on, t_off), (tu, _, _), (tl, _, _) in zip(windows, got[0::2], got[1::2], strict=True):
+        assert tl == pytest.approx(t_off, abs=1e-9)
+        assert t_on - 1e-9 <= tu <= t_on + 0.1 * (t_off - t_on)
+    np.testing.assert_allclose(r["omega.In"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(r["omega.Out"], 0.0, atol=1e-12)
 
 
 def test_a_huge_brake_switched_on_by_a_step_at_tight_tolerances_ends() -> None:
