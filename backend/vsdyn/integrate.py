@@ -6,7 +6,9 @@ The method is data: its tableau, error weights and dense-output matrix are those
 moments and the temperatures; the energy and friction-work accumulators have a norm of
 their own, and a step must pass both (in one norm the accumulators loosened it by ~√2).
 Guards (21)–(22) are looked at on every step end and at GUARD_SAMPLES points inside it,
-so a locked device under a varying load breaks away even while the state stands still.
+so a locked device under a varying load breaks away even while the state stands still; a
+guard that dips between the samples is looked for on the quartic through them, and one whose
+samples have a least near zero (a graze) has that least sought on the dense output.
 A table over a state (an engine's curve, a converter's, a friction law's mu) is held on the
 piece its argument is on, and the piece's guard is looked at like the others: where the
 argument crosses a knot (a kink of the law) the step is cut at the located crossing and the
@@ -617,9 +619,9 @@ def _graze(
                 num = (xm - xl) ** 2 * (fm - fr) - (xm - xr) ** 2 * (fm - fl)
                 den = (xm - xl) * (fm - fr) - (xm - xr) * (fm - fl)
                 u = xm - 0.5 * num / den if den != 0.0 else -1.0
-                if xl < u < xr:
-                    # the parabola's least, clear of zero by 100 times its gap below fm: the
-                    # interval is small enough by now for the parabola to hold
+                if xl < u < xr and xr - xl <= 0.25 * dx:
+                    # the parabola's least, clear of zero by 100 times its gap below fm, once
+                    # the interval is down to a quarter of the samples' spacing (it holds there)
                     c2 = ((fr - fm) / (xr - xm) - (fm - fl) / (xm - xl)) / (xr - xl)
                     pv = fl + (fm - fl) / (xm - xl) * (u - xl) + c2 * (u - xl) * (u - xm)
                     if pv > 0.0 and fm - pv <= 1e-2 * pv:
